@@ -607,3 +607,14 @@ def test_rule_declares_every_output():
         assert f"figures/{name}.png" in rule and f"figures/{name}.pdf" in rule, name
     for caption in re.findall(r'caption="\.\./report/([^"]+)"', rule):
         assert (ROOT / "workflow" / "report" / caption).exists(), caption
+
+
+def test_table5_rows_say_which_data_fed_each_policy(tmp_path, real, claims, free_rows):
+    """A CNN trained on synthetic images is 'synthetic'; the heuristic, fed by no dataset, is 'none', never 'real'."""
+    policies = {"grattnet-3-7": rf.policy_record("grattnet", rf.CORNELL_SYN, "grattnet-3-7"),
+                "heuristic": rf.policy_record("heuristic", None)}
+    results = replace(real, simulation=load_simulation(rf.write_simulation(tmp_path, policies)))
+    frame = tables_of(results, claims, free_rows)["table5"].frame
+    assert frame.groupby("policy")["data"].agg(set).to_dict() == {"grattnet-3-7": {"synthetic"}, "heuristic": {"none"}}
+    heuristic = frame[frame["policy"] == "heuristic"]
+    assert set(heuristic["weights"]) == {"none (geometric heuristic)"} and set(heuristic["trained_on"]) == {""}

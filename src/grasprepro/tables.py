@@ -1,7 +1,8 @@
 """Tables 2–5 of the paper, rebuilt from the loaded results, with the claimed values beside.
 
 Every table row that rests on a dataset carries that dataset's name, source and image count,
-and ``data`` (synthetic | real) from the results' provenance fields
+and ``data`` (synthetic | real; none for a simulation policy no dataset fed) from the results'
+provenance fields
 (:mod:`grasprepro.results`); the centre-grasp baseline is a row of every accuracy table.
 Accuracies are in percent: mean ± std of the per-run accuracy and a pooled Wilson 95% interval.
 The paper's protocol reports the best-on-validation checkpoint scored on the validation fold
@@ -32,6 +33,7 @@ from grasprepro.results import BASELINE_ARCHITECTURE, PROTOCOLS, LoadedResults
 RUN = "run"
 SYNTHETIC = "synthetic"
 REAL = "real"
+NO_DATA = "none"  # a row that no dataset fed: the geometric heuristic's simulation trials
 TABLE_NAMES = ("table2", "table3", "table3_multi", "table4", "table5", "selection_bias", "paired_tests")
 SYNTHETIC_NOTE = (
     "SYNTHETIC DATA: rows marked 'synthetic' (their provenance names a synthetic dataset) show that the pipeline "
@@ -90,9 +92,12 @@ def fmt_accuracy(record: dict, protocol: str) -> str:
     return f"{main} {ci}".strip()
 
 
-def data_label(synthetic: Any) -> str:
+def data_label(synthetic: Any, datasets: Any = None) -> str:
+    """'synthetic' or 'real' from the provenance flag; ``NO_DATA`` where ``datasets`` is given and empty."""
     if _missing(synthetic) or synthetic == "":
         return ""
+    if datasets is not None and (_missing(datasets) or str(datasets).strip() == ""):
+        return NO_DATA
     return SYNTHETIC if bool(synthetic) else REAL
 
 
@@ -444,7 +449,7 @@ def table5(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[Audi
             matched = _simulation_claims(claims, int(s["objects"]))
             claim = matched[0] if matched else None
             rows.append({
-                "data": data_label(s["prov_synthetic"]), "status": RUN, "objects": s["objects"], "policy": s["policy"],
+                "data": data_label(s["prov_synthetic"], s["prov_train_datasets"]), "status": RUN, "objects": s["objects"], "policy": s["policy"],
                 "policy_architecture": s["policy_architecture"], "policy_scale": s["policy_scale"],
                 "trained_on": s["prov_train_datasets"], "weights": s["prov_weights"], "trials": s["trials"],
                 "attempts": s["attempts"], "successes": s["successes"], "trial_successes": s["trial_successes"],
