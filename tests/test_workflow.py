@@ -102,3 +102,28 @@ def test_interrupted_run_resumes_and_matches_an_uninterrupted_one(tmp_path):
     assert dataset_marker.stat().st_mtime_ns == before, "finished jobs were run again"
     for rel in METRIC_FILES:
         assert (a / rel).read_bytes() == (b / rel).read_bytes(), rel
+
+
+def rule_blocks() -> dict[str, str]:
+    """Each ``rule <name>:`` block of workflow/rules/*.smk, by rule name."""
+    blocks: dict[str, str] = {}
+    for smk in sorted((ROOT / "workflow" / "rules").glob("*.smk")):
+        name = None
+        for line in smk.read_text().splitlines():
+            if line.startswith("rule "):
+                name = line.split()[1].rstrip(":")
+                blocks[name] = ""
+            elif name and line and not line[0].isspace():
+                name = None
+            elif name:
+                blocks[name] += line + "\n"
+    return blocks
+
+
+def test_every_rule_declares_log_benchmark_env_threads_and_resources():
+    """The per-rule time split of the README comes from benchmark files: every rule writes one."""
+    blocks = rule_blocks()
+    assert {"train", "evaluate", "bench", "simulate_chunk", "splits", "dataset_record"} <= set(blocks)
+    for name, body in blocks.items():
+        for directive in ("log:", "benchmark:", "conda:", "threads:", "resources:"):
+            assert f"    {directive}" in body, f"rule {name} lacks {directive}"

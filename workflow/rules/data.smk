@@ -26,6 +26,8 @@ rule fetch_dataset:
         "resources/datasets/{folder}/layout.ok",
     log:
         "logs/data/fetch_{folder}.log",
+    benchmark:
+        "benchmarks/data/fetch_{folder}.tsv"
     conda:
         "../../envs/grasprepro.yaml"
     threads: 1
@@ -70,6 +72,8 @@ rule dataset_record:
         root=lambda wc: dataset_root(wc.dataset),
     log:
         f"{LOGS}/datasets/{{dataset}}.log",
+    benchmark:
+        f"{BENCH}/datasets/{{dataset}}.tsv"
     conda:
         "../../envs/grasprepro.yaml"
     threads: 1
@@ -90,6 +94,8 @@ rule splits:
         split=lambda wc: json_arg(C.block("splits", wc.split)),
     log:
         f"{LOGS}/splits/{{dataset}}_{{split}}.log",
+    benchmark:
+        f"{BENCH}/splits/{{dataset}}_{{split}}.tsv"
     conda:
         "../../envs/grasprepro.yaml"
     threads: 1

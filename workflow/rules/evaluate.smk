@@ -44,6 +44,8 @@ rule baseline:
         metric=metric_json(),
     log:
         f"{LOGS}/evaluate/baseline_{{dataset}}_{{split}}_fold{{fold}}_{{eval_dataset}}.log",
+    benchmark:
+        f"{BENCH}/evaluate/baseline_{{dataset}}_{{split}}_fold{{fold}}_{{eval_dataset}}.tsv"
     conda:
         "../../envs/grasprepro.yaml"
     threads: 1
@@ -63,6 +65,8 @@ rule collect_accuracy:
         report(f"{RESULTS}/evaluate/accuracy.csv", caption="../report/accuracy.rst", category="Evaluation"),
     log:
         f"{LOGS}/evaluate/collect.log",
+    benchmark:
+        f"{BENCH}/evaluate/collect.tsv"
     conda:
         "../../envs/grasprepro.yaml"
     threads: 1

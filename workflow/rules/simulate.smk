@@ -46,6 +46,8 @@ rule simulate_summary:
         ),
     log:
         f"{LOGS}/simulation/summary.log",
+    benchmark:
+        f"{BENCH}/simulation/summary.tsv"
     conda:
         "../../envs/grasprepro.yaml"
     threads: 1
