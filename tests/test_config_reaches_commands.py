@@ -64,3 +64,21 @@ def test_a_missing_key_is_an_error_naming_it():
 
     with pytest.raises(GraspReproError, match="config: key a.x missing"):
         ConfigReader({"a": {}}).get("a", "x")
+
+
+@pytest.mark.slow
+def test_subset_reaches_the_layout_check(tmp_path):
+    """datasets.<name>.subset: true reaches `grasprepro download` (structure check only) and the dataset record."""
+    copy = workflow_copy(tmp_path)
+    config = yaml.safe_load((copy / "config" / "paper-core.yaml").read_text())
+    config["datasets"]["cornell"]["subset"] = True
+    (copy / "config" / "subset.yaml").write_text(yaml.safe_dump(config))
+    cmd = [sys.executable, "-m", "snakemake", "-n", "-p", "--forceall", "--cores", "2", "--workflow-profile", "none",
+           "--configfile", "config/subset.yaml"]
+    out = subprocess.run(cmd, cwd=copy, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-3000:]
+    fetches = [line for line in out.stdout.splitlines() if "grasprepro download --dataset" in line]
+    assert any("--dataset cornell " in f and " --subset " in f for f in fetches), fetches
+    assert any("--dataset jacquard " in f and "--subset" not in f for f in fetches), fetches
+    records = [line for line in out.stdout.splitlines() if "dataset-record --name cornell " in line]
+    assert records and '"subset":true' in records[0]

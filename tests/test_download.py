@@ -409,3 +409,31 @@ def test_hand_placed_file_with_a_recorded_md5_is_checked(tmp_path: Path) -> None
     dataset["files"][0]["md5"] = "0" * 32
     with pytest.raises(GraspReproError, match=r"z.txt: md5 [0-9a-f]{32}, expected 0{32}; Get it."):
         manual_files(dataset, tmp_path)
+
+
+def test_a_subset_checks_structure_not_counts(tmp_path: Path) -> None:
+    """A preset with ``subset: true`` gets past the manifest's exact counts, never past a broken structure."""
+    _cornell_like(tmp_path)
+    (tmp_path / "02" / "pcd0200r.png").unlink()
+    assert verify_layout(tmp_path, CORNELL_LIKE, counts=False) == []
+    assert any("expected 3 files, found 2" in p for p in verify_layout(tmp_path, CORNELL_LIKE))
+    (tmp_path / "01" / "pcd0101cneg.txt").unlink()
+    assert verify_layout(tmp_path, CORNELL_LIKE, counts=False) == [
+        f"{tmp_path / '01' / 'pcd0101cneg.txt'}: missing (companion of 01/pcd0101r.png)"]
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert verify_layout(empty, CORNELL_LIKE, counts=False)[0] == f"{empty / '[0-9][0-9]'}: no dirs at all"
+
+
+def test_manual_subset_gets_a_marker_that_says_so(tmp_path: Path) -> None:
+    manifest = _manifest([], CORNELL_LIKE, manual=True)
+    path = tmp_path / "datasets.yaml"
+    path.write_text(yaml.safe_dump(manifest))
+    target = tmp_path / "resources" / "datasets" / "toy"
+    _cornell_like(target)
+    (target / "02" / "pcd0200r.png").unlink()
+    args = ["download", "--dataset", "toy", "--manifest", str(path), "--resources", str(tmp_path / "resources")]
+    assert main(args) == 2  # the manifest's counts: incomplete
+    marker = tmp_path / "layout.ok"
+    assert main([*args, "--subset", "--marker", str(marker)]) == 0
+    assert "layout: verified (structure only: a subset, counts not checked)" in marker.read_text()

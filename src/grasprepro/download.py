@@ -391,10 +391,12 @@ def _count_problem(where: str, what: str, found: int, check: dict) -> str | None
     return None
 
 
-def _glob_problems(root: Path, check: dict) -> list[str]:
+def _glob_problems(root: Path, check: dict, counts: bool = True) -> list[str]:
     kind = check.get("type", "file")
     matches = _glob(root, check["glob"], kind)
-    problems = [_count_problem(str(root / check["glob"]), f"{kind}s", len(matches), check)]
+    if not counts and not matches:
+        return [f"{root / check['glob']}: no {kind}s at all"]
+    problems = [_count_problem(str(root / check["glob"]), f"{kind}s", len(matches), check) if counts else None]
     if check.get("companions"):
         problems.extend(_companion_problems(root, matches, check["companions"]))
     return [p for p in problems if p]
@@ -413,12 +415,14 @@ def _multi_rectangles(found: dict) -> tuple[int, list[str]]:
     return total, problems
 
 
-def _discover_problems(root: Path, check: dict) -> list[str]:
+def _discover_problems(root: Path, check: dict, counts: bool = True) -> list[str]:
     """A layout check backed by the reader's own discovery (``discover: multi``): images, companions, rectangles."""
     from grasprepro.datasets import multi
 
     found, problems = multi.scan(root)
     where = f"{root} (multi-object images, as the reader finds them)"
+    if not counts:
+        return problems + ([] if found else [f"{where}: no complete images at all"])
     problems = problems + [p for p in [_count_problem(where, "complete images", len(found), check)] if p]
     if check.get("rectangles") is not None:
         total, unreadable = _multi_rectangles(found)
@@ -428,7 +432,7 @@ def _discover_problems(root: Path, check: dict) -> list[str]:
     return problems
 
 
-def verify_layout(root: Path, layout: list[dict]) -> list[str]:
+def verify_layout(root: Path, layout: list[dict], counts: bool = True) -> list[str]:
     """Problems with the folder layout under root (empty list: the layout is complete).
 
     Each layout entry is either a ``glob`` (relative to root) with ``type`` (file or dir,
@@ -438,13 +442,18 @@ def verify_layout(root: Path, layout: list[dict]) -> list[str]:
     (:func:`grasprepro.datasets.multi.scan`), with an optional total of valid
     ``rectangles``. Both state ``count`` (exact), or ``count: null`` (not established)
     with ``min_count``, a documented lower bound; there is no default.
+
+    ``counts=False`` (a preset that runs on a subset, ``datasets.<name>.subset: true``) checks
+    the structure only: every entry finds something, every match has its companions; the
+    dataset record then checks the preset's own expected counts.
     """
     root = Path(root)
     if not root.is_dir():
         return [f"{root}: folder does not exist"]
     problems = []
     for check in layout:
-        problems.extend(_discover_problems(root, check) if "discover" in check else _glob_problems(root, check))
+        problems.extend(_discover_problems(root, check, counts) if "discover" in check
+                        else _glob_problems(root, check, counts))
     return problems
 
 
@@ -501,6 +510,7 @@ def acquire_dataset(
     timeout: float = 30,
     retries: int = 4,
     backoff: float = 1.0,
+    subset: bool = False,
 ) -> Path:
     """Fetch, extract and verify one dataset of the manifest; return its folder.
 
@@ -509,7 +519,8 @@ def acquire_dataset(
     Archives are kept under ``<resources>/downloads/<name>/`` so reruns need no network.
     Files marked ``manual`` (placed by hand, e.g. Cornell's z.txt) are never fetched and
     are not part of the layout check (see :func:`manual_files`). timeout, retries and
-    backoff are passed to fetch.
+    backoff are passed to fetch. ``subset``: verify the layout's structure, not its counts
+    (see :func:`verify_layout`); downloaded archives are still verified by md5.
     """
     datasets = manifest["datasets"]
     if name not in datasets:
@@ -520,7 +531,7 @@ def acquire_dataset(
     instructions = _one_line(dataset["instructions"])
     if dataset["layout"] is None:
         raise GraspReproError(f"dataset {name}: the manifest records no layout to verify (contents not established); {instructions}")
-    problems = verify_layout(target, dataset["layout"])
+    problems = verify_layout(target, dataset["layout"], counts=not subset)
     if not problems:
         return target
     if dataset["manual"]:
@@ -539,7 +550,7 @@ def acquire_dataset(
             _extract_once(archive, entry["archive"], target / entry["extract_to"], downloads / f"{entry['name']}.extracted")
         except GraspReproError as error:
             raise GraspReproError(f"dataset {name}: {error}; {instructions}") from error
-    problems = verify_layout(target, dataset["layout"])
+    problems = verify_layout(target, dataset["layout"], counts=not subset)
     if problems:
         raise GraspReproError(f"dataset {name} is incomplete after download: {_summary(problems)}; {instructions}")
     return target

@@ -53,6 +53,11 @@ def dataset_of_folder(folder):
     raise ValueError(f"no dataset of the config lives in resources/datasets/{folder}")
 
 
+def subset_flag(folder):
+    """``--subset`` when the preset runs on part of the dataset in this folder (datasets.<name>.subset: true)."""
+    return "--subset" if C.get("datasets", dataset_of_folder(folder), "subset", default=False) else ""
+
+
 def dataset_root(ds):
     return f"resources/datasets/{dataset_folder(ds)}"
 

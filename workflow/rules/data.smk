@@ -24,6 +24,8 @@ rule synth_dataset:
 rule fetch_dataset:
     output:
         "resources/datasets/{folder}/layout.ok",
+    params:
+        subset=lambda wc: subset_flag(wc.folder),
     log:
         "logs/data/fetch_{folder}.log",
     benchmark:
@@ -35,7 +37,8 @@ rule fetch_dataset:
         mem_mb=1000,
         runtime=240,
     shell:
-        "grasprepro download --dataset {wildcards.folder} --resources resources --marker {output} > {log} 2>&1"
+        "grasprepro download --dataset {wildcards.folder} --resources resources {params.subset} --marker {output}"
+        " > {log} 2>&1"
 
 
 ruleorder: synth_dataset > fetch_dataset

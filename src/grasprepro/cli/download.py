@@ -36,14 +36,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--timeout", type=float, default=30, help="socket timeout in seconds (default 30)")
     parser.add_argument("--retries", type=int, default=4, help="retries after the first try (default 4)")
     parser.add_argument("--marker", type=Path, help="with --dataset: write this file once the layout is verified")
+    parser.add_argument("--subset", action="store_true",
+                        help="with --dataset: the preset runs on a subset (datasets.<name>.subset: true): verify the "
+                        "layout's structure and companions, not the manifest's counts (the dataset record checks the "
+                        "preset's own expected counts)")
     parser.set_defaults(func=run)
 
 
-def _marker_text(name: str, target: Path, images: int | None, manual: list[tuple[Path, bool, str]]) -> str:
+def _marker_text(name: str, target: Path, images: int | None, manual: list[tuple[Path, bool, str]],
+                 subset: bool = False) -> str:
     """The marker written once a dataset's layout is verified: name, files and images found, files placed by hand."""
     files = sum(1 for p in Path(target).rglob("*") if p.is_file())
     counted = "not counted (the manifest names no format)" if images is None else str(images)
-    lines = [f"dataset: {name}", "layout: verified", f"files: {files}", f"images: {counted}"]
+    verified = "verified (structure only: a subset, counts not checked)" if subset else "verified"
+    lines = [f"dataset: {name}", f"layout: {verified}", f"files: {files}", f"images: {counted}"]
     lines += [f"manual file: {path} ({'present' if present else 'absent'})" for path, present, _ in manual]
     return "\n".join(lines) + "\n"
 
@@ -53,7 +59,8 @@ def _dataset(args: argparse.Namespace) -> Path:
     from grasprepro.download import count_images, manual_files
 
     manifest = load_manifest(args.manifest)
-    path = acquire_dataset(manifest, args.dataset, args.resources, timeout=args.timeout, retries=args.retries)
+    path = acquire_dataset(manifest, args.dataset, args.resources, timeout=args.timeout, retries=args.retries,
+                           subset=args.subset)
     dataset = manifest["datasets"][args.dataset]
     images = count_images(dataset, path)
     manual = manual_files(dataset, path)
@@ -63,7 +70,7 @@ def _dataset(args: argparse.Namespace) -> Path:
     if args.marker is not None:
         from grasprepro.atomic import write_text_atomic
 
-        write_text_atomic(args.marker, _marker_text(args.dataset, path, images, manual))
+        write_text_atomic(args.marker, _marker_text(args.dataset, path, images, manual, args.subset))
     print(f"images: {'not counted' if images is None else images}", file=sys.stderr)
     return path
 
