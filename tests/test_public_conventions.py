@@ -49,6 +49,35 @@ def test_raster_iou_is_zero_when_a_rectangle_draws_no_pixel():
     assert rectangle_iou_raster(box(0, 0, 10, 10), box(-20, 0, -5, 10)) == 0.0
 
 
+def rotated(centre: np.ndarray, length: float, width: float, angle: float) -> np.ndarray:
+    d = np.array([np.cos(angle), np.sin(angle)])
+    n = np.array([-d[1], d[0]])
+    return np.array([centre + (sx * length * d + sy * width * n) / 2 for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1))])
+
+
+def test_raster_iou_equals_the_exact_iou_of_the_parts_at_non_negative_coordinates():
+    """An independent formulation of the public semantics: clip both rectangles to the quadrant whose pixel
+    centres are >= 0 (x, y >= -0.5), take the exact polygon IoU; the raster IoU agrees to discretisation
+    (< 0.04) on 300 seeded pairs that cross x = 0 or y = 0, where shifting both into positive coordinates
+    (the old convention) would differ by up to 0.5."""
+    from shapely.geometry import Polygon
+    from shapely.geometry import box as quadrant_box
+
+    rng = np.random.default_rng(0)
+    quadrant = quadrant_box(-0.5, -0.5, 1e4, 1e4)
+    deviations, unclipped = [], []
+    for _ in range(300):
+        c = rng.uniform(-15, 50, 2)
+        a = rotated(c, rng.uniform(40, 80), rng.uniform(20, 40), rng.uniform(0, np.pi))
+        b = rotated(c + rng.uniform(-15, 15, 2), rng.uniform(40, 80), rng.uniform(20, 40), rng.uniform(0, np.pi))
+        pa, pb = Polygon(a).intersection(quadrant), Polygon(b).intersection(quadrant)
+        clipped = 0.0 if pa.area == 0 or pb.area == 0 else pa.intersection(pb).area / pa.union(pb).area
+        deviations.append(abs(rectangle_iou_raster(a, b) - clipped))
+        unclipped.append(abs(rectangle_iou(a, b) - clipped))
+    assert max(deviations) < 0.04
+    assert sum(d > 0.1 for d in unclipped) > 50  # the clipping matters on these pairs
+
+
 def test_residual_block_with_and_without_relu_after_the_sum():
     torch.manual_seed(0)
     plain, released = ResidualBlock(4), ResidualBlock(4, relu_after_sum=True)
