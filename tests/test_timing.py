@@ -173,8 +173,12 @@ def test_calibrate_batchnorm_sets_statistics_and_keeps_momentum() -> None:
     torch.testing.assert_close(first.running_mean, conv_out.mean(dim=(0, 2, 3)), rtol=1e-4, atol=1e-5)
 
 
+CONFIG_TARGETS = {"max_overhead_percent": 10, "min_speedup_vs_reference": 3, "min_fast_agreement": 0.95,
+                  "pipeline_claim": "t3.grattnet.cornell.time"}
+
+
 def test_bench_records_every_row(tmp_path) -> None:
-    result = bench(BenchSettings(**TINY))
+    result = bench(BenchSettings(**TINY, targets=TimingTargets.from_config(CONFIG_TARGETS, "paper_tables/claims.yaml")))
     for key in REQUIRED_KEYS:
         assert key in result
     assert result["device"] == "cpu" and result["dtype"] == "float32" and result["input_size"] == 32
@@ -195,20 +199,28 @@ def test_bench_records_every_row(tmp_path) -> None:
     assert (fast["dtype"], fast["channels_last"], fast["fuse"], fast["crop_size"], fast["input_size"]) == ("bfloat16", True, True, 32, 32)
     assert all(v["met"] is None or isinstance(v["met"], bool) for v in result["targets"].values())
     assert result["targets"]["overhead_percent_at_most"]["target"] == 10.0
+    goal = result["targets"]["fast_pipeline_ms_below_claim"]  # Cornell-format images: the goal is checked
+    assert isinstance(goal["met"], bool) and "skipped" not in goal and "not an audit verdict" in goal["kind"]
     assert 0.0 <= result["other_processes_cpu_percent"] <= 100.0 and result["steal_cpu_percent"] >= 0.0
     write_json(result, tmp_path / "out" / "bench.json")
     assert json.loads((tmp_path / "out" / "bench.json").read_text())["gflop"] == result["gflop"]
 
 
+def test_bench_without_targets_checks_none() -> None:
+    result = bench(BenchSettings(**{**TINY, "repeats": 1, "warmup": 0}, profile=False, fast=False, reference=False))
+    assert result["targets"] == {}  # no goals given: none checked, none invented
+
+
 def test_bench_on_a_jacquard_style_set_crops_the_whole_image() -> None:
-    targets = TimingTargets.from_config({"max_overhead_percent": 10, "min_speedup_vs_reference": 3, "min_fast_agreement": 0.95,
-                                         "pipeline_claim": "t3.grattnet.cornell.time"}, "paper_tables/claims.yaml")
+    targets = TimingTargets.from_config(CONFIG_TARGETS, "paper_tables/claims.yaml")
     assert targets.pipeline_claim_ms == 148.0  # from claims.yaml, not a constant in the code
     result = bench(BenchSettings(**{**TINY, "spec": ModelSpec("grcnn", width_mult=0.25), "format": "jacquard", "repeats": 1,
                                     "warmup": 0}, profile=False, fast=False, targets=targets))
     assert result["crop_size"] == 1024 and result["images"]["shape"] == [1024, 1024]
     assert "fast_pipeline_ms_median" not in result
-    assert result["targets"]["fast_pipeline_under_t3.grattnet.cornell.time"] == {"target": 148.0, "met": None}
+    goal = result["targets"]["fast_pipeline_ms_below_claim"]
+    assert goal["target"] == 148.0 and goal["claim"] == "t3.grattnet.cornell.time" and goal["met"] is None
+    assert goal["skipped"] == "images of a jacquard-format dataset; the claim is about cornell images"
 
 
 def test_bench_times_a_checkpoint_on_its_dataset_at_the_datasets_crop(tmp_path) -> None:

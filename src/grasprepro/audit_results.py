@@ -32,13 +32,12 @@ from grasprepro.audit import (
     check_value,
     exact_mcnemar_p,
 )
-from grasprepro.claims import Claim
+from grasprepro.claims import CLAIM_FORMATS, Claim
 from grasprepro.models.spec import FAMILY_LABELS, ModelSpec
 from grasprepro.results import PROTOCOL_LABELS, LoadedResults
 
 NOT_RUN = "not run in this preset"
 #: The dataset format a claim's dataset is in.
-CLAIM_FORMATS = {"cornell": "cornell", "jacquard": "jacquard", "multi-cornell": "multi"}
 TIMING_ROWS = {"kernel": ("forward_ms_median", "forward pass only (kernel time), median"),
                "pipeline": ("pipeline_ms_median", "the harness's whole pipeline (files to rectangles), median")}
 REFERENCE_ROW = ("reference_pipeline_ms_median", "the public code's evaluation loop, timed the way it times itself, median")

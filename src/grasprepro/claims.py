@@ -34,6 +34,10 @@ OPTIONAL_KEYS = (
 ID_PATTERN = re.compile(r"^[a-z0-9][a-z0-9_.\-]*$")
 
 
+#: The dataset format each claim's dataset name stands for (what a measurement's images must be to compare).
+CLAIM_FORMATS = {"cornell": "cornell", "jacquard": "jacquard", "multi-cornell": "multi"}
+
+
 @dataclass(frozen=True)
 class Claim:
     """One number the paper claims, with what is needed to check it."""

@@ -439,13 +439,19 @@ def images_with_grasps(a: list[list[GraspRectangle]], b: list[list[GraspRectangl
 
 @dataclass(frozen=True)
 class TimingTargets:
-    """The performance targets of the config's ``timing.targets`` (the paper's time comes from a claim)."""
+    """The harness's speed goals, from the config's ``timing.targets`` only (no built-in values).
 
-    max_overhead_percent: float = 10.0
-    min_speedup_vs_reference: float = 3.0
-    min_fast_agreement: float = 0.95
-    pipeline_claim: str | None = None
-    pipeline_claim_ms: float | None = None  # the claim's value, read from claims.yaml
+    ``pipeline_claim`` names a timing claim of claims.yaml whose value the fast path should beat:
+    a goal for the harness, checked only on images of the claim's own dataset format, and never
+    an audit verdict (the audit decides comparability from the timing's provenance).
+    """
+
+    max_overhead_percent: float
+    min_speedup_vs_reference: float
+    min_fast_agreement: float
+    pipeline_claim: str
+    pipeline_claim_ms: float  # the claim's value, read from claims.yaml
+    pipeline_claim_format: str | None  # the image format of the claim's dataset
 
     @classmethod
     def from_config(cls, block: dict, claims_path: str | os.PathLike | None) -> "TimingTargets":
@@ -453,7 +459,6 @@ class TimingTargets:
         unknown, missing = sorted(set(block) - set(keys)), [k for k in keys if k not in block]
         if unknown or missing:
             raise GraspReproError(f"--targets-json: expected keys {list(keys)} (unknown {unknown}, missing {missing})")
-        claim_ms = None
         if claims_path is None:
             raise GraspReproError("--targets-json names a pipeline claim: give --claims paper_tables/claims.yaml")
         from grasprepro.claims import load_claims
@@ -462,9 +467,11 @@ class TimingTargets:
         claim = claims.get(block["pipeline_claim"])
         if claim is None or claim.unit != "ms":
             raise GraspReproError(f"--targets-json: pipeline_claim {block['pipeline_claim']!r} is not a timing claim of {claims_path}")
-        claim_ms = float(claim.claimed)
+        from grasprepro.claims import CLAIM_FORMATS
+
         return cls(float(block["max_overhead_percent"]), float(block["min_speedup_vs_reference"]),
-                   float(block["min_fast_agreement"]), str(block["pipeline_claim"]), claim_ms)
+                   float(block["min_fast_agreement"]), str(block["pipeline_claim"]), float(claim.claimed),
+                   CLAIM_FORMATS.get(claim.dataset))
 
 
 @dataclass(frozen=True)
@@ -488,7 +495,7 @@ class BenchSettings:
     reference: bool = True
     ceiling_size: int = 2048  # side of the matrix product that measures the GFLOP/s ceiling
     label: str | None = None  # the name written as "model" (the config's model key); default the architecture
-    targets: TimingTargets = TimingTargets()
+    targets: TimingTargets | None = None  # None: no goals checked (the JSON's "targets" is empty)
 
 
 def calibrate_batchnorm(model: torch.nn.Module, x_batch: torch.Tensor) -> torch.nn.Module:
@@ -703,11 +710,14 @@ def _ms_keys(stats: dict) -> dict:
     return {"median": stats["median_ms"], "p90": stats["p90_ms"], "p99": stats["p99_ms"], "min": stats["min_ms"]}
 
 
-def check_targets(result: dict, targets: TimingTargets) -> dict:
-    """The config's performance targets, checked on this run's figures (None where a row was skipped).
+def check_targets(result: dict, targets: TimingTargets | None) -> dict:
+    """The config's speed goals, checked on this run's figures (``met`` None where a row was skipped).
 
-    Each entry: the target's value and whether it was met; the pipeline-time target names its claim.
+    Each entry: the target's value and whether it was met. The claim-time goal names its claim and
+    is skipped (``met`` None, with the reason) on images of another format than the claim's dataset.
     """
+    if targets is None:
+        return {}
     best_pipeline = min(result["pipeline_ms_median"], result.get("fast_pipeline_ms_median", math.inf))
     checks = {
         "overhead_percent_at_most": (targets.max_overhead_percent, result["overhead_percent_of_forward"] <= targets.max_overhead_percent),
@@ -722,11 +732,18 @@ def check_targets(result: dict, targets: TimingTargets) -> dict:
                                               result["fast_top_grasp_agreement"] >= targets.min_fast_agreement
                                               if "fast_top_grasp_agreement" in result else None),
     }
-    if targets.pipeline_claim_ms is not None:
-        checks[f"fast_pipeline_under_{targets.pipeline_claim}"] = (
-            targets.pipeline_claim_ms,
-            result["fast_pipeline_ms_median"] < targets.pipeline_claim_ms if "fast_pipeline_ms_median" in result else None)
-    return {name: {"target": value, "met": met} for name, (value, met) in checks.items()}
+    out = {name: {"target": value, "met": met} for name, (value, met) in checks.items()}
+    images_format = (result.get("images") or {}).get("format")
+    goal = {"target": targets.pipeline_claim_ms, "claim": targets.pipeline_claim,
+            "kind": "speed goal of the harness, not an audit verdict"}
+    if targets.pipeline_claim_format is not None and images_format != targets.pipeline_claim_format:
+        goal.update(met=None, skipped=f"images of a {images_format}-format dataset; the claim is about "
+                                      f"{targets.pipeline_claim_format} images")
+    else:
+        goal["met"] = (result["fast_pipeline_ms_median"] < targets.pipeline_claim_ms
+                       if "fast_pipeline_ms_median" in result else None)
+    out["fast_pipeline_ms_below_claim"] = goal
+    return out
 
 
 def write_json(result: dict, path: str | os.PathLike) -> None:

@@ -34,7 +34,7 @@ def settings_from_args(args: argparse.Namespace):
         raise GraspReproError("--checkpoint fixes the architecture: drop --model-spec/--model")
     if args.checkpoint is None and spec is None:
         raise GraspReproError("give --checkpoint PATH, or --model-spec JSON / --model NAME for an untrained network")
-    targets = TimingTargets() if args.targets_json is None else TimingTargets.from_config(
+    targets = None if args.targets_json is None else TimingTargets.from_config(
         json_block(args.targets_json, "--targets-json"), args.claims)
     return BenchSettings(
         spec=spec,
@@ -83,7 +83,8 @@ def summary_lines(result: dict) -> list[str]:
         contended = result["other_processes_cpu_percent"] > 10 or steal > 10
         lines.append(f"  other processes used {result['other_processes_cpu_percent']:.0f}% of the CPU during the run, "
                      f"hypervisor steal {steal:.0f}%" + (" (timings taken under contention)" if contended else ""))
-    lines.append("  targets: " + ", ".join(f"{k} {v['target']:g}: {v['met']}" for k, v in result["targets"].items()))
+    lines.append("  targets: " + (", ".join(f"{k} {v['target']:g}: {v['met']}" for k, v in result["targets"].items())
+                                  or "none given (--targets-json)"))
     return lines
 
 

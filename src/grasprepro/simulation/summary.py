@@ -1,8 +1,9 @@
 """Reading trial CSVs (one or many chunks) and summarising them per policy and number of objects.
 
-The success rate is successful attempts over all attempts, the denominator the paper's Table 5
-intervals fit best (the audit back-solves them: its 5-, 10- and 15-object intervals need hundreds
-of attempts, more than its 50 trials). The share of trials that did not fail is given too. Both
+The success rate is successful attempts over all attempts; the share of trials that did not fail
+is given too. Which denominator the paper's Table 5 intervals rest on is for the audit to say
+(its ``t5.sim.*`` rows test each printed interval against the stated trials and back-solve the
+number of attempts); nothing here assumes an answer. Both
 come with Wilson 95% intervals (:func:`grasprepro.metrics.wilson_interval`). Each row carries the
 policy's provenance, read from the chunks' setup JSONs: its architecture (or ``heuristic``), the
 checkpoint's sha256, the datasets it was trained on and whether any is synthetic.
