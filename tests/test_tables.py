@@ -533,6 +533,16 @@ def test_table5_note_counts_the_intervals_consistent_with_the_stated_trials(tmp_
     assert "1 of its 1 printed intervals are consistent with its stated number of trials (t5.sim.1obj.success)" in note
 
 
+def test_notes_select_audit_rows_by_their_fields_not_their_wording(real, claims, free_rows):
+    """Rewording every audit row (quantity, data label) changes no finding a note states."""
+    reworded = [replace(r, quantity=f"reworded {i}", data="reworded") for i, r in enumerate(free_rows)]
+    assert tables_of(real, claims, reworded)["table5"].notes == tables_of(real, claims, free_rows)["table5"].notes
+    note = tables_of(real, claims, reworded)["table5"].notes[0]
+    assert "0 of its 4 printed intervals are consistent with its stated number of trials" in note
+    params = tables_of(real, claims, reworded)["table3"].notes[1]  # quotes each row's quantity, selects by basis
+    assert "2,864,516 vs the printed 2,800,000, inconsistent" in params and "1,900,900 vs the printed 1,900,000, consistent" in params
+
+
 def test_accuracy_note_names_the_metric_recorded_in_the_results(tmp_path, real, claims, free_rows):
     note = tables_of(real, claims, free_rows)["table2"].notes[0]
     assert "top-1 grasp, IoU > 0.25" in note and "within 30 degrees" in note

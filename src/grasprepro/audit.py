@@ -41,6 +41,12 @@ DATA_BACKED_CHECKS = ("accuracy", "timing", "simulation")
 PARAM_ROUNDING_RULES = ("nearest", "truncate")
 VARIANT_BLOCKS = {"paper": 5, "released": 3}
 PAIRED_ALPHA = 0.05
+#: An audit row's basis: counted from the model definition, recomputed from the paper's printed numbers,
+#: measured by this run (data, timing, simulation), or none (nothing was run).
+ARCHITECTURE, ARITHMETIC, MEASURED, NO_BASIS = "architecture", "arithmetic", "measured", "none"
+BASES = (ARCHITECTURE, ARITHMETIC, MEASURED, NO_BASIS)
+STATED_N, BACK_SOLVED = "stated_n", "back_solved"
+HYPOTHESES = ("", STATED_N, BACK_SOLVED)
 
 ParamCounter = Callable[[str, tuple[int, ...], str], int]
 """(architecture name as in claims.yaml, attention kernel sizes, variant) -> number of parameters."""
@@ -60,10 +66,16 @@ class AuditRow:
     data: str
     claimed_interval: tuple[float, float] | None = None
     synthetic: bool = False  # the reproduced value rests on synthetic data (from its provenance)
+    basis: str = "measured"  # where the reproduced value comes from: one of BASES (what tables select rows by)
+    hypothesis: str = ""  # Wilson rows: "stated_n" (the paper's stated trials) or "back_solved"; else ""
 
     def __post_init__(self) -> None:
         if self.verdict not in VERDICTS:
             raise ValueError(f"verdict must be one of {VERDICTS}, got {self.verdict!r}")
+        if self.basis not in BASES:
+            raise ValueError(f"basis must be one of {BASES}, got {self.basis!r}")
+        if self.hypothesis not in HYPOTHESES:
+            raise ValueError(f"hypothesis must be one of {HYPOTHESES}, got {self.hypothesis!r}")
 
 
 # --------------------------------------------------------------------------- Wilson
@@ -273,6 +285,7 @@ def _param_row(claim: Claim, variant: str, count: int, rule: str) -> AuditRow:
         verdict=CONSISTENT if ok else INCONSISTENT,
         why=why,
         data="architecture",
+        basis=ARCHITECTURE,
     )
 
 
@@ -357,6 +370,8 @@ def _wilson_rows(claim: Claim, found: WilsonFindings, n_max: int) -> list[AuditR
             why=why_stated,
             data="arithmetic",
             claimed_interval=(lo, hi),
+            basis=ARITHMETIC,
+            hypothesis=STATED_N,
         )
     ]
     rows.append(_backsolved_row(claim, found, n_max))
@@ -406,6 +421,8 @@ def _backsolved_row(claim: Claim, found: WilsonFindings, n_max: int) -> AuditRow
         why=why,
         data="arithmetic",
         claimed_interval=(lo, hi),
+        basis=ARITHMETIC,
+        hypothesis=BACK_SOLVED,
     )
 
 
@@ -444,6 +461,7 @@ def _halfwidth_rows(claim: Claim, refs: Sequence[Claim], findings: dict[str, Wil
                         f"at {d} decimal(s)"
                     ),
                     data="arithmetic",
+                    basis=ARITHMETIC,
                 )
             )
     return rows
@@ -490,6 +508,7 @@ def _bound_rows(claim: Claim, refs: Sequence[Claim]) -> list[AuditRow]:
                 verdict=verdict,
                 why=f"the paper's own numbers ({ref.table}, {ref.quantity}): {reason}",
                 data="arithmetic",
+                basis=ARITHMETIC,
             )
         )
     return rows
@@ -540,7 +559,8 @@ def audit_paired(claim: Claim, by_id: dict[str, Claim]) -> list[AuditRow]:
     if not ka or not kb:
         which = a.id if not ka else b.id
         return [AuditRow(claim.id, f"images behind {which} at n={n}", claim.claimed, None, None, INCONSISTENT,
-                         f"no count k of {n} images prints as {by_id[which].claimed:g}% ({claim.images_basis})", "arithmetic")]
+                         f"no count k of {n} images prints as {by_id[which].claimed:g}% ({claim.images_basis})", "arithmetic",
+                         basis=ARITHMETIC)]
     low, high = min(ka) - max(kb), max(ka) - min(kb)
     best_p = exact_mcnemar_p(high, 0)
     verdict = CONSISTENT if best_p < PAIRED_ALPHA else INCONSISTENT
@@ -554,7 +574,7 @@ def audit_paired(claim: Claim, by_id: dict[str, Claim]) -> list[AuditRow]:
            f"({'below' if best_p < PAIRED_ALPHA else 'not below'} {PAIRED_ALPHA:g}){tail}")
     return [AuditRow(claim.id, f"{claim.quantity}: difference in images at n = {n}, best-case exact McNemar p",
                      claimed=claim.claimed, reproduced=float(high), interval=(float(low), float(high)), verdict=verdict,
-                     why=why, data="arithmetic")]
+                     why=why, data="arithmetic", basis=ARITHMETIC)]
 
 
 # --------------------------------------------------------------------------- the data-free audit
@@ -572,6 +592,7 @@ def _pending_row(claim: Claim) -> AuditRow:
         why=f"needs data for check(s) {needs}; the data-free audit does not run them",
         data="none",
         claimed_interval=claim.interval,
+        basis=NO_BASIS,
     )
 
 
@@ -723,7 +744,7 @@ def _flat(row: AuditRow) -> dict:
 
 CSV_COLUMNS = [
     "claim_id", "quantity", "claimed", "claimed_interval_lo", "claimed_interval_hi", "reproduced",
-    "interval_lo", "interval_hi", "verdict", "why", "data", "synthetic",
+    "interval_lo", "interval_hi", "verdict", "why", "data", "synthetic", "basis", "hypothesis",
 ]
 
 MARKDOWN_PREFACE = """\

@@ -24,6 +24,7 @@ import pandas as pd
 from grasprepro.audit import (
     CONSISTENT,
     INCONSISTENT,
+    NO_BASIS,
     NOT_CHECKABLE,
     NOT_COMPARABLE,
     PAIRED_ALPHA,
@@ -59,7 +60,7 @@ def claim_matches(claim: Claim, spec: ModelSpec | None) -> bool:
 
 def _not_run(claim: Claim, what: str) -> AuditRow:
     return AuditRow(claim.id, claim.quantity, claim.claimed, None, None, NOT_CHECKABLE, f"{NOT_RUN}: {what}", "none",
-                    claim.interval)
+                    claim.interval, basis=NO_BASIS)
 
 
 def _dataset_label(group: dict, role: str = "eval") -> str:

@@ -24,7 +24,18 @@ from typing import Any, Callable, Iterable, Sequence
 import pandas as pd
 
 from grasprepro.atomic import atomic_path, write_text_atomic
-from grasprepro.audit import CONSISTENT, INCONSISTENT, NOT_COMPARABLE, AuditRow
+from grasprepro.audit import (
+    ARCHITECTURE,
+    ARITHMETIC,
+    BACK_SOLVED,
+    CONSISTENT,
+    INCONSISTENT,
+    MEASURED,
+    NO_BASIS,
+    NOT_COMPARABLE,
+    STATED_N,
+    AuditRow,
+)
 from grasprepro.audit_results import CLAIM_FORMATS, NOT_RUN, claim_matches, rows_of, spec_of
 from grasprepro.claims import Claim
 from grasprepro.models.spec import FAMILY_LABELS
@@ -212,7 +223,7 @@ def _verdict_summary(rows: Sequence[AuditRow]) -> str:
 def params_note(audit: Sequence[AuditRow], table: str) -> str:
     """What the audit found about the parameter counts this table's claims print."""
     prefix = {"table2": "t2.", "table3": "t3.", "table4": "t4."}[table]
-    rows = [r for r in rows_of(audit, prefix) if r.data == "architecture"]
+    rows = [r for r in rows_of(audit, prefix) if r.basis == ARCHITECTURE]
     found = "; ".join(f"{r.quantity}: {r.reproduced:,.0f} vs the printed {r.claimed:,.0f}, {r.verdict}" for r in rows)
     return ("Parameters: of the architecture at full width, as the paper counts them ('trained': the models this preset "
             f"trained). Audit ({', '.join(sorted({r.claim_id for r in rows}))}): {found}." if rows else
@@ -223,7 +234,7 @@ def timing_note(results: LoadedResults, claims: Sequence[Claim], audit: Sequence
     """The devices timed on, and what the audit found about this table's timing claims."""
     devices = sorted(set(results.timing["device_name"] + " (" + results.timing["device"] + ")")) if not results.timing.empty else []
     timing_ids = {c.id for c in claims if "timing" in c.checks and c.bound is None and c.table == table}
-    timing_rows = [r for r in audit if r.claim_id in timing_ids and r.data.startswith("timing")]
+    timing_rows = [r for r in audit if r.claim_id in timing_ids and r.basis == MEASURED]
     measured = f"measured on {', '.join(devices)}" if devices else "no timing in this preset"
     return (f"Time per image, median over repeats, {measured}, of the best-on-validation checkpoint on its dataset's own "
             "images: forward = the network alone (kernel time); pipeline = files to rectangles; public-code loop = the "
@@ -233,8 +244,8 @@ def timing_note(results: LoadedResults, claims: Sequence[Claim], audit: Sequence
 
 def simulation_note(audit: Sequence[AuditRow]) -> str:
     """What the audit found about Table 5's intervals (the Wilson rows at the stated n and back-solved)."""
-    stated = [r for r in rows_of(audit, "t5.sim.") if r.quantity.startswith("Wilson 95% interval at the stated")]
-    solved = [r for r in rows_of(audit, "t5.sim.") if r.quantity.startswith("Wilson 95% interval, n")]
+    stated = [r for r in rows_of(audit, "t5.sim.") if r.hypothesis == STATED_N]
+    solved = [r for r in rows_of(audit, "t5.sim.") if r.hypothesis == BACK_SOLVED]
     if not stated:
         return "Success rate = successful attempts over all attempts, with its Wilson 95% interval."
     ok = sum(r.verdict == CONSISTENT for r in stated)
@@ -508,7 +519,7 @@ def paired_table(audit: Sequence[AuditRow]) -> PaperTable:
     for r in audit:
         if not r.claim_id.endswith(".paired"):
             continue
-        kind = "" if r.data == "none" else "arithmetic" if r.data == "arithmetic" else REAL  # "none": not run, no data
+        kind = {NO_BASIS: "", ARITHMETIC: "arithmetic", MEASURED: REAL}[r.basis]  # none: not run, no data
         rows.append({"data": SYNTHETIC if r.synthetic else kind,
                      "status": RUN if r.reproduced is not None else NOT_RUN, "claim_id": r.claim_id, "quantity": r.quantity,
                      "difference_images": r.reproduced, "verdict": r.verdict, "why": r.why, "source": r.data})
