@@ -546,6 +546,9 @@ def test_notes_select_audit_rows_by_their_fields_not_their_wording(real, claims,
 def test_accuracy_note_names_the_metric_recorded_in_the_results(tmp_path, real, claims, free_rows):
     note = tables_of(real, claims, free_rows)["table2"].notes[0]
     assert "top-1 grasp, IoU > 0.25" in note and "within 30 degrees" in note
+    # the width target the checkpoints recorded (the fixture's runs: public), never the config's
+    assert "Width target (training.width_target): public = clip(length, 0, size/2) / (size/2)" in note
+    assert "scale150" not in note
     other = rf.write_preset(tmp_path, jacquard=False, multi=False, timing=False, simulation=False,
                             metric={"num_grasps": 3, "iou_threshold": 0.3, "max_angle_deg": 20.0})
     tables = tables_of(load_results(discover_inputs(other)), claims, free_rows)

@@ -212,7 +212,22 @@ def accuracy_note(results: LoadedResults) -> str:
             "same test images averaged). The paper's protocol reports the best-on-validation checkpoint scored on the "
             "fold that selected it; 'gap' = that minus the same checkpoint on the held-out test split (the selection "
             "bias). The centre baseline is one horizontal grasp at the crop's centre (the crop is centred on the "
-            "ground truth), its opening the median of the fold's training rectangles.")
+            f"ground truth), its opening the median of the fold's training rectangles. {width_target_note(results)}")
+
+
+WIDTH_TARGET_MEANINGS = {
+    "public": "clip(length, 0, size/2) / (size/2), as GR-ConvNet's data code trains it",
+    "scale150": "length / 150 (not the public code's: its post-processing's x150 then gives the opening in pixels)",
+}
+
+
+def width_target_note(results: LoadedResults) -> str:
+    """Which width target the trained models used (``training.width_target``, from each run's checkpoint)."""
+    used = sorted({str(w) for w in results.accuracy["width_target"] if isinstance(w, str) and w})
+    if not used:
+        return "Width target: no trained model in these results."
+    return "Width target (training.width_target): " + "; ".join(
+        f"{w} = {WIDTH_TARGET_MEANINGS.get(w, 'unknown setting')}" for w in used) + "."
 
 
 def _verdict_summary(rows: Sequence[AuditRow]) -> str:
