@@ -492,6 +492,7 @@ def table5(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[Audi
         Column("data", lambda r: r["data"]),
         Column("objects", _status_or(lambda r: fmt_count(r["objects"]))),
         Column("policy", lambda r: r.get("policy", "")),
+        Column("trained on", lambda r: "" if _missing(r.get("trained_on")) else str(r.get("trained_on") or "")),
         Column("trials", lambda r: fmt_count(r.get("trials"))),
         Column("attempts", lambda r: fmt_count(r.get("attempts"))),
         Column("successes", lambda r: fmt_count(r.get("successes"))),
