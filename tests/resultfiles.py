@@ -287,11 +287,12 @@ def policy_record(architecture: str, train: Dataset | None, model: str | None = 
     if architecture == "heuristic":
         return {"policy_source": "heuristic", "policy_architecture": "heuristic", "policy_spec": None,
                 "policy_scale": None,
-                "provenance": {"datasets": [], "weights": "none (geometric heuristic)", "synthetic": False}}
+                "provenance": {"datasets": [], "weights": "none (geometric heuristic)", "synthetic": False},
+                "runs": [provenance((), weights="none (geometric heuristic)").as_dict()]}
     spec = MODELS[model][0] if model else ModelSpec(architecture)
     prov = provenance((train.ref("train"),), weights=weights_of(model or architecture, train, 0, 0))
     return {"policy_source": "best.pt", "policy_architecture": spec.name, "policy_spec": spec.as_dict(),
-            "policy_scale": "metric", "provenance": prov.as_dict()}
+            "policy_scale": "metric", "provenance": prov.as_dict(), "runs": [prov.as_dict()]}
 
 
 def write_simulation(results: Path, policies: Mapping[str, dict], rows: Sequence[tuple] = SIM_ROWS) -> Path:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -10,6 +11,7 @@ import numpy as np
 import pandas as pd
 import pybullet as pb
 import pytest
+import torch
 
 from grasprepro import GraspReproError, scene
 from grasprepro.cli import main
@@ -194,6 +196,13 @@ def test_cli_runs_chunks_and_summarises_them(tmp_path):
     assert (tmp_path / "fig" / "heuristic_n1.png").stat().st_size > 1000
     # the policy's provenance: a heuristic, trained on nothing, not synthetic
     assert summary.loc[0, "policy_architecture"] == "heuristic" and not summary.loc[0, "prov_synthetic"]
+    # where the trials ran: the simulation run's own provenance block, carried into the summary
+    from grasprepro.provenance import Provenance, git_commit
+
+    run = Provenance.from_dict(json.loads((tmp_path / "n1_c0.setup.json").read_text())["run_provenance"])
+    assert run.device == "cpu" and run.torch_version == torch.__version__ and not run.datasets
+    assert summary.loc[0, "prov_device"] == "cpu" and summary.loc[0, "prov_torch"] == torch.__version__
+    assert summary.loc[0, "prov_commit"] == git_commit() == run.git_commit
     assert main(["simulate-summary", "--inputs", inputs[0], inputs[0], "--setups", *setups, "--out", str(summary_csv)]) == 2
 
 

@@ -631,5 +631,6 @@ def test_table5_rows_say_which_data_fed_each_policy(tmp_path, real, claims, free
     assert frame.groupby("policy")["data"].agg(set).to_dict() == {"grattnet-3-7": {"synthetic"}, "heuristic": {"none"}}
     heuristic = frame[frame["policy"] == "heuristic"]
     assert set(heuristic["weights"]) == {"none (geometric heuristic)"} and set(heuristic["trained_on"]) == {""}
+    assert set(frame["commit"]) == {rf.COMMIT} and set(frame["device"]) == {f"{rf.CPU_NAME} (cpu)"}  # where trials ran
     shown = tables_of(results, claims, free_rows)["table5"].display()
     assert set(shown.loc[frame["policy"] == "grattnet-3-7", "trained on"]) == {"cornell-synth[synthetic, 40 images]"}

@@ -48,7 +48,8 @@ ACCURACY_COLUMNS = (
 METRICS_COLUMNS = ("epoch", "train_loss", "val_loss", "val_accuracy", "val_correct", "val_n")
 SIMULATION_REQUIRED = ("policy", "n_objects", "trials", "attempts", "successes", "success_rate", "ci_low", "ci_high",
                        "trial_successes", "trial_success_rate", "slippage", "occlusion", "recognition",
-                       "policy_architecture", "policy_scale", "prov_synthetic", "prov_train_datasets", "prov_weights")
+                       "policy_architecture", "policy_scale", "prov_synthetic", "prov_train_datasets", "prov_weights",
+                       "prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit")
 TIMING_REQUIRED = ("model", "dataset", "spec", "forward_ms_median", "pipeline_ms_median", "gflop", "device", "dtype",
                    "images", "provenance")
 
@@ -314,7 +315,8 @@ def load_simulation(path: str | Path) -> pd.DataFrame:
     frame = _read_csv(path, SIMULATION_REQUIRED, "simulation summary")
     if frame.empty:
         raise GraspReproError(f"{path}: simulation summary has a header but no rows")
-    out = _texts(frame, ("policy", "policy_architecture", "policy_scale", "prov_train_datasets", "prov_weights"))
+    out = _texts(frame, ("policy", "policy_architecture", "policy_scale", "prov_train_datasets", "prov_weights",
+                         "prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit"))
     out["objects"] = _numbers(frame, path, "n_objects", integer=True, lo=1)
     for column in ("trials", "attempts", "successes", "trial_successes", "slippage", "occlusion", "recognition"):
         out[column] = _numbers(frame, path, column, integer=True, lo=0)

@@ -477,7 +477,9 @@ def table5(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[Audi
             rows.append({
                 "data": data_label(s["prov_synthetic"], s["prov_train_datasets"]), "status": RUN, "objects": s["objects"], "policy": s["policy"],
                 "policy_architecture": s["policy_architecture"], "policy_scale": s["policy_scale"],
-                "trained_on": s["prov_train_datasets"], "weights": s["prov_weights"], "trials": s["trials"],
+                "trained_on": s["prov_train_datasets"], "weights": s["prov_weights"],
+                "device": f"{s['prov_device_name']} ({s['prov_device']})", "torch": s["prov_torch"],
+                "commit": s["prov_commit"], "trials": s["trials"],
                 "attempts": s["attempts"], "successes": s["successes"], "trial_successes": s["trial_successes"],
                 "trial_success_rate_pct": 100.0 * s["trial_success_rate"], "success_rate_pct": s["success_rate_pct"],
                 "ci95_lo_pct": s["ci95_lo_pct"], "ci95_hi_pct": s["ci95_hi_pct"],

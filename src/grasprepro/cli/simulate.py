@@ -58,7 +58,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     from grasprepro.simulation.environment import setup_record
     from grasprepro.simulation.execute import ExecutionConfig
     from grasprepro.simulation.figure import trial_scene_figure
-    from grasprepro.simulation.policy import make_policy, policy_provenance
+    from grasprepro.simulation.policy import make_policy, policy_provenance, run_provenance
     from grasprepro.simulation.summary import attempts_path_for
     from grasprepro.simulation.trials import run_trials
 
@@ -76,7 +76,8 @@ def run_simulate(args: argparse.Namespace) -> int:
     setup_out = Path(args.setup_out) if args.setup_out else out.with_name(f"{out.stem}.setup.json")
     with atomic_path(attempts_out) as tmp:
         attempts.to_csv(tmp, index=False)
-    setup = {"policy": name, "policy_source": args.policy, **policy_provenance(args.policy, args.policy_scale),
+    described = policy_provenance(args.policy, args.policy_scale)
+    setup = {"policy": name, "policy_source": args.policy, **described, "run_provenance": run_provenance(described),
              "objects": args.objects, "seed": args.seed, "first_trial": args.first_trial, "trials": args.trials,
              **setup_record(camera, config)}
     write_text_atomic(setup_out, json.dumps(setup, indent=2) + "\n")

@@ -162,6 +162,15 @@ def make_policy(spec: str, scale: str = "metric") -> Policy:
     return load_checkpoint_policy(spec, scale)
 
 
+def run_provenance(policy: dict) -> dict:
+    """The simulation run's own provenance block: the policy's training data and weights, and where the trials ran
+    (this machine's CPU, torch, the harness's version and commit); the policy runs on the CPU."""
+    from grasprepro.provenance import DatasetRef, Provenance
+
+    datasets = [DatasetRef(**d) for d in policy["provenance"]["datasets"]]
+    return Provenance.here(datasets, weights=policy["provenance"]["weights"], device="cpu").as_dict()
+
+
 def policy_provenance(spec: str, scale: str) -> dict:
     """What a policy is, as recorded beside its trials: architecture, weights, training data, scale."""
     if spec == HEURISTIC:

@@ -29,7 +29,11 @@ SUMMARY_COLUMNS = [
     "attempts", "successes", "slippage", "occlusion", "recognition", "objects_lost",
     "success_rate", "ci_low", "ci_high",
     "policy_architecture", "policy_scale", "prov_synthetic", "prov_train_datasets", "prov_weights",
+    "prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit",
 ]
+#: The simulation run's own provenance (where the trials ran), from each chunk's ``run_provenance``.
+RUN_COLUMNS = {"prov_device": "device", "prov_device_name": "device_name", "prov_torch": "torch_version",
+               "prov_harness": "harness_version", "prov_commit": "git_commit"}
 
 
 def attempts_path_for(trials_csv: str | os.PathLike) -> Path:
@@ -93,14 +97,20 @@ def policy_records(setup_paths) -> dict[str, dict]:
             setup = json.loads(path.read_text())
         except (OSError, json.JSONDecodeError) as error:
             raise GraspReproError(f"{path}: cannot read the simulation setup ({error})") from None
-        missing = [k for k in ("policy", *keys) if k not in setup]
+        missing = [k for k in ("policy", *keys, "run_provenance") if k not in setup]
         if missing:
             raise GraspReproError(f"{path}: setup lacks {missing} (written by an older grasprepro?)")
         record = {k: setup[k] for k in keys}
-        known = records.setdefault(setup["policy"], record)
-        if known != record:
+        known = records.setdefault(setup["policy"], {**record, "runs": []})
+        if {k: known[k] for k in keys} != record:
             raise GraspReproError(f"{path}: policy {setup['policy']!r} differs from another chunk's (checkpoint or scale)")
+        known["runs"].append(setup["run_provenance"])
     return records
+
+
+def _run_columns(runs: list[dict]) -> dict:
+    """Where the chunks ran: each field's distinct values, joined (one value when every chunk ran alike)."""
+    return {column: "; ".join(sorted({str(run.get(key) or "") for run in runs})) for column, key in RUN_COLUMNS.items()}
 
 
 def _policy_columns(record: dict | None) -> dict:
@@ -111,7 +121,8 @@ def _policy_columns(record: dict | None) -> dict:
     trained_on = "; ".join(f"{d['name']}[{d['source']}, {d['images']} images]" for d in provenance["datasets"]
                            if d["role"] == "train")
     return {"policy_architecture": record["policy_architecture"], "policy_scale": record["policy_scale"] or "",
-            "prov_synthetic": synthetic, "prov_train_datasets": trained_on, "prov_weights": provenance["weights"]}
+            "prov_synthetic": synthetic, "prov_train_datasets": trained_on, "prov_weights": provenance["weights"],
+            **_run_columns(record.get("runs") or [])}
 
 
 def summarise(trials: pd.DataFrame, attempts: pd.DataFrame, records: dict[str, dict] | None = None) -> pd.DataFrame:
@@ -143,7 +154,7 @@ def _unrecorded(policy: str) -> dict:
         raise GraspReproError(f"policy {policy!r}: its provenance needs the chunks' setup JSONs")
     from grasprepro.simulation.policy import policy_provenance
 
-    return {"policy_source": "heuristic", **policy_provenance("heuristic", "metric")}
+    return {"policy_source": "heuristic", **policy_provenance("heuristic", "metric"), "runs": []}
 
 
 def summarise_files(trial_csvs, attempt_csvs=None, setups=None) -> pd.DataFrame:
