@@ -72,10 +72,13 @@ def test_ordered_split_is_the_public_codes_first_90_percent():
 @pytest.mark.parametrize(("block", "fragment"), [
     ({"mode": "ordered", "train_fraction": 0.9, "k": 5}, "one fold"),
     ({"mode": "ordered"}, "train_fraction"),
-    ({"mode": "image", "k": 1}, "k >= 2"),
-    ({"mode": "image", "k": 5, "train_fraction": 0.9}, "only for mode 'ordered'"),
+    ({"mode": "ordered", "train_fraction": 0.9, "seed": 3}, "does not shuffle"),
+    ({"mode": "image", "k": 1, "seed": 0, "test_fraction": 0.0}, "k >= 2"),
+    ({"mode": "image", "k": 5, "seed": 0, "test_fraction": 0.0, "train_fraction": 0.9}, "only for mode 'ordered'"),
     ({"mode": "random", "k": 5}, "mode"),
     ({"mode": "image", "k": 5, "folds": 5}, "unknown key"),
+    ({"mode": "object", "k": 5}, r"needs \['seed', 'test_fraction'\] \(no defaults\)"),
+    ({"mode": "image", "seed": 0, "test_fraction": 0.2}, r"needs \['k'\]"),
 ])
 def test_split_settings_errors_name_the_key(block, fragment):
     with pytest.raises(GraspReproError, match=fragment):

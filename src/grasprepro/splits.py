@@ -69,11 +69,21 @@ class SplitSettings:
 
     @classmethod
     def from_config(cls, name: str, block: Mapping[str, Any]) -> "SplitSettings":
+        """Strictly: k-fold modes state k, seed and test_fraction; 'ordered' states train_fraction and nothing it
+        would ignore (no seed: it does not shuffle). No key has a default."""
         known = {"mode", "k", "seed", "test_fraction", "train_fraction"}
         unknown = sorted(set(block) - known)
         if unknown or "mode" not in block:
             raise GraspReproError(f"config: splits.{name}: needs 'mode'; unknown key(s) {unknown}")
-        return cls(name, str(block["mode"]), int(block.get("k", 1)), int(block.get("seed", 0)),
+        if block["mode"] == "ordered":
+            if "seed" in block:
+                raise GraspReproError(f"config: splits.{name}.seed: mode 'ordered' does not shuffle; remove the seed")
+            return cls(name, "ordered", int(block.get("k", 1)), 0, float(block.get("test_fraction", 0.0)),
+                       None if block.get("train_fraction") is None else float(block["train_fraction"]))
+        missing = [k for k in ("k", "seed", "test_fraction") if k not in block]
+        if missing and block["mode"] in SPLIT_MODES:
+            raise GraspReproError(f"config: splits.{name}: mode {block['mode']!r} needs {missing} (no defaults)")
+        return cls(name, str(block["mode"]), int(block.get("k", 0)), int(block.get("seed", 0)),
                    float(block.get("test_fraction", 0.0)),
                    None if block.get("train_fraction") is None else float(block["train_fraction"]))
 
