@@ -388,6 +388,11 @@ def test_rows_say_real_or_synthetic_and_the_dataset_image_counts(real, claims, f
     cornell = t2.frame[t2.frame["eval_dataset"] == "cornell"]
     assert set(cornell["train_source"]) == {"download"} and set(cornell["eval_images"]) == {885}
     assert set(t2.frame.loc[t2.frame["eval_dataset"] == "jacquard", "eval_source"]) == {"manual"}
+    # each row names the weights, dtype and software it rests on (from the provenance blocks)
+    networks = t2.frame[t2.frame["model"] != BASELINE]
+    assert all(w.startswith("sha256:") for row in networks["weights"] for w in row.split("; "))
+    assert set(t2.frame.loc[t2.frame["model"] == BASELINE, "weights"]) == {"none (no network)"}
+    assert set(t2.frame["torch_versions"]) <= set(rf.TORCHES.values()) and set(t2.frame["harness_versions"]) == {"0.1.0"}
     multi = tables["table3_multi"]
     shown = multi.display().set_index(multi.frame["train_dataset"] + "/" + multi.frame["model"])
     assert set(zip(multi.frame["train_dataset"], multi.frame["data"])) == {("cornell", "real"), ("cornell-synth", "synthetic")}

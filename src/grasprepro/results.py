@@ -406,6 +406,10 @@ def accuracy_by_protocol(accuracy: pd.DataFrame) -> pd.DataFrame:
             runs=int(group[["fold", "seed"]].drop_duplicates().shape[0]),
             parameters_trained=int(first["parameters"]), parameters_full_width=int(first["parameters_full_width"]),
             devices="; ".join(sorted(set(group["prov_device_name"]))), commits="; ".join(sorted(set(group["prov_commit"]))),
+            weights="; ".join(sorted({str(w) for w in group["prov_weights"]})),
+            dtypes="; ".join(sorted({str(d) for d in group["prov_dtype"]})),
+            torch_versions="; ".join(sorted({str(t) for t in group["prov_torch"]})),
+            harness_versions="; ".join(sorted({str(h) for h in group["prov_harness"]})),
             metric=first["metric"],
         )
         for protocol, (checkpoint, part) in PROTOCOLS.items():

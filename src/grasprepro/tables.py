@@ -277,7 +277,9 @@ def _provenance_fields(group: dict) -> dict:
     return {"data": data_label(group["synthetic"]), "train_source": group["train_source"],
             "train_images": group["train_images"], "eval_source": group["eval_source"], "eval_images": group["eval_images"],
             "eval_crop_size": group["eval_crop_size"], "input_size": group["input_size"],
-            "width_target": group["width_target"], "devices": group["devices"], "commits": group["commits"]}
+            "width_target": group["width_target"], "devices": group["devices"], "commits": group["commits"],
+            "weights": group["weights"], "dtypes": group["dtypes"], "torch_versions": group["torch_versions"],
+            "harness_versions": group["harness_versions"]}
 
 
 ACCURACY_CSV_FIELDS = [f"{p}_{s}" for p in PROTOCOLS for s in ("mean_pct", "std_pct", "runs", "n", "ci95_lo_pct", "ci95_hi_pct")]
