@@ -36,7 +36,7 @@ models:
 training:
   width_mult: 0.25
   input_size: 96
-  epochs: 12
+  epochs: 10
   batches_per_epoch: 24
   batch_size: 8
   lr: 0.001
