@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 
 BASELINE = "centre-baseline"
 
@@ -37,14 +36,12 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.dataset_record import load_record
     from grasprepro.evaluation import MetricSettings, accuracy_summary, centre_baseline, median_opening
     from grasprepro.provenance import Provenance
-    from grasprepro.splits import ids_of, read_manifest, read_summary
+    from grasprepro.splits import ids_of, load_fold
     from grasprepro.training import load_samples
     from grasprepro.transforms import ViewSettings, prepare_example
 
     train_record = load_record(args.train_dataset)
-    split = read_summary(args.splits)["split"]
-    manifest_path = Path(args.splits) / f"fold{args.fold}.csv"
-    manifest = read_manifest(manifest_path)
+    split, manifest_path, manifest = load_fold(args.splits, args.fold)
     metric = MetricSettings.from_config(json_block(args.metric_json, "--metric-json"), "--metric-json")
     train_index = train_record.open()
     train_view = ViewSettings(train_record.crop_size, args.input_size)

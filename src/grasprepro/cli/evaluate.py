@@ -28,15 +28,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _images(args: argparse.Namespace, index, record) -> tuple[dict[str, list[str]], object]:
     """The image ids per part, and the evaluated dataset's provenance entry."""
     from grasprepro import GraspReproError
-    from grasprepro.splits import ids_of, read_manifest, read_summary
+    from grasprepro.splits import ids_of, load_fold
 
     if args.all_images:
         return {"test": index.ids}, record.ref("evaluate")
     if args.fold is None:
         raise GraspReproError("--splits needs --fold")
-    split = read_summary(args.splits)["split"]
-    manifest_path = Path(args.splits) / f"fold{args.fold}.csv"
-    manifest = read_manifest(manifest_path)
+    split, manifest_path, manifest = load_fold(args.splits, args.fold)
     parts = {s: ids_of(manifest, s) for s in ("val", "test") if ids_of(manifest, s)}
     return parts, record.ref("evaluate", split["name"], split["mode"], manifest_path)
 

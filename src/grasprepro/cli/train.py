@@ -27,22 +27,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from grasprepro.checkpoints import TrainedModel
     from grasprepro.cli._options import json_block, model_spec_from_args
     from grasprepro.dataset_record import load_record
     from grasprepro.evaluation import MetricSettings
     from grasprepro.postprocess import PostSettings
     from grasprepro.provenance import Provenance, RunIdentity
-    from grasprepro.splits import ids_of, read_manifest, read_summary
+    from grasprepro.splits import ids_of, load_fold
     from grasprepro.training import TrainSettings, load_samples, pick_device, train
     from grasprepro.transforms import ViewSettings
 
     record = load_record(args.dataset)
-    split = read_summary(args.splits)["split"]
-    manifest_path = Path(args.splits) / f"fold{args.fold}.csv"
-    manifest = read_manifest(manifest_path)
+    split, manifest_path, manifest = load_fold(args.splits, args.fold)
     settings = TrainSettings.from_recipe(json_block(args.recipe_json, "--recipe-json"), args.seed, args.threads)
     device = pick_device()
     trained = TrainedModel(
