@@ -394,9 +394,12 @@ def _count_problem(where: str, what: str, found: int, check: dict) -> str | None
 def _glob_problems(root: Path, check: dict, counts: bool = True) -> list[str]:
     kind = check.get("type", "file")
     matches = _glob(root, check["glob"], kind)
-    if not counts and not matches:
+    if counts:
+        problems = [_count_problem(str(root / check["glob"]), f"{kind}s", len(matches), check)]
+    elif not matches:
         return [f"{root / check['glob']}: no {kind}s at all"]
-    problems = [_count_problem(str(root / check["glob"]), f"{kind}s", len(matches), check) if counts else None]
+    else:
+        problems = []
     if check.get("companions"):
         problems.extend(_companion_problems(root, matches, check["companions"]))
     return [p for p in problems if p]

@@ -46,10 +46,11 @@ ACCURACY_COLUMNS = (
     "eval_crop_size", "input_size", "width_target", "min_distance", "metric", *PROV_COLUMNS,
 )
 METRICS_COLUMNS = ("epoch", "train_loss", "val_loss", "val_accuracy", "val_correct", "val_n")
-SIMULATION_REQUIRED = ("policy", "n_objects", "trials", "attempts", "successes", "success_rate", "ci_low", "ci_high",
+SIMULATION_TEXTS = ("policy", "policy_architecture", "policy_scale", "prov_train_datasets", "prov_weights",
+                    "prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit")
+SIMULATION_REQUIRED = ("n_objects", "trials", "attempts", "successes", "success_rate", "ci_low", "ci_high",
                        "trial_successes", "trial_success_rate", "slippage", "occlusion", "recognition",
-                       "policy_architecture", "policy_scale", "prov_synthetic", "prov_train_datasets", "prov_weights",
-                       "prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit")
+                       "prov_synthetic", *SIMULATION_TEXTS)
 TIMING_REQUIRED = ("model", "dataset", "spec", "forward_ms_median", "pipeline_ms_median", "gflop", "device", "dtype",
                    "images", "provenance")
 
@@ -315,8 +316,7 @@ def load_simulation(path: str | Path) -> pd.DataFrame:
     frame = _read_csv(path, SIMULATION_REQUIRED, "simulation summary")
     if frame.empty:
         raise GraspReproError(f"{path}: simulation summary has a header but no rows")
-    out = _texts(frame, ("policy", "policy_architecture", "policy_scale", "prov_train_datasets", "prov_weights",
-                         "prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit"))
+    out = _texts(frame, SIMULATION_TEXTS)
     out["objects"] = _numbers(frame, path, "n_objects", integer=True, lo=1)
     for column in ("trials", "attempts", "successes", "trial_successes", "slippage", "occlusion", "recognition"):
         out[column] = _numbers(frame, path, column, integer=True, lo=0)
@@ -390,6 +390,11 @@ def _protocol_rows(group: pd.DataFrame, checkpoint: str, part: str) -> pd.DataFr
     return group[(group["checkpoint"] == checkpoint) & (group["part"] == part)]
 
 
+def _distinct(values: pd.Series) -> str:
+    """A group's distinct values of one provenance column, sorted and joined ("a; b")."""
+    return "; ".join(sorted({str(v) for v in values}))
+
+
 def accuracy_by_protocol(accuracy: pd.DataFrame) -> pd.DataFrame:
     """One row per dataset pair × split × model with the four protocols side by side (percent), and its provenance."""
     rows = []
@@ -405,11 +410,9 @@ def accuracy_by_protocol(accuracy: pd.DataFrame) -> pd.DataFrame:
             input_size=int(first["input_size"]), width_target=first["width_target"],
             runs=int(group[["fold", "seed"]].drop_duplicates().shape[0]),
             parameters_trained=int(first["parameters"]), parameters_full_width=int(first["parameters_full_width"]),
-            devices="; ".join(sorted(set(group["prov_device_name"]))), commits="; ".join(sorted(set(group["prov_commit"]))),
-            weights="; ".join(sorted({str(w) for w in group["prov_weights"]})),
-            dtypes="; ".join(sorted({str(d) for d in group["prov_dtype"]})),
-            torch_versions="; ".join(sorted({str(t) for t in group["prov_torch"]})),
-            harness_versions="; ".join(sorted({str(h) for h in group["prov_harness"]})),
+            devices=_distinct(group["prov_device_name"]), commits=_distinct(group["prov_commit"]),
+            weights=_distinct(group["prov_weights"]), dtypes=_distinct(group["prov_dtype"]),
+            torch_versions=_distinct(group["prov_torch"]), harness_versions=_distinct(group["prov_harness"]),
             metric=first["metric"],
         )
         for protocol, (checkpoint, part) in PROTOCOLS.items():
