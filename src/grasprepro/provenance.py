@@ -3,8 +3,10 @@
 A :class:`Provenance` names, for each dataset used to train and to evaluate, its name,
 format, source (``synthetic`` | ``download`` | ``manual``), image count, split and the
 sha256 of its split manifest; the weights (``sha256:<hex>`` of the checkpoint, or
-``untrained``); the device, its name (CPU model or GPU name), the dtype; the torch
-version, the harness's version and git commit.
+``untrained``) and where they come from (``weights_origin``: ``trained_here`` | ``released`` |
+``untrained`` | ``none``, with ``weights_source`` naming a released file); the device, its name (CPU
+model or GPU name), the CPU's capability as torch reports it, the dtype and how it was chosen
+(``precision``); the torch version, the harness's version and git commit.
 
 Tables, figures and the audit decide "synthetic", "untrained" and "which device" from
 these fields only (:attr:`Provenance.synthetic`, :attr:`Provenance.trained`,
@@ -26,6 +28,9 @@ from typing import Any, Mapping
 from grasprepro import GraspReproError, __version__
 
 SOURCES = ("synthetic", "download", "manual")
+#: Where a result's weights come from: trained by this harness, released by someone else (imported),
+#: a freshly initialised network, or no network at all (the centre baseline, the heuristic policy).
+WEIGHTS_ORIGINS = ("trained_here", "released", "untrained", "none")
 ROLES = ("train", "evaluate", "images")
 UNTRAINED = "untrained"
 
@@ -79,6 +84,13 @@ def device_name(device: str) -> str:
     return cpu_name()
 
 
+def cpu_capability() -> str:
+    """The CPU's vector capability as torch dispatches to it (``AVX2``, ``AVX512``, ...)."""
+    import torch
+
+    return str(torch.backends.cpu.get_cpu_capability())
+
+
 def torch_version() -> str:
     import torch
 
@@ -121,12 +133,25 @@ class Provenance:
     torch_version: str = ""
     harness_version: str = __version__
     git_commit: str = "unknown"
+    weights_origin: str = ""  # one of WEIGHTS_ORIGINS; empty: derived from `weights`
+    weights_source: str = ""  # released weights: "<repository>@<commit>:<path> sha256:<hex>"
+    cpu_capability: str = ""  # torch.backends.cpu.get_cpu_capability() where the result was computed
+    precision: str = ""  # how `dtype` was chosen, e.g. "auto: float32 (AVX2: bf16 not native)"
+
+    def __post_init__(self) -> None:
+        if not self.weights_origin:
+            derived = ("untrained" if self.weights == UNTRAINED else
+                       "none" if str(self.weights).startswith("none") else "trained_here")
+            object.__setattr__(self, "weights_origin", derived)
+        if self.weights_origin not in WEIGHTS_ORIGINS:
+            raise GraspReproError(f"provenance: weights_origin must be one of {WEIGHTS_ORIGINS}, got {self.weights_origin!r}")
 
     @classmethod
-    def here(cls, datasets=(), weights: str = UNTRAINED, device: str = "cpu", dtype: str = "float32") -> "Provenance":
+    def here(cls, datasets=(), weights: str = UNTRAINED, device: str = "cpu", dtype: str = "float32",
+             precision: str = "", weights_origin: str = "", weights_source: str = "") -> "Provenance":
         """A block for a result computed now, on this machine."""
         return cls(tuple(datasets), weights, str(device).split(":")[0], device_name(device), dtype, torch_version(),
-                   __version__, git_commit())
+                   __version__, git_commit(), weights_origin, weights_source, cpu_capability(), precision)
 
     # -- what the tables and the audit decide from --
 
@@ -182,7 +207,9 @@ class Provenance:
         return {
             "prov_synthetic": self.synthetic, "prov_train_datasets": listing("train"),
             "prov_eval_datasets": listing("evaluate") or listing("images"), "prov_weights": self.weights,
-            "prov_device": self.device, "prov_device_name": self.device_name, "prov_dtype": self.dtype,
+            "prov_weights_origin": self.weights_origin, "prov_weights_source": self.weights_source,
+            "prov_device": self.device, "prov_device_name": self.device_name, "prov_cpu_capability": self.cpu_capability,
+            "prov_dtype": self.dtype, "prov_precision": self.precision,
             "prov_torch": self.torch_version, "prov_harness": self.harness_version, "prov_commit": self.git_commit,
         }
 
@@ -219,6 +246,6 @@ def empty_flat() -> dict:
 
 
 __all__ = [
-    "DatasetRef", "Provenance", "RunIdentity", "UNTRAINED", "SOURCES", "file_sha256", "weights_id", "git_commit",
+    "DatasetRef", "Provenance", "RunIdentity", "UNTRAINED", "SOURCES", "WEIGHTS_ORIGINS", "cpu_capability", "file_sha256", "weights_id", "git_commit",
     "cpu_name", "device_name", "provenance_json", "empty_flat",
 ]

@@ -36,8 +36,7 @@ BASELINE = "centre-baseline"
 BASELINE_ARCHITECTURE = "baseline"
 CHECKPOINTS = ("best", "last", "none")
 PARTS = ("val", "test")
-PROV_COLUMNS = ("prov_synthetic", "prov_train_datasets", "prov_eval_datasets", "prov_weights", "prov_device",
-                "prov_device_name", "prov_dtype", "prov_torch", "prov_harness", "prov_commit")
+PROV_COLUMNS = tuple(Provenance().flat())  # one owner: Provenance.flat
 ACCURACY_COLUMNS = (
     "train_dataset", "split", "split_mode", "fold", "seed", "model", "eval_dataset", "transfer",
     "architecture", "description", "model_spec", "parameters", "parameters_full_width",
