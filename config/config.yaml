@@ -40,8 +40,9 @@ training:
   batches_per_epoch: 24
   batch_size: 8
   lr: 0.001
+  lr_schedule: constant
   augment: true
-  bf16: false
+  bf16: auto                # bf16 only where the CPU runs it natively (AMX, AVX512-BF16)
   channels_last: false
   width_target: scale150    # min(opening / 150, 1), consistent with the x150 decoder (public: the paper's code)
   peak_distance: scaled     # 20 px at 224, scaled with the input (public: 20 px at any size)

@@ -36,8 +36,9 @@ training:
   batches_per_epoch: 25
   batch_size: 8
   lr: 0.001
+  lr_schedule: constant
   augment: true
-  bf16: true                # bf16 autocast: see the README for the float32 comparison on this machine
+  bf16: auto                # bf16 only where the CPU runs it natively (AMX, AVX512-BF16); float32 elsewhere
   channels_last: true
   width_target: scale150
   peak_distance: scaled

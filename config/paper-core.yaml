@@ -43,6 +43,7 @@ training:
   batches_per_epoch: 1000
   batch_size: 8
   lr: 0.001
+  lr_schedule: constant
   augment: true
   bf16: false
   channels_last: false

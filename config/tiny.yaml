@@ -22,6 +22,7 @@ training:
   batches_per_epoch: 3
   batch_size: 4
   lr: 0.001
+  lr_schedule: constant
   augment: true
   bf16: false
   channels_last: false

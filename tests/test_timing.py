@@ -178,7 +178,8 @@ CONFIG_TARGETS = {"max_overhead_percent": 10, "min_speedup_vs_reference": 3, "mi
 
 
 def test_bench_records_every_row(tmp_path) -> None:
-    result = bench(BenchSettings(**TINY, targets=TimingTargets.from_config(CONFIG_TARGETS, "paper_tables/claims.yaml")))
+    result = bench(BenchSettings(**TINY, fast_emulated=True,  # the bf16 rows on any CPU (a tiny network: cheap)
+                                 targets=TimingTargets.from_config(CONFIG_TARGETS, "paper_tables/claims.yaml")))
     for key in REQUIRED_KEYS:
         assert key in result
     assert result["device"] == "cpu" and result["dtype"] == "float32" and result["input_size"] == 32
@@ -189,7 +190,7 @@ def test_bench_records_every_row(tmp_path) -> None:
     for row in ("forward", "pipeline", "reference_pipeline", "fast_forward", "fast_pipeline"):
         stats = result["stats"][row]
         assert stats["n"] == 2
-        assert 0 < stats["min_ms"] <= stats["median_ms"] <= stats["p90_ms"] <= stats["p99_ms"] <= stats["max_ms"]
+        assert 0 < stats["min_ms"] <= stats["p10_ms"] <= stats["median_ms"] <= stats["p90_ms"] <= stats["p99_ms"] <= stats["max_ms"]
         assert result[f"{row}_ms_median"] == stats["median_ms"]
     assert result["gflop"] > 0 and result["forward_gflops"] > 0
     assert set(result["stages_ms_median"]) == {"read", "prepare", "forward", "decode"}
@@ -204,6 +205,71 @@ def test_bench_records_every_row(tmp_path) -> None:
     assert 0.0 <= result["other_processes_cpu_percent"] <= 100.0 and result["steal_cpu_percent"] >= 0.0
     write_json(result, tmp_path / "out" / "bench.json")
     assert json.loads((tmp_path / "out" / "bench.json").read_text())["gflop"] == result["gflop"]
+
+
+@pytest.mark.parametrize("native", [False, True])
+def test_bench_times_the_bf16_path_only_where_bf16_is_native(monkeypatch, native: bool) -> None:
+    import grasprepro.timing as timing
+    from grasprepro.precision import Bf16Support
+
+    support = Bf16Support("cpu", "AVX512" if native else "AVX2", "amx" if native else "none", 0.5 if native else None,
+                          native, "mocked: native" if native else "mocked: emulated")
+    monkeypatch.setattr(timing, "bf16_support", lambda device: support)
+    result = bench(BenchSettings(**{**TINY, "repeats": 1, "warmup": 0}, profile=False, reference=False))
+    assert result["bf16_support"]["native"] is native
+    assert ("fast_pipeline_ms_median" in result) is native
+    if native:
+        assert "fast_skipped" not in result and "fast path bfloat16" in result["provenance"]["precision"]
+    else:
+        assert "mocked: emulated" in result["fast_skipped"] and "fast_forward" not in result["stats"]
+        assert "fast path skipped" in result["provenance"]["precision"]
+    assert result["provenance"]["cpu_capability"] == str(torch.backends.cpu.get_cpu_capability())
+
+
+def consistent_result(**changes) -> dict:
+    """A bench result's figures that agree with each other (hand-made), with `changes` applied."""
+    result = {"forward_ms_median": 30.0, "pipeline_ms_median": 40.0, "fast_forward_ms_median": 10.0,
+              "fast_pipeline_ms_median": 15.0,
+              "stages_ms_median": {"read": 4.0, "prepare": 3.0, "forward": 30.0, "decode": 3.0}}
+    return {**result, **changes}
+
+
+def test_timing_problems_pass_a_consistent_result() -> None:
+    from grasprepro.timing import timing_problems
+
+    assert timing_problems(consistent_result()) == []
+    assert timing_problems(consistent_result(fast_forward_ms_median=None)) == []  # a skipped row is no contradiction
+    assert timing_problems(consistent_result(forward_ms_median=43.0)) == []  # within the 10% noise allowance
+
+
+@pytest.mark.parametrize("changes, words", [
+    ({"forward_ms_median": 118.3, "pipeline_ms_median": 39.9}, "forward median 118.3 ms exceeds the pipeline median 39.9"),
+    ({"fast_forward_ms_median": 17.0}, "fast_forward median 17.0 ms exceeds the fast_pipeline"),
+    ({"stages_ms_median": {"read": 1.0, "prepare": 1.0, "forward": 45.0, "decode": 1.0}}, "stage forward median 45.0 ms"),
+    ({"stages_ms_median": {"read": 1.0, "prepare": 1.0, "forward": 20.0, "decode": 1.0}}, "the stages add up to 23.0 ms"),
+    ({"stages_ms_median": {"read": 20.0, "prepare": 10.0, "forward": 30.0, "decode": 5.0}}, "the stages add up to 65.0 ms"),
+])
+def test_timing_problems_name_each_contradiction(changes: dict, words: str) -> None:
+    from grasprepro.timing import timing_problems
+
+    problems = timing_problems(consistent_result(**changes))
+    assert len(problems) == 1 and words in problems[0]
+
+
+def test_an_invalid_timing_is_flagged_in_the_summary_and_in_the_tables_row(tmp_path) -> None:
+    from grasprepro.cli.bench import summary_lines
+    from grasprepro.results import load_timing
+    from grasprepro.timing import timing_problems
+
+    result = bench(BenchSettings(**{**TINY, "repeats": 1, "warmup": 0}, profile=False, fast=False))
+    assert result["valid"] is (result["invalid_reasons"] == [])
+    result["forward_ms_median"] = result["pipeline_ms_median"] * 3
+    result["invalid_reasons"] = timing_problems(result)
+    result["valid"] = False
+    assert summary_lines(result)[0].startswith("INVALID timing") and "load average" in summary_lines(result)[0]
+    write_json(result, tmp_path / "t.json")
+    row = load_timing([tmp_path / "t.json"]).iloc[0]
+    assert not row["valid"] and "exceeds the pipeline median" in row["invalid_reasons"]
 
 
 def test_bench_without_targets_checks_none() -> None:
@@ -254,7 +320,7 @@ def test_cli_bench_writes_json(tmp_path, capsys) -> None:
     assert code == 0
     data = json.loads(out.read_text())
     assert all(key in data for key in REQUIRED_KEYS) and data["spec"]["kernels"] == [3, 7]
-    assert "reference-style pipeline" in capsys.readouterr().out
+    assert "re-implemented public evaluation loop" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize(

@@ -127,3 +127,60 @@ def test_trained_model_beats_untrained_and_centre_baseline(data, tmp_path):
     print(f"held-out accuracy: trained {trained_acc:.2f}, untrained {acc(untrained):.2f}, centre {baseline:.2f}")
     assert trained_acc > acc(untrained)
     assert trained_acc > baseline
+
+
+def test_onecycle_schedule_warms_up_then_anneals_and_resumes_exactly(data, tmp_path, monkeypatch):
+    """The one-cycle rate rises over the first 10% of steps, falls to near zero, and survives an interruption."""
+    from grasprepro.training import make_scheduler
+
+    settings = TrainSettings(epochs=3, batches_per_epoch=4, batch_size=4, seed=5, lr=1e-3, lr_schedule="onecycle")
+    optimizer = torch.optim.Adam(SPEC.spec.build().parameters(), lr=settings.lr)
+    scheduler = make_scheduler(optimizer, settings)
+    rates = []
+    for _ in range(settings.total_steps):
+        rates.append(optimizer.param_groups[0]["lr"])
+        optimizer.step()
+        scheduler.step()
+    assert rates[0] == pytest.approx(1e-3 / 25) and max(rates) == pytest.approx(1e-3, rel=0.05)
+    assert int(np.argmax(rates)) <= 2 and rates[-1] < 1e-4
+    assert make_scheduler(optimizer, replace(settings, lr_schedule="constant")) is None
+
+    train_s, val_s, _ = data
+    train(SPEC, train_s, val_s, settings, tmp_path / "full", METRIC, progress=False)
+    crashed = tmp_path / "crashed"
+    import grasprepro.training as training
+
+    real_validate, calls = training.validate, []
+
+    def crash_in_epoch_2(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise RuntimeError("killed")
+        return real_validate(*args, **kwargs)
+
+    monkeypatch.setattr(training, "validate", crash_in_epoch_2)
+    with pytest.raises(RuntimeError, match="killed"):
+        train(SPEC, train_s, val_s, settings, crashed, METRIC, progress=False)
+    monkeypatch.setattr(training, "validate", real_validate)
+    saved = load_checkpoint(crashed / "progress" / "last.pt")
+    assert saved["epoch"] == 1 and saved["scheduler"] is not None and saved["settings"]["lr_schedule"] == "onecycle"
+    train(SPEC, train_s, val_s, settings, crashed, METRIC, progress=False)  # resumes mid-schedule
+    assert (tmp_path / "full" / "metrics.csv").read_bytes() == (crashed / "metrics.csv").read_bytes()
+    wa = torch.load(tmp_path / "full" / "last.pt", weights_only=True)["model"]
+    wb = torch.load(crashed / "last.pt", weights_only=True)["model"]
+    assert all(torch.equal(wa[k], wb[k]) for k in wa)
+
+
+def test_a_onecycle_run_cannot_be_extended_with_more_epochs(data, tmp_path):
+    train_s, val_s, _ = data
+    settings = TrainSettings(epochs=1, batches_per_epoch=2, batch_size=2, lr_schedule="onecycle")
+    train(SPEC, train_s, val_s, settings, tmp_path, METRIC, progress=False)
+    with pytest.raises(GraspReproError, match="other settings"):
+        train(SPEC, train_s, val_s, replace(settings, epochs=2), tmp_path, METRIC, progress=False)
+
+
+@pytest.mark.parametrize("field, value, words", [("lr_schedule", "cosine", "lr_schedule must be one of"),
+                                                 ("bf16", "auto", "resolved to true or false")])
+def test_settings_refuse_an_unknown_schedule_and_an_unresolved_bf16(field, value, words):
+    with pytest.raises(GraspReproError, match=words):
+        TrainSettings(**{field: value})

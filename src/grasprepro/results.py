@@ -294,6 +294,7 @@ def load_timing(paths: Sequence[str | Path]) -> pd.DataFrame:
             "images_count": images[0].images if images else 0,
             "image_shape": "x".join(str(v) for v in data["images"].get("shape", [])),
             "crop_size": data.get("crop_size"), "input_size": data.get("input_size"),
+            "valid": bool(data.get("valid", True)), "invalid_reasons": "; ".join(data.get("invalid_reasons", [])),
         }
         for key in ("forward_ms_median", "pipeline_ms_median", "gflop"):
             row[key] = _finite_number(data[key], path, key)

@@ -42,6 +42,7 @@ from grasprepro.models.spec import FAMILY_LABELS
 from grasprepro.results import BASELINE_ARCHITECTURE, PROTOCOLS, LoadedResults
 
 RUN = "run"
+INVALID = "invalid timing"  # the bench's figures contradicted each other (timing.timing_problems)
 SYNTHETIC = "synthetic"
 REAL = "real"
 NO_DATA = "none"  # a row that no dataset fed: the geometric heuristic's simulation trials
@@ -382,6 +383,8 @@ def _timing_fields(results: LoadedResults, dataset: str, model: str) -> dict:
     if match.empty:
         return {"timing_status": NOT_RUN}
     row = match.iloc[0]
+    if not row["valid"]:
+        return {"timing_status": INVALID, "timing_invalid_reasons": row["invalid_reasons"]}
     return {"timing_status": RUN, "timing_device": f"{row['device_name']} ({row['device']}, {row['dtype']})",
             "timing_weights": row["weights"], "forward_ms": row["forward_ms_median"], "pipeline_ms": row["pipeline_ms_median"],
             "reference_pipeline_ms": row["reference_pipeline_ms_median"], "gflop": row["gflop"]}
@@ -410,6 +413,8 @@ def comparison_table(results: LoadedResults, claims: Sequence[Claim], audit: Seq
         def render(r: dict) -> str:
             if r.get("timing_status") == NOT_RUN:
                 return NOT_RUN if say_not_run and r.get("parameters_full_width") else ""
+            if r.get("timing_status") == INVALID:
+                return INVALID if say_not_run else ""
             return fmt_number(r.get(key))
         return render
 

@@ -11,12 +11,20 @@ rows so that a slow spell of the machine hits all rows alike; median / p90 / p99
 * ``reference_pipeline``: the reference-style pipeline of :mod:`grasprepro.reference_pipeline`
   (skimage filters and ``peak_local_max``, float64, per-image round trips), same model, float32;
 * ``fast_forward`` / ``fast_pipeline``: the optimised path (bf16 autocast, channels_last,
-  fused layers), with its top-grasp agreement with the float32 pipeline;
-* ``stages``: the pipeline split into read / prepare / forward / decode, to see where time goes;
+  fused layers), with its top-grasp agreement with the float32 pipeline; timed only where bf16
+  is native (:func:`grasprepro.precision.bf16_support`), else skipped with the reason
+  (``fast_skipped``) unless asked for on an emulated CPU;
+* ``stages``: the pipeline split into read / prepare / forward / decode, to see where time goes
+  (taken in the same round-robin as the other rows);
 * ``operators``: torch profiler's per-operator self time for the forward pass.
 
 FLOPs per forward come from ``torch.utils.flop_counter`` (a multiply-add counts 2);
 achieved GFLOP/s are set beside a measured ceiling (a large matrix product in the same dtype).
+
+A timing checks itself (:func:`timing_problems`): a part longer than the whole it belongs to
+(a forward pass or a stage longer than its pipeline), or stages that do not add up to their
+pipeline, make the result ``valid: false`` with the reasons and the load the run saw; the
+tables and the audit do not use such a result.
 
 What is timed is recorded as provenance: the workflow times a trained checkpoint (its sha256)
 on its evaluated dataset's own images (the dataset record: name, source, image count) at that
@@ -53,6 +61,7 @@ from grasprepro.inference import DTYPES, GraspPredictor, load_image_pair, prepar
 from grasprepro.metrics import grasp_correct
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
+from grasprepro.precision import bf16_support
 from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance, cpu_name
 from grasprepro.reference_pipeline import reference_predict_files
 from grasprepro.transforms import ViewSettings
@@ -66,12 +75,12 @@ ImagePair = tuple[Path | None, Path]
 
 
 def summarize(samples_ms: Sequence[float]) -> dict:
-    """n, median, p90, p99, min, max and mean of timings in milliseconds."""
+    """n, median, p10, p90, p99, min, max and mean of timings in milliseconds."""
     values = np.asarray(samples_ms, dtype=np.float64)
     if values.size == 0:
         raise ValueError("no timing samples")
-    p50, p90, p99 = np.percentile(values, [50, 90, 99])
-    return {"n": int(values.size), "median_ms": float(p50), "p90_ms": float(p90), "p99_ms": float(p99),
+    p10, p50, p90, p99 = np.percentile(values, [10, 50, 90, 99])
+    return {"n": int(values.size), "median_ms": float(p50), "p10_ms": float(p10), "p90_ms": float(p90), "p99_ms": float(p99),
             "min_ms": float(values.min()), "max_ms": float(values.max()), "mean_ms": float(values.mean())}
 
 
@@ -168,17 +177,14 @@ def time_calls(run: Callable[[Path | None, Path], list[GraspRectangle]], pairs: 
     return run_interleaved({"run": files_timer(run, pairs, device)}, warmup, repeats)["run"]
 
 
-def time_pipeline(predictor: GraspPredictor, pairs: Sequence[ImagePair], warmup: int = 3, repeats: int = 20,
-                  num_grasps: int = 1) -> tuple[list[float], list[list[GraspRectangle]]]:
-    """Milliseconds from the image files on disk to grasp rectangles in native image coordinates."""
-    return run_interleaved({"pipeline": pipeline_timer(predictor, pairs, num_grasps)}, warmup, repeats)["pipeline"]
+STAGES = ("read", "prepare", "forward", "decode")
 
 
-def time_stages(predictor: GraspPredictor, pairs: Sequence[ImagePair], warmup: int = 2, repeats: int = 20) -> dict[str, list[float]]:
-    """The pipeline split into its stages, milliseconds per image each: read, prepare, forward, decode."""
-    stages: dict[str, list[float]] = {"read": [], "prepare": [], "forward": [], "decode": []}
+def stages_timer(predictor: GraspPredictor, pairs: Sequence[ImagePair]) -> Timer:
+    """A timer of the pipeline split into its stages: returns the total and, as its result, ms per stage."""
     needs_rgb = predictor.spec.channels != "depth"
-    for i in range(warmup + repeats):
+
+    def sample(i: int) -> tuple[float, object]:
         rgb_path, depth_path = pairs[i % len(pairs)]
         marks = [time.perf_counter()]
         rgb, depth = load_image_pair(rgb_path if needs_rgb else None, depth_path)
@@ -190,10 +196,14 @@ def time_stages(predictor: GraspPredictor, pairs: Sequence[ImagePair], warmup: i
         marks.append(time.perf_counter())
         predictor.decode((q[0], c[0], s[0], w[0]), view)
         marks.append(time.perf_counter())
-        if i >= warmup:
-            for name, t0, t1 in zip(stages, marks, marks[1:]):
-                stages[name].append((t1 - t0) * 1000.0)
-    return stages
+        per_stage = {name: (t1 - t0) * 1000.0 for name, t0, t1 in zip(STAGES, marks, marks[1:])}
+        return (marks[-1] - marks[0]) * 1000.0, per_stage
+    return sample
+
+
+def stage_samples(results: list[dict[str, float]]) -> dict[str, list[float]]:
+    """Per-stage milliseconds from a stages timer's results."""
+    return {name: [r[name] for r in results] for name in STAGES}
 
 
 def profile_operators(predictor: GraspPredictor, x_batch: np.ndarray, repeats: int = 3, top: int = 12) -> list[dict]:
@@ -492,6 +502,7 @@ class BenchSettings:
     threads: int | None = None
     profile: bool = True
     fast: bool = True
+    fast_emulated: bool = False  # time the bf16 fast path even where bf16 is emulated (slow)
     reference: bool = True
     ceiling_size: int = 2048  # side of the matrix product that measures the GFLOP/s ceiling
     label: str | None = None  # the name written as "model" (the config's model key); default the architecture
@@ -606,12 +617,16 @@ def bench(settings: BenchSettings) -> dict:
             calibrate_batchnorm(timed.model, _calibration_batch(timed, pairs)).eval()
         with CpuShare() as share:
             result = _bench_rows(settings, device, timed, pairs, source)
+    fast_note = f"fast path {result['fast_settings']['dtype']}" if "fast_settings" in result else \
+        f"fast path skipped: {result['fast_skipped']}"
     provenance = Provenance.here(timed.train_datasets + (images_ref,), weights=timed.weights, device=str(device),
-                                 dtype=settings.dtype)
+                                 dtype=settings.dtype, precision=f"main rows {settings.dtype} (asked for); {fast_note}")
     result["provenance"] = provenance.as_dict()
     result["dataset"] = record.name if record is not None else None
     result["other_processes_cpu_percent"] = share.other_percent
     result["steal_cpu_percent"] = share.steal_percent
+    result["invalid_reasons"] = timing_problems(result)
+    result["valid"] = not result["invalid_reasons"]
     return result
 
 
@@ -646,15 +661,24 @@ def _bench_rows(settings: BenchSettings, device: torch.device, timed: TimedModel
         "images": source,
         "gflop": gflop,
     }
-    fast = GraspPredictor(model, spec, view, timed.post, device, dtype="bfloat16", channels_last=True, fuse=True) \
-        if settings.fast else None
-    timers = {"forward": forward_timer(base, x_batch), "pipeline": pipeline_timer(base, pairs)}
+    support = bf16_support(device.type)
+    result["bf16_support"] = support.as_dict()
+    fast = None
+    if not settings.fast:
+        result["fast_skipped"] = "not asked for (--no-fast)"
+    elif not support.native and not settings.fast_emulated:
+        result["fast_skipped"] = f"bf16 is not native here ({support.reason}); --fast-emulated times it anyway"
+    else:
+        fast = GraspPredictor(model, spec, view, timed.post, device, dtype="bfloat16", channels_last=True, fuse=True)
+    timers = {"forward": forward_timer(base, x_batch), "pipeline": pipeline_timer(base, pairs),
+              "stages": stages_timer(base, pairs)}
     if settings.reference:
         timers["reference_pipeline"] = reference_timer(model.to(device).eval(), spec, view, device, pairs)
     if fast is not None:
         timers["fast_forward"] = forward_timer(fast, x_batch)
         timers["fast_pipeline"] = pipeline_timer(fast, pairs)
     measured = run_interleaved(timers, warmup, repeats)
+    stage_results = measured.pop("stages")[1]
     stats = {name: summarize(ms) for name, (ms, _) in measured.items()}
     grasps = {name: results for name, (_, results) in measured.items()}
     result["stats"] = stats
@@ -663,7 +687,7 @@ def _bench_rows(settings: BenchSettings, device: torch.device, timed: TimedModel
     result |= _derived_figures(stats, grasps, gflop)
     if fast is not None:
         result["fast_settings"] = fast.describe()
-    stages = {name: summarize(values) for name, values in time_stages(base, pairs, min(warmup, 2), repeats).items()}
+    stages = {name: summarize(values) for name, values in stage_samples(stage_results).items()}
     result["stages_ms_median"] = {name: row["median_ms"] for name, row in stages.items()}
     result["stats"]["stages"] = stages
     ceiling_dtypes = ["float32"] + (["bfloat16"] if settings.fast or settings.dtype == "bfloat16" else [])
@@ -707,7 +731,37 @@ def _derived_figures(stats: dict[str, dict], grasps: dict[str, list], gflop: flo
 
 
 def _ms_keys(stats: dict) -> dict:
-    return {"median": stats["median_ms"], "p90": stats["p90_ms"], "p99": stats["p99_ms"], "min": stats["min_ms"]}
+    return {"median": stats["median_ms"], "p10": stats["p10_ms"], "p90": stats["p90_ms"], "p99": stats["p99_ms"],
+            "min": stats["min_ms"]}
+
+
+#: A part's median may exceed its whole's by this factor before it counts as a contradiction (noise).
+PART_TOLERANCE = 1.10
+#: The stages must add up to the pipeline's median within this factor either way.
+STAGE_SUM_TOLERANCE = 1.5
+
+
+def timing_problems(result: dict) -> list[str]:
+    """Where a bench result contradicts itself (an empty list: it does not).
+
+    A forward pass is part of its pipeline, so its median cannot exceed the pipeline's (beyond
+    :data:`PART_TOLERANCE`, for noise); each stage is part of the pipeline too; and the stages,
+    timed in the same round-robin, must add up to the pipeline within :data:`STAGE_SUM_TOLERANCE`.
+    """
+    problems = []
+    for forward, pipeline in (("forward", "pipeline"), ("fast_forward", "fast_pipeline")):
+        f, p = result.get(f"{forward}_ms_median"), result.get(f"{pipeline}_ms_median")
+        if f is not None and p is not None and f > p * PART_TOLERANCE:
+            problems.append(f"{forward} median {f:.1f} ms exceeds the {pipeline} median {p:.1f} ms it is part of")
+    pipeline = result["pipeline_ms_median"]
+    stages = result.get("stages_ms_median", {})
+    for name, ms in stages.items():
+        if ms > pipeline * PART_TOLERANCE:
+            problems.append(f"stage {name} median {ms:.1f} ms exceeds the pipeline median {pipeline:.1f} ms")
+    total = sum(stages.values())
+    if stages and not pipeline / STAGE_SUM_TOLERANCE <= total <= pipeline * STAGE_SUM_TOLERANCE:
+        problems.append(f"the stages add up to {total:.1f} ms against a pipeline median of {pipeline:.1f} ms")
+    return problems
 
 
 def check_targets(result: dict, targets: TimingTargets | None) -> dict:

@@ -3,6 +3,10 @@
 Adam (lr from config), smooth-L1 on each of the four maps summed, ``epochs`` ×
 ``batches_per_epoch`` batches of ``batch_size`` training crops with the rotation and
 zoom augmentation; the width target is encoded as the config's ``width_target`` says.
+The learning rate is constant (``lr_schedule: constant``, the public recipe) or follows
+torch's one-cycle schedule over all steps (``onecycle``: warm-up over the first 10% of steps
+from lr/25 to lr, then cosine annealing to lr/25e4; Adam's betas are left alone).
+``bf16`` is resolved before training (``auto`` by :func:`grasprepro.precision.choose_bf16`).
 After each epoch the validation split is scored with the rectangle metric of the config's
 ``evaluation`` block on un-augmented crops, through the same predictor and decoder as every
 later evaluation (the public code augments its validation set at random; we do not).
@@ -43,7 +47,10 @@ OUTPUTS = ("best.pt", "last.pt", "metrics.csv")
 PROGRESS = "progress"
 #: Keys of the config's ``training`` block that are the recipe (the others: width_mult goes to the
 #: model spec, input_size to the view, peak_distance to the decoder, resources to the scheduler).
-RECIPE_KEYS = ("epochs", "batches_per_epoch", "batch_size", "lr", "augment", "bf16", "channels_last", "width_target")
+RECIPE_KEYS = ("epochs", "batches_per_epoch", "batch_size", "lr", "lr_schedule", "augment", "bf16", "channels_last",
+               "width_target")
+#: Values of the recipe's ``lr_schedule``.
+LR_SCHEDULES = ("constant", "onecycle")
 
 
 @dataclass(frozen=True)
@@ -54,6 +61,7 @@ class TrainSettings:
     batches_per_epoch: int = 1000
     batch_size: int = 8
     lr: float = 1e-3
+    lr_schedule: str = "constant"
     augment: bool = True
     bf16: bool = False
     channels_last: bool = False
@@ -64,21 +72,38 @@ class TrainSettings:
     def __post_init__(self) -> None:
         if self.width_target not in WIDTH_TARGETS:
             raise GraspReproError(f"width_target must be one of {WIDTH_TARGETS}, got {self.width_target!r}")
+        if self.lr_schedule not in LR_SCHEDULES:
+            raise GraspReproError(f"lr_schedule must be one of {LR_SCHEDULES}, got {self.lr_schedule!r}")
+        if not isinstance(self.bf16, bool):
+            raise GraspReproError(f"bf16 must be resolved to true or false before training (got {self.bf16!r}; "
+                                  "grasprepro.precision.choose_bf16 resolves 'auto')")
 
     @classmethod
     def from_recipe(cls, recipe: dict, seed: int, threads: int, where: str = "--recipe") -> "TrainSettings":
-        """Settings from the recipe keys of the config's training block (each must be given)."""
+        """Settings from the recipe keys of the config's training block (each must be given; bf16 resolved)."""
         unknown = sorted(set(recipe) - set(RECIPE_KEYS))
         missing = [k for k in RECIPE_KEYS if k not in recipe]
         if unknown or missing:
             raise GraspReproError(f"{where}: expected keys {list(RECIPE_KEYS)} (unknown {unknown}, missing {missing})")
         return cls(int(recipe["epochs"]), int(recipe["batches_per_epoch"]), int(recipe["batch_size"]), float(recipe["lr"]),
-                   bool(recipe["augment"]), bool(recipe["bf16"]), bool(recipe["channels_last"]), str(recipe["width_target"]),
-                   seed, threads)
+                   str(recipe["lr_schedule"]), bool(recipe["augment"]), recipe["bf16"], bool(recipe["channels_last"]),
+                   str(recipe["width_target"]), seed, threads)
+
+    @property
+    def total_steps(self) -> int:
+        return self.epochs * self.batches_per_epoch
 
     @property
     def memory_format(self) -> torch.memory_format:
         return torch.channels_last if self.channels_last else torch.contiguous_format
+
+
+def make_scheduler(optimizer: torch.optim.Optimizer, settings: TrainSettings) -> torch.optim.lr_scheduler.LRScheduler | None:
+    """The recipe's learning-rate schedule, stepped once per batch (None: constant)."""
+    if settings.lr_schedule == "constant":
+        return None
+    return torch.optim.lr_scheduler.OneCycleLR(optimizer, max_lr=settings.lr, total_steps=settings.total_steps,
+                                               pct_start=0.1, cycle_momentum=False)
 
 
 def pick_device() -> str:
@@ -122,7 +147,7 @@ def validate(model: torch.nn.Module, trained: TrainedModel, examples: list[Examp
 
 
 def train_step(model: torch.nn.Module, optimizer: torch.optim.Optimizer, x: torch.Tensor, y: torch.Tensor,
-               settings: TrainSettings, device: str) -> float:
+               settings: TrainSettings, device: str, scheduler: torch.optim.lr_scheduler.LRScheduler | None = None) -> float:
     """One optimisation step on a batch (bf16 autocast and channels-last as the settings say); returns the loss."""
     x = x.to(device).contiguous(memory_format=settings.memory_format)
     y = y.to(device)
@@ -131,6 +156,8 @@ def train_step(model: torch.nn.Module, optimizer: torch.optim.Optimizer, x: torc
     optimizer.zero_grad()
     loss.backward()
     optimizer.step()
+    if scheduler is not None:
+        scheduler.step()
     return float(loss.item())
 
 
@@ -148,8 +175,8 @@ def _resume_source(out: Path) -> Path | None:
 
 
 def _resume(out: Path, model: torch.nn.Module, optimizer: torch.optim.Optimizer, trained: TrainedModel,
-            settings: TrainSettings) -> tuple[int, list[dict], float]:
-    """Restore model, optimizer, RNG and metrics; returns (next epoch, metric rows so far, best accuracy)."""
+            settings: TrainSettings, scheduler: torch.optim.lr_scheduler.LRScheduler | None) -> tuple[int, list[dict], float]:
+    """Restore model, optimizer, schedule, RNG and metrics; returns (next epoch, metric rows so far, best accuracy)."""
     source = _resume_source(out)
     if source is None:
         return 1, [], -math.inf
@@ -163,6 +190,8 @@ def _resume(out: Path, model: torch.nn.Module, optimizer: torch.optim.Optimizer,
         raise GraspReproError(f"{last}: checkpoint was trained with other settings {data.get('settings')}; remove it to start over")
     model.load_state_dict(data["model"])
     optimizer.load_state_dict(data["optimizer"])
+    if scheduler is not None:
+        scheduler.load_state_dict(data["scheduler"])
     torch.set_rng_state(data["torch_rng"])
     if torch.cuda.is_available() and data.get("cuda_rng") is not None:
         torch.cuda.set_rng_state_all(data["cuda_rng"])
@@ -178,9 +207,11 @@ def _resume(out: Path, model: torch.nn.Module, optimizer: torch.optim.Optimizer,
 
 
 def _resumable_settings(settings: TrainSettings) -> dict:
-    """The settings a resumed run must share with the checkpoint (all but the number of epochs and threads)."""
+    """The settings a resumed run must share with the checkpoint: all but the threads, and the number of epochs
+    unless the schedule spans them (a finished constant-rate run can be extended; a one-cycle run cannot)."""
     values = asdict(settings)
-    values.pop("epochs")
+    if settings.lr_schedule == "constant":
+        values.pop("epochs")
     values.pop("threads")
     return values
 
@@ -213,7 +244,8 @@ def train(trained: TrainedModel, train_samples: list[GraspSample], val_samples: 
     device = pick_device()
     model = trained.spec.build().to(device).to(memory_format=settings.memory_format)
     optimizer = torch.optim.Adam(model.parameters(), lr=settings.lr)
-    start, rows, best = _resume(out, model, optimizer, trained, settings)
+    scheduler = make_scheduler(optimizer, settings)
+    start, rows, best = _resume(out, model, optimizer, trained, settings, scheduler)
     work = out / PROGRESS
     work.mkdir(exist_ok=True)
     val_examples = validation_examples(val_samples, trained)
@@ -231,7 +263,7 @@ def train(trained: TrainedModel, train_samples: list[GraspSample], val_samples: 
             batches = tqdm(batches, desc=f"epoch {epoch}/{settings.epochs}", leave=False)
         for b in batches:
             x, y = make_batch(train_samples, order[b * settings.batch_size : (b + 1) * settings.batch_size], trained, rng, settings.augment)
-            losses.append(train_step(model, optimizer, x, y, settings, device))
+            losses.append(train_step(model, optimizer, x, y, settings, device, scheduler))
         per_image, val_loss = validate(model, trained, val_examples, metric, settings, device)
         accuracy = float(per_image["correct"].mean())
         rows.append({
@@ -242,6 +274,7 @@ def train(trained: TrainedModel, train_samples: list[GraspSample], val_samples: 
             best = accuracy
             save_checkpoint(work / "best.pt", trained, model, epoch=epoch)
         save_checkpoint(work / "last.pt", trained, model, epoch=epoch, optimizer=optimizer.state_dict(),
+                        scheduler=scheduler.state_dict() if scheduler is not None else None,
                         torch_rng=torch.get_rng_state(), settings=_resumable_settings(settings),
                         cuda_rng=torch.cuda.get_rng_state_all() if device == "cuda" else None)
         _write_metrics(rows, work / "metrics.csv")

@@ -6,6 +6,7 @@ import os
 
 from grasprepro.download import load_manifest
 from grasprepro.models.spec import ModelSpec
+from grasprepro.training import RECIPE_KEYS
 from grasprepro.workflow import ConfigReader, json_arg
 
 C = ConfigReader(config)
@@ -108,8 +109,7 @@ def model_spec(key):
 
 
 def recipe_json():
-    return json_arg({k: C.get("training", k) for k in ("epochs", "batches_per_epoch", "batch_size", "lr", "augment",
-                                                        "bf16", "channels_last", "width_target")})
+    return json_arg({k: C.get("training", k) for k in RECIPE_KEYS})
 
 
 def metric_json():

@@ -75,8 +75,8 @@ properties:
   training:
     type: object
     additionalProperties: false
-    required: [width_mult, input_size, epochs, batches_per_epoch, batch_size, lr, augment, bf16, channels_last,
-               width_target, peak_distance, resources]
+    required: [width_mult, input_size, epochs, batches_per_epoch, batch_size, lr, lr_schedule, augment, bf16,
+               channels_last, width_target, peak_distance, resources]
     properties:
       width_mult: {type: number, exclusiveMinimum: 0}
       input_size: {type: integer, minimum: 32}
@@ -84,8 +84,9 @@ properties:
       batches_per_epoch: {type: integer, minimum: 1}
       batch_size: {type: integer, minimum: 1}
       lr: {type: number, exclusiveMinimum: 0}
+      lr_schedule: {enum: [constant, onecycle]}
       augment: {type: boolean}
-      bf16: {type: boolean}
+      bf16: {enum: [auto, true, false]}
       channels_last: {type: boolean}
       width_target: {enum: [public, scale150]}
       peak_distance: {enum: [public, scaled]}

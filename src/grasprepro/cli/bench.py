@@ -51,6 +51,7 @@ def settings_from_args(args: argparse.Namespace):
         threads=None if args.threads is None else positive_int("--threads", args.threads),
         profile=not args.no_profile,
         fast=not args.no_fast,
+        fast_emulated=args.fast_emulated,
         reference=not args.no_reference,
         ceiling_size=positive_int("--ceiling-size", args.ceiling_size, 16),
         label=args.label,
@@ -62,21 +63,26 @@ def summary_lines(result: dict) -> list[str]:
     """A short human-readable summary of a bench result."""
     images = result["images"]
     where = images.get("dataset") or images["source"]
-    lines = [f"{result['description']} ({result['weights'][:19]}) on {result['device_name']} ({result['device']}, "
+    lines = [] if result["valid"] else [
+        "INVALID timing, not used by the tables or the audit: " + "; ".join(result["invalid_reasons"])
+        + f" (load average {result['load_average_before']:.1f} before, {result['load_average_after']:.1f} after)"]
+    lines += [f"{result['description']} ({result['weights'][:19]}) on {result['device_name']} ({result['device']}, "
              f"{result['threads']} threads, torch {result['torch_version']}), crop {result['crop_size']} -> input "
              f"{result['input_size']}x{result['input_size']}, {result['repeats']} repeats, images: {where} "
              f"({images['source']}, {images['shape'][1]}x{images['shape'][0]})",
-             f"  GFLOP/forward {result['gflop']:.2f}; forward {result['forward_ms_median']:.1f} ms "
-             f"({result['forward_gflops']:.0f} GFLOP/s); pipeline {result['pipeline_ms_median']:.1f} ms "
-             f"(overhead {result['overhead_percent_of_forward']:.1f}% of forward)"]
+             f"  GFLOP/forward {result['gflop']:.2f}; forward {_spread(result, 'forward')} "
+             f"({result['forward_gflops']:.0f} GFLOP/s); pipeline {_spread(result, 'pipeline')} "
+             f"(overhead {result['overhead_percent_of_forward']:.1f}% of forward); median [p10-p90]"]
     if "reference_pipeline_ms_median" in result:
-        lines.append(f"  reference-style pipeline {result['reference_pipeline_ms_median']:.1f} ms "
+        lines.append(f"  re-implemented public evaluation loop {_spread(result, 'reference_pipeline')} "
                      f"(ours {result['speedup_vs_reference']:.2f}x faster)")
     if "fast_pipeline_ms_median" in result:
-        lines.append(f"  fast path (bf16, channels_last, fused): forward {result['fast_forward_ms_median']:.1f} ms "
-                     f"({result['fast_forward_gflops']:.0f} GFLOP/s), pipeline {result['fast_pipeline_ms_median']:.1f} ms, "
+        lines.append(f"  fast path (bf16, channels_last, fused): forward {_spread(result, 'fast_forward')} "
+                     f"({result['fast_forward_gflops']:.0f} GFLOP/s), pipeline {_spread(result, 'fast_pipeline')}, "
                      f"top-grasp agreement with fp32 {100 * result['fast_top_grasp_agreement']:.0f}% "
                      f"({result['fast_top_grasp_images_with_grasps']} of {result['repeats']} images with a grasp)")
+    if "fast_skipped" in result:
+        lines.append(f"  fast path skipped: {result['fast_skipped']}")
     lines.append("  stages (ms): " + ", ".join(f"{k} {v:.2f}" for k, v in result["stages_ms_median"].items()))
     if result.get("other_processes_cpu_percent") is not None:
         steal = result.get("steal_cpu_percent") or 0.0
@@ -86,6 +92,11 @@ def summary_lines(result: dict) -> list[str]:
     lines.append("  targets: " + (", ".join(f"{k} {v['target']:g}: {v['met']}" for k, v in result["targets"].items())
                                   or "none given (--targets-json)"))
     return lines
+
+
+def _spread(result: dict, row: str) -> str:
+    """A row's median with its p10-p90 spread, in ms."""
+    return (f"{result[f'{row}_ms_median']:.1f} ms [{result[f'{row}_ms_p10']:.1f}-{result[f'{row}_ms_p90']:.1f}]")
 
 
 def run_bench(args: argparse.Namespace) -> int:
@@ -123,6 +134,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--ceiling-size", default="2048", help="side of the matrix product that measures the GFLOP/s ceiling")
     parser.add_argument("--no-profile", action="store_true", help="skip the per-operator profile")
     parser.add_argument("--no-fast", action="store_true", help="skip the optimised (bf16) path")
+    parser.add_argument("--fast-emulated", action="store_true",
+                        help="time the bf16 path even where bf16 is emulated (about 20x slower than float32 there)")
     parser.add_argument("--no-reference", action="store_true", help="skip the reference-style pipeline")
     parser.add_argument("--label", default=None, help="name written as the JSON's 'model' (the config's model key)")
     parser.add_argument("--out", required=True, help="JSON file to write")

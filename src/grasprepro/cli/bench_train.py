@@ -1,7 +1,10 @@
-"""`grasprepro bench-train`: training throughput (samples/s) in float32 and bf16, with and without channels-last.
+"""`grasprepro bench-train`: training throughput (samples/s and GFLOP/s) per precision and memory format.
 
 One run on this machine, printed (and written as JSON): the figures that choose a preset's
-``training.bf16`` / ``training.channels_last``. A benchmark, never a test assertion.
+``training.bf16`` / ``training.channels_last``, set beside a measured float32 matrix-product
+ceiling at the same thread count. bf16 rows run only where :func:`grasprepro.precision.bf16_support`
+finds bf16 native (elsewhere they are listed as skipped, with the reason) unless
+``--include-emulated`` asks for them. A benchmark, never a test assertion.
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ from grasprepro.cli._options import add_model_options
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser("bench-train", help="training samples/s: float32 against bf16 (and channels-last)",
+    p = subparsers.add_parser("bench-train", help="training samples/s and GFLOP/s: float32 against bf16 (and channels-last)",
                               description=__doc__.splitlines()[0])
     p.add_argument("--dataset", required=True, help="dataset record JSON whose images to train on")
     add_model_options(p)
@@ -23,41 +26,72 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--warmup", type=int, default=3)
     p.add_argument("--images", type=int, default=40, help="images loaded to draw batches from")
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--include-emulated", action="store_true", help="time bf16 rows even where bf16 is emulated (slow)")
     p.add_argument("--out", default=None, help="also write the figures as JSON")
     p.set_defaults(func=run)
 
 
+#: (label, bf16, channels_last) of each row.
 SETTINGS = (("float32", False, False), ("float32, channels-last", False, True), ("bf16", True, False),
             ("bf16, channels-last", True, True))
 
 
 def run(args: argparse.Namespace) -> int:
+    import torch
+
     from grasprepro.atomic import write_text_atomic
     from grasprepro.checkpoints import TrainedModel
     from grasprepro.cli._options import model_spec_from_args
     from grasprepro.dataset_record import load_record
     from grasprepro.postprocess import PostSettings
-    from grasprepro.provenance import Provenance, cpu_name
-    from grasprepro.training import TrainSettings, training_throughput
+    from grasprepro.precision import bf16_support, choose_bf16
+    from grasprepro.provenance import Provenance, cpu_capability, cpu_name
+    from grasprepro.timing import count_gflop, matmul_ceiling_gflops
+    from grasprepro.training import TrainSettings, pick_device, training_throughput
     from grasprepro.transforms import ViewSettings
 
     record = load_record(args.dataset)
     index = record.open()
     samples = [index.load(i) for i in index.ids[: args.images]]
-    trained = TrainedModel(model_spec_from_args(args), ViewSettings(record.crop_size, args.input_size),
+    spec = model_spec_from_args(args)
+    trained = TrainedModel(spec, ViewSettings(record.crop_size, args.input_size),
                            PostSettings.for_input(args.input_size, "scaled"), "scale150", Provenance())
+    device = pick_device()
+    torch.set_num_threads(args.threads)
+    support = bf16_support(device)
+    auto = choose_bf16("auto", device, support=support)
+    forward_gflop = count_gflop(spec.build().eval(), torch.zeros(1, 1 if spec.channels == "depth" else 4, args.input_size, args.input_size))
+    train_gflop = 3.0 * forward_gflop  # forward + backward (about twice the forward) per sample
+    ceiling = matmul_ceiling_gflops(torch.device(device), torch.float32)
+    print(f"{spec.label}, width x{spec.width_mult:g}, input {args.input_size}, batch {args.batch_size}, {args.threads} "
+          f"threads, {cpu_name()} (capability {cpu_capability()}); bf16: {support.reason}; auto chooses {auto.dtype}. "
+          f"Training {train_gflop:.2f} GFLOP/sample (3x forward); float32 matrix-product ceiling {ceiling:.0f} GFLOP/s",
+          flush=True)
     rows = []
     for label, bf16, channels_last in SETTINGS:
+        if bf16 and not support.native and not args.include_emulated:
+            rows.append({"setting": label, "skipped": f"bf16 not native here: {support.reason}"})
+            print(f"{label:24s} skipped: bf16 is not native on this CPU (--include-emulated times it)", flush=True)
+            continue
         settings = TrainSettings(batch_size=args.batch_size, bf16=bf16, channels_last=channels_last, threads=args.threads)
-        row = {"setting": label, **training_throughput(trained, samples, settings, args.steps, args.warmup)}
+        row = {"setting": label, "auto_choice": bf16 == auto.bf16,
+               **training_throughput(trained, samples, settings, args.steps, args.warmup)}
+        row["step_gflops"] = row["step_samples_per_s"] * train_gflop
+        row["step_fraction_of_fp32_ceiling"] = row["step_gflops"] / ceiling
         rows.append(row)
         print(f"{label:24s} {row['samples_per_s']:7.1f} samples/s (training loop)   "
-              f"{row['step_samples_per_s']:7.1f} samples/s (optimisation steps only)", flush=True)
+              f"{row['step_samples_per_s']:7.1f} samples/s (optimisation steps only) = {row['step_gflops']:6.1f} GFLOP/s "
+              f"({100 * row['step_fraction_of_fp32_ceiling']:.0f}% of the float32 ceiling)", flush=True)
     base = rows[0]["samples_per_s"]
-    print(f"{trained.spec.label}, width x{trained.spec.width_mult:g}, crop {record.crop_size} -> {args.input_size}, batch "
-          f"{args.batch_size}, {args.threads} threads, {cpu_name()}: " +
-          ", ".join(f"{r['setting']} {r['samples_per_s'] / base:.2f}x" for r in rows[1:]) + " of float32")
+    timed = [r for r in rows[1:] if "samples_per_s" in r]
+    if timed:
+        print("relative to float32: " + ", ".join(f"{r['setting']} {r['samples_per_s'] / base:.2f}x" for r in timed))
     if args.out:
-        write_text_atomic(args.out, json.dumps({"model_spec": trained.spec.as_dict(), "dataset": record.name,
-                                                "input_size": args.input_size, "cpu": cpu_name(), "rows": rows}, indent=2) + "\n")
+        write_text_atomic(args.out, json.dumps({
+            "model_spec": spec.as_dict(), "dataset": record.name, "dataset_source": record.source,
+            "input_size": args.input_size, "batch_size": args.batch_size, "threads": args.threads,
+            "cpu": cpu_name(), "cpu_capability": cpu_capability(), "bf16_support": support.as_dict(),
+            "auto_precision": auto.describe(), "forward_gflop_per_sample": forward_gflop,
+            "train_gflop_per_sample": train_gflop, "matmul_ceiling_gflops_float32": ceiling, "rows": rows,
+        }, indent=2) + "\n")
     return 0

@@ -16,7 +16,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--model-key", required=True, help="the model's name in the config (recorded in the checkpoint)")
     add_model_options(p)
     p.add_argument("--recipe-json", required=True, help="the recipe as JSON: epochs, batches_per_epoch, batch_size, lr, "
-                   "augment, bf16, width_target (public | scale150)")
+                   "lr_schedule, augment, bf16 (auto | true | false), channels_last, width_target (public | scale150)")
     p.add_argument("--input-size", type=int, required=True, help="network input side in pixels")
     p.add_argument("--peak-distance", choices=("public", "scaled"), required=True,
                    help="decoder peak distance: public = 20 px at any size, scaled = 20 * input / 224")
@@ -32,6 +32,7 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.dataset_record import load_record
     from grasprepro.evaluation import MetricSettings
     from grasprepro.postprocess import PostSettings
+    from grasprepro.precision import choose_bf16
     from grasprepro.provenance import Provenance, RunIdentity
     from grasprepro.splits import ids_of, load_fold
     from grasprepro.training import TrainSettings, load_samples, pick_device, train
@@ -39,15 +40,18 @@ def run(args: argparse.Namespace) -> int:
 
     record = load_record(args.dataset)
     split, manifest_path, manifest = load_fold(args.splits, args.fold)
-    settings = TrainSettings.from_recipe(json_block(args.recipe_json, "--recipe-json"), args.seed, args.threads)
+    recipe = json_block(args.recipe_json, "--recipe-json")
     device = pick_device()
+    precision = choose_bf16(recipe.get("bf16"), device, "--recipe-json bf16")
+    settings = TrainSettings.from_recipe({**recipe, "bf16": precision.bf16}, args.seed, args.threads)
+    print(f"precision: {precision.describe()}", flush=True)
     trained = TrainedModel(
         spec=model_spec_from_args(args),
         view=ViewSettings(record.crop_size, args.input_size, record.crop_metres()),
         post=PostSettings.for_input(args.input_size, args.peak_distance),
         width_target=settings.width_target,
         provenance=Provenance.here([record.ref("train", split["name"], split["mode"], manifest_path)], weights="(this checkpoint)",
-                                   device=device, dtype="bfloat16" if settings.bf16 else "float32"),
+                                   device=device, dtype=precision.dtype, precision=precision.describe()),
         identity=RunIdentity(record.name, split["name"], split["mode"], args.fold, args.seed, args.model_key),
     )
     metric = MetricSettings.from_config(json_block(args.metric_json, "--metric-json"), "--metric-json")

@@ -1,0 +1,141 @@
+"""Which compute precision to use: bf16 only where the device runs it natively.
+
+On a CPU, PyTorch runs bf16 convolutions natively only with AMX or AVX512-BF16; elsewhere
+(an AVX2-only CPU, or an AMX CPU limited with ``ATEN_CPU_CAPABILITY=avx2`` and
+``ONEDNN_MAX_CPU_ISA=AVX2``) it emulates them, about 20x slower than float32. The config's
+``training.bf16`` (and the timing bench's fast path) therefore takes ``auto``: bf16 when
+:func:`bf16_support` finds it native — the CPU flags torch reports *and*, where they
+claim bf16, a short measured probe (a convolution in float32 against the same under bf16
+autocast) agree — else float32.
+An explicit ``true`` is kept on any CPU, with a warning that states the measured slowdown.
+
+The choice is recorded as provenance (``precision``, ``cpu_capability``) and in the bench output.
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+import time
+from dataclasses import asdict, dataclass
+
+import torch
+
+from grasprepro import GraspReproError
+
+#: Values of the config's ``training.bf16``.
+BF16_SETTINGS = ("auto", True, False)
+#: bf16 counts as native only when the probe's bf16 convolution is faster than float32's.
+NATIVE_MAX_RATIO = 1.0
+
+
+@dataclass(frozen=True)
+class Bf16Support:
+    """Whether a device runs bf16 natively, and the evidence: CPU flags, capability, probe."""
+
+    device: str
+    capability: str  # torch.backends.cpu.get_cpu_capability() (CPU) or the GPU's name
+    flags: str  # the bf16 instruction sets torch reports ("amx", "avx512_bf16", "none"; "cuda" on a GPU)
+    probe_ratio: float | None  # bf16 time / float32 time of the probe convolution (None: not probed)
+    native: bool
+    reason: str
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def cpu_bf16_flags() -> str:
+    """The bf16 instruction sets torch reports for this CPU: ``amx``, ``avx512_bf16`` or ``none``."""
+    if torch.cpu._is_amx_tile_supported():
+        return "amx"
+    if torch.cpu._is_avx512_bf16_supported():
+        return "avx512_bf16"
+    return "none"
+
+
+def probe_ratio(device: str = "cpu", repeats: int = 3) -> float:
+    """Measured bf16-autocast time over float32 time of one small convolution (best of `repeats` each)."""
+    conv = torch.nn.Conv2d(32, 32, 3, padding=1).to(device).eval()
+    x = torch.randn(1, 32, 64, 64, device=device)  # small convolutions hide the emulation
+
+    def best(bf16: bool) -> float:
+        times = []
+        with torch.inference_mode(), torch.autocast(device, dtype=torch.bfloat16, enabled=bf16):
+            conv(x)  # warm-up (kernel selection)
+            for _ in range(repeats):
+                if device == "cuda":
+                    torch.cuda.synchronize()
+                began = time.perf_counter()
+                conv(x)
+                if device == "cuda":
+                    torch.cuda.synchronize()
+                times.append(time.perf_counter() - began)
+        return min(times)
+
+    return best(True) / best(False)
+
+
+@functools.lru_cache(maxsize=None)
+def bf16_support(device: str = "cpu") -> Bf16Support:
+    """Does `device` (``cpu`` | ``cuda``) run bf16 natively? Flags first, then the measured probe (cached)."""
+    device = str(device).split(":")[0]
+    if device == "cuda":
+        native = bool(torch.cuda.is_available() and torch.cuda.is_bf16_supported())
+        name = torch.cuda.get_device_name() if torch.cuda.is_available() else "no CUDA device"
+        return Bf16Support("cuda", name, "cuda", None, native,
+                           "the GPU supports bf16" if native else "the GPU lacks bf16 support")
+    capability = str(torch.backends.cpu.get_cpu_capability())
+    flags = cpu_bf16_flags()
+    if flags == "none":  # no native bf16 to confirm: no probe needed
+        return Bf16Support("cpu", capability, flags, None, False,
+                           f"CPU capability {capability} has neither AMX nor AVX512-BF16: bf16 is emulated")
+    ratio = probe_ratio("cpu")
+    if ratio > NATIVE_MAX_RATIO:
+        native, reason = False, (f"CPU reports {flags} but the probe ran bf16 {ratio:.1f}x the float32 time "
+                                 f"(capability {capability}; limited by ATEN_CPU_CAPABILITY/ONEDNN_MAX_CPU_ISA?)")
+    else:
+        native, reason = True, f"CPU has {flags} (capability {capability}); the probe ran bf16 at {ratio:.2f}x the float32 time"
+    return Bf16Support("cpu", capability, flags, ratio, native, reason)
+
+
+@dataclass(frozen=True)
+class PrecisionChoice:
+    """The precision chosen for one job: what was asked, what is used, and why."""
+
+    requested: str  # "auto" | "true" | "false"
+    bf16: bool
+    reason: str
+
+    @property
+    def dtype(self) -> str:
+        return "bfloat16" if self.bf16 else "float32"
+
+    def describe(self) -> str:
+        """One line for provenance, e.g. ``auto: float32 (CPU capability AVX2 ...)``."""
+        return f"{self.requested}: {self.dtype} ({self.reason})"
+
+
+def parse_bf16_setting(value: object, where: str = "training.bf16") -> str:
+    """The setting as ``auto`` | ``true`` | ``false``; anything else is an error naming `where`."""
+    if value is True or value is False:
+        return "true" if value else "false"
+    if value == "auto":
+        return "auto"
+    raise GraspReproError(f"{where}: expected true, false or auto, got {value!r}")
+
+
+def choose_bf16(setting: object, device: str = "cpu", where: str = "training.bf16",
+                support: Bf16Support | None = None) -> PrecisionChoice:
+    """Resolve a bf16 setting on `device`: ``auto`` follows :func:`bf16_support`; ``true`` is kept (warned when emulated)."""
+    requested = parse_bf16_setting(setting, where)
+    if requested == "false":
+        return PrecisionChoice(requested, False, "float32 asked for")
+    support = support or bf16_support(device)
+    if requested == "auto":
+        return PrecisionChoice(requested, support.native, support.reason)
+    if not support.native:
+        ratio = support.probe_ratio if support.probe_ratio is not None else probe_ratio(support.device)
+        slowdown = f"{ratio:.0f}x the float32 time in a probe convolution"
+        print(f"warning: {where}: bf16 asked for on a device without native bf16 ({support.reason}); "
+              f"it runs emulated, {slowdown}", file=sys.stderr, flush=True)
+    return PrecisionChoice(requested, True, "bf16 asked for; " + support.reason)
