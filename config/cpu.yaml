@@ -32,14 +32,16 @@ models:
 training:
   width_mult: 0.5
   input_size: 128
-  epochs: 100
-  batches_per_epoch: 25
+  # 20 x 40 batches of 8 = 6,400 samples with a one-cycle rate (7898bd1's recipe: 20,000 at a constant rate): on a
+  # 2 GHz AVX2-only EPYC the float32 trainings take most of the 90 minutes (README, "What the CPU preset shows")
+  epochs: 20
+  batches_per_epoch: 40
   batch_size: 8
   lr: 0.001
-  lr_schedule: constant
+  lr_schedule: onecycle
   augment: true
   bf16: auto                # bf16 only where the CPU runs it natively (AMX, AVX512-BF16); float32 elsewhere
-  channels_last: true
+  channels_last: true       # float32 too: 1.15-1.29x the samples/s on AVX2 (docs/cpu-avx2/bench_train_*.json)
   width_target: scale150
   peak_distance: scaled
   resources: {threads: 1, gpu: 0, mem_mb: 4000, runtime: 120}

@@ -28,6 +28,7 @@ import shutil
 import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 import pandas as pd
@@ -285,33 +286,45 @@ def train(trained: TrainedModel, train_samples: list[GraspSample], val_samples: 
     return pd.DataFrame(rows, columns=METRIC_COLUMNS)
 
 
-def training_throughput(trained: TrainedModel, samples: list[GraspSample], settings: TrainSettings, steps: int = 20,
-                        warmup: int = 3) -> dict:
-    """Samples per second of the training loop under `settings` (one run; a benchmark, never a test assertion).
+def training_throughput(trained: TrainedModel, samples: list[GraspSample], settings: Sequence[TrainSettings],
+                        steps: int = 20, warmup: int = 3) -> list[dict]:
+    """Samples per second of the training loop under each of `settings`, timed round-robin (a benchmark, never a test
+    assertion): step 1 of every setting, then step 2 of every setting, ..., so that load drift hits all alike.
 
-    ``samples_per_s``: batches made (crop, augment, targets) and optimisation steps, as in :func:`train`;
-    ``step_samples_per_s``: the optimisation steps alone, on batches made beforehand.
+    Per setting: ``step_samples_per_s``, the optimisation steps alone on batches made beforehand;
+    ``batch_s_per_step``, the time to make one batch (crop, augment, targets, as in :func:`train`);
+    ``samples_per_s``, the whole loop (a batch made, then a step).
     """
     import time
 
-    torch.set_num_threads(settings.threads)
-    torch.manual_seed(settings.seed)
     device = pick_device()
-    model = trained.spec.build().to(device).to(memory_format=settings.memory_format).train()
-    optimizer = torch.optim.Adam(model.parameters(), lr=settings.lr)
-    rng = np.random.default_rng(settings.seed)
-    picks = [rng.integers(len(samples), size=settings.batch_size) for _ in range(warmup + steps)]
-    batches = [make_batch(samples, p, trained, rng, settings.augment) for p in picks]
-    for x, y in batches[:warmup]:
-        train_step(model, optimizer, x, y, settings, device)
-    began = time.perf_counter()
-    for x, y in batches[warmup:]:
-        train_step(model, optimizer, x, y, settings, device)
-    step_seconds = time.perf_counter() - began
-    began = time.perf_counter()
+    torch.set_num_threads(settings[0].threads)
+    rng = np.random.default_rng(settings[0].seed)
+    picks = [rng.integers(len(samples), size=settings[0].batch_size) for _ in range(warmup + steps)]
+    batches = [make_batch(samples, p, trained, rng, settings[0].augment) for p in picks]
+    runs = []
+    for one in settings:
+        torch.manual_seed(one.seed)
+        model = trained.spec.build().to(device).to(memory_format=one.memory_format).train()
+        runs.append((one, model, torch.optim.Adam(model.parameters(), lr=one.lr), []))
+    for i, (x, y) in enumerate(batches):
+        for one, model, optimizer, times in runs:
+            began = time.perf_counter()
+            train_step(model, optimizer, x, y, one, device)
+            if i >= warmup:
+                times.append(time.perf_counter() - began)
+    batch_seconds = []
     for p in picks[warmup:]:
-        train_step(model, optimizer, *make_batch(samples, p, trained, rng, settings.augment), settings, device)
-    loop_seconds = time.perf_counter() - began
-    n = steps * settings.batch_size
-    return {"steps": steps, "batch_size": settings.batch_size, "bf16": settings.bf16, "channels_last": settings.channels_last,
-            "threads": settings.threads, "device": device, "samples_per_s": n / loop_seconds, "step_samples_per_s": n / step_seconds}
+        began = time.perf_counter()
+        make_batch(samples, p, trained, rng, settings[0].augment)
+        batch_seconds.append(time.perf_counter() - began)
+    batch_s = float(np.median(batch_seconds))
+    out = []
+    for one, _, _, times in runs:
+        step_s = float(np.median(times))
+        out.append({"steps": steps, "batch_size": one.batch_size, "bf16": one.bf16, "channels_last": one.channels_last,
+                    "threads": one.threads, "device": device, "step_s_median": step_s,
+                    "step_s_p10": float(np.percentile(times, 10)), "step_s_p90": float(np.percentile(times, 90)),
+                    "batch_s_per_step": batch_s, "step_samples_per_s": one.batch_size / step_s,
+                    "samples_per_s": one.batch_size / (step_s + batch_s)})
+    return out

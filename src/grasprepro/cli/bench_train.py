@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 
 from grasprepro.cli._options import add_model_options
 
@@ -67,31 +68,42 @@ def run(args: argparse.Namespace) -> int:
           f"threads, {cpu_name()} (capability {cpu_capability()}); bf16: {support.reason}; auto chooses {auto.dtype}. "
           f"Training {train_gflop:.2f} GFLOP/sample (3x forward); float32 matrix-product ceiling {ceiling:.0f} GFLOP/s",
           flush=True)
-    rows = []
+    rows, timed = [], []
     for label, bf16, channels_last in SETTINGS:
         if bf16 and not support.native and not args.include_emulated:
             rows.append({"setting": label, "skipped": f"bf16 not native here: {support.reason}"})
-            print(f"{label:24s} skipped: bf16 is not native on this CPU (--include-emulated times it)", flush=True)
             continue
-        settings = TrainSettings(batch_size=args.batch_size, bf16=bf16, channels_last=channels_last, threads=args.threads)
-        row = {"setting": label, "auto_choice": bf16 == auto.bf16,
-               **training_throughput(trained, samples, settings, args.steps, args.warmup)}
+        timed.append((label, TrainSettings(batch_size=args.batch_size, bf16=bf16, channels_last=channels_last,
+                                           threads=args.threads)))
+    figures = training_throughput(trained, samples, [one for _, one in timed], args.steps, args.warmup)
+    for (label, one), row in zip(timed, figures):
+        row = {"setting": label, "auto_choice": one.bf16 == auto.bf16, **row}
         row["step_gflops"] = row["step_samples_per_s"] * train_gflop
         row["step_fraction_of_fp32_ceiling"] = row["step_gflops"] / ceiling
         rows.append(row)
-        print(f"{label:24s} {row['samples_per_s']:7.1f} samples/s (training loop)   "
-              f"{row['step_samples_per_s']:7.1f} samples/s (optimisation steps only) = {row['step_gflops']:6.1f} GFLOP/s "
-              f"({100 * row['step_fraction_of_fp32_ceiling']:.0f}% of the float32 ceiling)", flush=True)
+    rows.sort(key=lambda r: [label for label, *_ in SETTINGS].index(r["setting"]))
+    for row in rows:
+        if "skipped" in row:
+            print(f"{row['setting']:24s} skipped: bf16 is not native on this CPU (--include-emulated times it)")
+            continue
+        print(f"{row['setting']:24s} {row['samples_per_s']:7.1f} samples/s (training loop)   "
+              f"{row['step_samples_per_s']:7.1f} samples/s (optimisation steps only, median step "
+              f"{row['step_s_median']:.2f} s [p10 {row['step_s_p10']:.2f}, p90 {row['step_s_p90']:.2f}]) = "
+              f"{row['step_gflops']:6.1f} GFLOP/s ({100 * row['step_fraction_of_fp32_ceiling']:.0f}% of the float32 ceiling)",
+              flush=True)
     base = rows[0]["samples_per_s"]
-    timed = [r for r in rows[1:] if "samples_per_s" in r]
-    if timed:
-        print("relative to float32: " + ", ".join(f"{r['setting']} {r['samples_per_s'] / base:.2f}x" for r in timed))
+    others = [r for r in rows[1:] if "samples_per_s" in r]
+    if others:
+        print("relative to float32 (steps timed round-robin): " +
+              ", ".join(f"{r['setting']} {r['samples_per_s'] / base:.2f}x" for r in others))
+    print(f"load average {os.getloadavg()[0]:.1f} at the end", flush=True)
     if args.out:
         write_text_atomic(args.out, json.dumps({
             "model_spec": spec.as_dict(), "dataset": record.name, "dataset_source": record.source,
             "input_size": args.input_size, "batch_size": args.batch_size, "threads": args.threads,
             "cpu": cpu_name(), "cpu_capability": cpu_capability(), "bf16_support": support.as_dict(),
             "auto_precision": auto.describe(), "forward_gflop_per_sample": forward_gflop,
-            "train_gflop_per_sample": train_gflop, "matmul_ceiling_gflops_float32": ceiling, "rows": rows,
+            "train_gflop_per_sample": train_gflop, "matmul_ceiling_gflops_float32": ceiling,
+            "load_average_after": os.getloadavg()[0], "rows": rows,
         }, indent=2) + "\n")
     return 0
