@@ -36,11 +36,12 @@ models:
 training:
   width_mult: 0.25
   input_size: 96
-  epochs: 10
-  batches_per_epoch: 24
+  # 6 x 16 batches of 8 with a one-cycle rate: the default run holds 15 minutes on a 2 GHz AVX2-only EPYC too
+  epochs: 6
+  batches_per_epoch: 16
   batch_size: 8
   lr: 0.001
-  lr_schedule: constant
+  lr_schedule: onecycle
   augment: true
   bf16: auto                # bf16 only where the CPU runs it natively (AMX, AVX512-BF16)
   channels_last: false
