@@ -17,6 +17,9 @@ BENCH = f"benchmarks/{PRESET}"
 MANIFEST = load_manifest("config/datasets.yaml")
 CLAIMS = "paper_tables/claims.yaml"
 BASELINE = "centre-baseline"
+# Data and training are the long chain every evaluation, timing and CNN-policy trial waits for: the scheduler starts
+# them before jobs that could wait (the heuristic's simulation chunks), which then fill the cores training leaves idle.
+CRITICAL_PATH = 10
 
 
 # ---------------------------------------------------------------- datasets

@@ -13,6 +13,7 @@ rule synth_dataset:
         "benchmarks/data/synth_{folder}.tsv"
     conda:
         "../../envs/grasprepro.yaml"
+    priority: CRITICAL_PATH
     threads: 2
     resources:
         mem_mb=3000,
@@ -32,6 +33,7 @@ rule fetch_dataset:
         "benchmarks/data/fetch_{folder}.tsv"
     conda:
         "../../envs/grasprepro.yaml"
+    priority: CRITICAL_PATH
     threads: 1
     resources:
         mem_mb=1000,
@@ -57,6 +59,7 @@ rule convert_cornell_depth:
         "benchmarks/data/convert_{folder}.tsv"
     conda:
         "../../envs/grasprepro.yaml"
+    priority: CRITICAL_PATH
     threads: 2
     resources:
         mem_mb=2000,
@@ -79,6 +82,7 @@ rule dataset_record:
         f"{BENCH}/datasets/{{dataset}}.tsv"
     conda:
         "../../envs/grasprepro.yaml"
+    priority: CRITICAL_PATH
     threads: 1
     resources:
         mem_mb=1000,
@@ -101,6 +105,7 @@ rule splits:
         f"{BENCH}/splits/{{dataset}}_{{split}}.tsv"
     conda:
         "../../envs/grasprepro.yaml"
+    priority: CRITICAL_PATH
     threads: 1
     resources:
         mem_mb=500,

@@ -28,6 +28,7 @@ rule train:
         f"{BENCH}/train/{{dataset}}_{{split}}_{{model}}_fold{{fold}}_seed{{seed}}.tsv"
     conda:
         "../../envs/grasprepro.yaml"
+    priority: CRITICAL_PATH
     threads: C.get("training", "resources", "threads")
     resources:
         mem_mb=C.get("training", "resources", "mem_mb"),
