@@ -85,3 +85,16 @@ def test_a_given_support_record_is_used_as_is():
 def test_the_real_probe_measures_a_ratio():
     ratio = precision.probe_ratio("cpu", repeats=1)
     assert ratio > 0.0
+
+
+def test_cli_precision_reports_the_choice_and_writes_json(tmp_path, monkeypatch, capsys):
+    import json
+
+    from grasprepro.cli import main
+
+    force_cpu(monkeypatch, "AVX2", amx=False, avx512_bf16=False, ratio=19.0)
+    assert main(["precision", "--probe", "--out", str(tmp_path / "p.json")]) == 0
+    out = capsys.readouterr().out
+    assert "auto: float32" in out and "19.0x the float32 time" in out
+    record = json.loads((tmp_path / "p.json").read_text())
+    assert record["support"]["native"] is False and record["probe_ratio"] == 19.0
