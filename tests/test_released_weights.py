@@ -1,0 +1,178 @@
+"""Importing released weights: safe reading, one-to-one names and shapes, provenance, and bad files.
+
+Every weight file here is written by the test: state dicts and whole-module pickles under the public
+repositories' layer names, in torch's zip and legacy formats, and pickles that would run code.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import types
+
+import pytest
+import torch
+from torch import nn
+
+from grasprepro import GraspReproError
+from grasprepro.checkpoints import load_model
+from grasprepro.cli import main
+from grasprepro.models.spec import ModelSpec
+from grasprepro.released import RELEASES, import_release, load_release, read_tensors
+
+
+def public_state(kind: str, width_mult: float, seed: int = 0) -> dict:
+    """A random network of ours at `width_mult`, its tensors under the public repository's names."""
+    torch.manual_seed(seed)
+    release = RELEASES[kind]
+    ours = ModelSpec(release.architecture, width_mult=width_mult).build().state_dict()
+    back = {v: k for k, v in release.layers.items()}
+    state = {}
+    for name, tensor in ours.items():
+        layer = next(o for o in sorted(back, key=len, reverse=True) if name.startswith(o + "."))
+        value = torch.randn_like(tensor.float()).to(tensor.dtype) if tensor.is_floating_point() else tensor
+        state[f"{back[layer]}.{name[len(layer) + 1:]}"] = value
+    return state
+
+
+def save(obj, path, legacy: bool) -> str:
+    torch.save(obj, path, _use_new_zipfile_serialization=not legacy)
+    return str(path)
+
+
+@pytest.mark.parametrize("legacy", [False, True])
+def test_grconvnet_state_dict_imports_with_width_from_shapes(tmp_path, legacy):
+    state = public_state("grconvnet", 0.25)
+    path = save(state, tmp_path / "w.pt", legacy)
+    model, spec = load_release("grconvnet", path)
+    assert spec == ModelSpec("grcnn", width_mult=0.25)
+    assert torch.equal(model.state_dict()["encoder.0.0.weight"], state["conv1.weight"])
+    assert torch.equal(model.state_dict()["heads.quality.bias"], state["pos_output.bias"])
+    assert torch.equal(model.state_dict()["residuals.4.bn2.running_var"], state["res5.bn2.running_var"])
+
+
+def fake_public_module(monkeypatch, module_name: str, class_name: str, layers: dict) -> nn.Module:
+    """An instance of a class importable as `module_name.class_name` holding `layers` as attributes."""
+    module = types.ModuleType(module_name)
+    cls = type(class_name, (nn.Module,), {"__module__": module_name, "forward": lambda self, x: x})
+    setattr(module, class_name, cls)
+    parts = module_name.split(".")
+    for i in range(1, len(parts)):
+        monkeypatch.setitem(sys.modules, ".".join(parts[:i]), types.ModuleType(".".join(parts[:i])))
+    monkeypatch.setitem(sys.modules, module_name, module)
+    net = cls()
+    for name, layer in layers.items():
+        setattr(net, name, layer)
+    return net
+
+
+def ggcnn_layers(state: dict) -> dict:
+    """nn layers under GG-CNN's public names holding `state`."""
+    layers = {}
+    for name in RELEASES["ggcnn"].layers:
+        w = state[f"{name}.weight"]
+        if name.startswith("convt"):
+            layer = nn.ConvTranspose2d(w.shape[0], w.shape[1], w.shape[2])
+        else:
+            layer = nn.Conv2d(w.shape[1], w.shape[0], w.shape[2])
+        layer.weight.data.copy_(w)
+        layer.bias.data.copy_(state[f"{name}.bias"])
+        layers[name] = layer
+    return layers
+
+
+@pytest.mark.filterwarnings("ignore::UserWarning")
+@pytest.mark.parametrize("legacy", [False, True])
+def test_whole_module_pickle_is_read_without_its_class(tmp_path, monkeypatch, legacy):
+    state = public_state("ggcnn", 0.5)
+    net = fake_public_module(monkeypatch, "models.ggcnn", "GGCNN", ggcnn_layers(state))
+    path = save(net, tmp_path / "module.pt", legacy)
+    monkeypatch.delitem(sys.modules, "models.ggcnn")  # the reader must not need the public class
+    tensors = read_tensors(path)
+    assert set(tensors) == set(state)
+    model, spec = load_release("ggcnn", path)
+    assert spec.width_mult == 0.5
+    assert torch.equal(model.state_dict()["deconvs.2.weight"], state["convt3.weight"])
+
+
+class RunsCode:
+    def __init__(self, marker: str) -> None:
+        self.marker = marker
+
+    def __reduce__(self):
+        return (os.system, (f"touch {self.marker}",))
+
+
+@pytest.mark.parametrize("legacy", [False, True])
+def test_a_file_that_would_run_code_is_refused(tmp_path, legacy):
+    marker = tmp_path / "ran"
+    state = public_state("ggcnn", 0.5)
+    state["conv1.extra"] = RunsCode(str(marker))
+    path = save(state, tmp_path / "evil.pt", legacy)
+    with pytest.raises(GraspReproError, match=r"evil\.pt: refused: the pickle would call (posix|os)\.system"):
+        read_tensors(path)
+    assert not marker.exists()
+    assert main(["import-weights", "--from", "ggcnn", path, "--out", str(tmp_path / "x.pt")]) == 2
+    assert not marker.exists() and not (tmp_path / "x.pt").exists()
+
+
+def test_import_writes_a_checkpoint_with_released_provenance(tmp_path, capsys):
+    state = public_state("ggcnn", 1.0)
+    path = save(state, tmp_path / "ggcnn_epoch_23_cornell_statedict.pt", legacy=True)
+    out = tmp_path / "ggcnn.pt"
+    assert main(["import-weights", "--from", "ggcnn", path, "--out", str(out), "--source", "someone/ggcnn@abc1234"]) == 0
+    model, trained = load_model(out)
+    prov = trained.provenance
+    assert prov.weights_origin == "released" and prov.flat()["prov_weights_origin"] == "released"
+    assert prov.weights_source.startswith("someone/ggcnn@abc1234:ggcnn_epoch_23_cornell_statedict.pt sha256:")
+    assert prov.weights == "sha256:" + prov.weights_source.rsplit("sha256:", 1)[1]
+    assert trained.view.input_size == 300 and trained.width_target == "scale150" and trained.spec.parameters() == 62420
+    assert torch.equal(model.state_dict()["width.weight"], state["width_output.weight"])
+    assert '"tensors": 20' in capsys.readouterr().out
+
+
+def test_weights_source_keeps_a_given_path(tmp_path):
+    path = save(public_state("grconvnet", 0.5), tmp_path / "epoch_30", legacy=True)
+    info = import_release("grconvnet", path, tmp_path / "g.pt", "repo/x@183c6f6:trained-models/a/epoch_30")
+    assert info["weights_source"].startswith("repo/x@183c6f6:trained-models/a/epoch_30 sha256:")
+    assert info["spec"]["width_mult"] == 0.5 and info["tensors"] == 115 and info["parameters"] == 479156
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda s: s.update({"conv2.weight": torch.zeros(3, 3, 3, 3)}), r"tensor 'conv2\.weight' has shape \(3, 3, 3, 3\)"),
+    (lambda s: s.update({"fc9.weight": torch.zeros(2)}), r"tensor 'fc9\.weight' has no counterpart"),
+    (lambda s: s.pop("convt2.bias"), r"lacks tensor 'convt2\.bias'"),
+    (lambda s: s.update({"conv1.weight": torch.zeros(32, 4, 9, 9)}), r"takes 4 input channel\(s\); grasprepro's ggcnn takes 1"),
+])
+def test_structure_mismatch_is_an_error_naming_the_tensor(tmp_path, change, message):
+    state = public_state("ggcnn", 1.0)
+    change(state)
+    path = save(state, tmp_path / "bad.pt", legacy=False)
+    with pytest.raises(GraspReproError, match=r"bad\.pt: .*" + message):
+        load_release("ggcnn", path)
+
+
+def test_wrong_architecture_is_refused(tmp_path, capsys):
+    path = save(public_state("ggcnn", 1.0), tmp_path / "ggcnn.pt", legacy=True)
+    assert main(["import-weights", "--from", "grconvnet", path, "--out", str(tmp_path / "o.pt")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "ggcnn.pt" in err and "grcnn takes 4" in err
+
+
+@pytest.mark.parametrize("legacy", [False, True])
+def test_truncated_file_is_one_line_naming_it(tmp_path, capsys, legacy):
+    path = save(public_state("ggcnn", 0.5), tmp_path / "cut.pt", legacy)
+    data = open(path, "rb").read()
+    with open(path, "wb") as handle:
+        handle.write(data[: len(data) * 2 // 3])
+    assert main(["import-weights", "--from", "ggcnn", path, "--out", str(tmp_path / "o.pt")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "cut.pt" in err
+
+
+def test_missing_file_and_non_tensor_content(tmp_path):
+    with pytest.raises(GraspReproError, match="nothere.pt: weight file missing"):
+        read_tensors(tmp_path / "nothere.pt")
+    path = save({"conv1.weight": torch.zeros(1), "epoch": 3}, tmp_path / "mixed.pt", legacy=False)
+    with pytest.raises(GraspReproError, match="mixed.pt: entry 'epoch' is a int, not a tensor"):
+        read_tensors(path)
