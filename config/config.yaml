@@ -78,6 +78,7 @@ evaluation:
   num_grasps: 1
   iou_threshold: 0.25
   max_angle_deg: 30.0
+  protocol: exact           # float geometry, exact polygon IoU (public: the public loaders; see README)
 
 # Each case times the best-on-validation checkpoint of the model's first run on that dataset, on the
 # dataset's own images at its own preprocessing.

@@ -62,6 +62,7 @@ evaluation:
   num_grasps: 1
   iou_threshold: 0.25
   max_angle_deg: 30.0
+  protocol: exact           # float geometry, exact polygon IoU (public: the public loaders; see README)
 
 timing:
   cases:

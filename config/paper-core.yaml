@@ -74,6 +74,8 @@ evaluation:
   num_grasps: 1
   iou_threshold: 0.25
   max_angle_deg: 30.0
+  protocol: public          # the public loaders (skimage resize, int-cast ground truth, raster IoU): the paper's numbers come from that code
+  also_protocols: [exact]   # reported beside it (the protocol_sensitivity table)
 
 timing:
   cases:

@@ -38,7 +38,7 @@ splits:
 
 models:
   grcnn: {name: grcnn}
-  ggcnn: {name: ggcnn}
+  ggcnn: {name: ggcnn, input_size: 300, width_target: scale150}   # dougsm/ggcnn: 300 px, width clip(0, 150) / 150
   grattnet-3-5: {name: grattnet, kernels: [3, 5], variant: paper, gate: softmax}
   grattnet-3-7: {name: grattnet, kernels: [3, 7], variant: paper, gate: softmax}
   grattnet-5-7: {name: grattnet, kernels: [5, 7], variant: paper, gate: softmax}
@@ -87,6 +87,8 @@ evaluation:
   num_grasps: 1
   iou_threshold: 0.25
   max_angle_deg: 30.0
+  protocol: public          # the public loaders (skimage resize, int-cast ground truth, raster IoU): the paper's numbers come from that code
+  also_protocols: [exact]   # reported beside it (the protocol_sensitivity table)
 
 timing:
   cases:

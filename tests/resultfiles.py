@@ -155,7 +155,8 @@ def _per_image_rows(ids: Sequence[str], correct: Sequence[bool], checkpoint: str
     return pd.DataFrame({
         "image_id": list(ids), "n_truths": 3, "n_predicted": 1, "pred_x": 111.5, "pred_y": 112.0,
         "pred_angle_deg": 10.0, "pred_length": 40.0, "pred_quality": 0.8,
-        "max_iou": [0.6 if c else 0.1 for c in correct], "correct": list(correct), "correct_raster": list(correct),
+        "max_iou": [0.6 if c else 0.1 for c in correct], "protocol": "exact", "correct": list(correct),
+        "correct_polygon": list(correct), "correct_raster": list(correct),
         "checkpoint": checkpoint, "split": part,
     })
 
@@ -193,7 +194,7 @@ def write_evaluation(results: Path, model: str, train: Dataset, evaluated: Datas
             "description": "centre grasp, horizontal, opening 41.0 px (median of the fold's training rectangles)",
             "parameters": 0, "parameters_full_width": 0, "best_epoch": 0, "epochs": 0,
             "metric": dict(metric or METRIC), "view": view, "post": None, "width_target": None,
-            "results": results_, "provenance": provenance_,
+            "protocol": "exact", "results": results_, "provenance": provenance_,
         }
         folder = results / "baseline" / train.name / SPLIT / f"fold{fold}"
     else:
@@ -204,7 +205,7 @@ def write_evaluation(results: Path, model: str, train: Dataset, evaluated: Datas
             "eval_dataset": evaluated.name, "model_spec": spec.as_dict(), "description": spec.label,
             "parameters": full, "parameters_full_width": full, "best_epoch": best_epoch, "epochs": epochs,
             "metric": dict(metric or METRIC), "view": view, "post": PostSettings().as_dict(), "width_target": "public",
-            "results": results_, "provenance": provenance_,
+            "protocol": "exact", "results": results_, "provenance": provenance_,
         }
         folder = results / "train" / train.name / SPLIT / model / f"fold{fold}" / f"seed{seed}"
     folder.mkdir(parents=True, exist_ok=True)

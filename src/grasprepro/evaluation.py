@@ -7,6 +7,18 @@ exactly as the simulation policy and the timing decode them. An image counts as 
 any of its top-k grasps passes :func:`grasp_correct` against the image's ground-truth rectangles
 (in the same input coordinates; IoU and angle are unchanged by the crop's similarity transform).
 Both IoUs are reported: exact polygons (shapely) and the rasterised IoU of the public GR-ConvNet code.
+
+The evaluation protocol (:data:`PROTOCOLS`, the config's ``evaluation.protocol``) says how images
+become inputs, what the ground truth is and which IoU decides an image's verdict:
+
+- ``exact``: the harness's float geometry (:func:`~grasprepro.transforms.prepare_example`: one
+  bilinear affine warp, float ground-truth corners) judged with the exact polygon IoU;
+- ``public``: the public loaders (:func:`~grasprepro.transforms.prepare_public_example`: an integer
+  crop, scikit-image's anti-aliased resize, depth normalised before resizing, ground-truth corners
+  cast to int as their ``get_gtbb`` does) judged with their rasterised IoU.
+
+``evaluation.also_protocols`` lists protocols reported beside the headline one (a "protocol
+sensitivity"); each row of every result says which protocol it was judged under.
 """
 
 from __future__ import annotations
@@ -27,6 +39,19 @@ from grasprepro.transforms import Example
 
 MAP_NAMES = ("quality", "cos", "sin", "width")
 METRIC_KEYS = ("num_grasps", "iou_threshold", "max_angle_deg")
+#: The evaluation protocols, by name (one owner; the config schema is tested against it).
+PROTOCOLS = ("public", "exact")
+#: Which IoU decides an image's verdict under each protocol (keys of :func:`accuracy_summary`).
+PROTOCOL_IOU = {"public": "raster", "exact": "exact"}
+#: Keys of the config's ``evaluation`` block beyond the metric's: the headline protocol and those reported beside it.
+PROTOCOL_KEYS = ("protocol", "also_protocols")
+
+
+def check_protocol(protocol: str, where: str = "protocol") -> str:
+    """`protocol` if it is one of :data:`PROTOCOLS`, else an error naming `where`."""
+    if protocol not in PROTOCOLS:
+        raise GraspReproError(f"{where}: unknown evaluation protocol {protocol!r}; choose one of {', '.join(PROTOCOLS)}")
+    return protocol
 
 
 @dataclass(frozen=True)
@@ -36,17 +61,51 @@ class MetricSettings:
     num_grasps: int = 1
     iou_threshold: float = 0.25
     max_angle_deg: float = 30.0
+    protocol: str = "exact"
+    also_protocols: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        check_protocol(self.protocol)
+        object.__setattr__(self, "also_protocols", tuple(check_protocol(p) for p in self.also_protocols))
+        if self.protocol in self.also_protocols or len(set(self.also_protocols)) != len(self.also_protocols):
+            raise GraspReproError(f"also_protocols {list(self.also_protocols)} repeats a protocol (headline {self.protocol!r})")
 
     @classmethod
     def from_config(cls, block: Mapping[str, Any], where: str = "config: evaluation") -> "MetricSettings":
-        unknown = sorted(set(block) - set(METRIC_KEYS))
-        missing = [k for k in METRIC_KEYS if k not in block]
+        """The metric of an ``evaluation`` block: the metric's keys (each required) and the protocol keys
+        (``protocol`` required; ``also_protocols`` optional, none by default)."""
+        required = (*METRIC_KEYS, "protocol")
+        unknown = sorted(set(block) - set(METRIC_KEYS) - set(PROTOCOL_KEYS))
+        missing = [k for k in required if k not in block]
         if unknown or missing:
-            raise GraspReproError(f"{where}: expected keys {list(METRIC_KEYS)} (unknown {unknown}, missing {missing})")
-        return cls(int(block["num_grasps"]), float(block["iou_threshold"]), float(block["max_angle_deg"]))
+            raise GraspReproError(f"{where}: expected keys {list(required)} and optionally also_protocols "
+                                  f"(unknown {unknown}, missing {missing})")
+        also = block.get("also_protocols", [])
+        if not isinstance(also, (list, tuple)):
+            raise GraspReproError(f"{where}: also_protocols must be a list of protocols, got {also!r}")
+        try:
+            return cls(int(block["num_grasps"]), float(block["iou_threshold"]), float(block["max_angle_deg"]),
+                       str(block["protocol"]), tuple(str(p) for p in also))
+        except GraspReproError as error:
+            raise GraspReproError(f"{where}: {error}") from None
+
+    @property
+    def protocols(self) -> tuple[str, ...]:
+        """The headline protocol first, then those reported beside it."""
+        return (self.protocol, *self.also_protocols)
+
+    def under(self, protocol: str) -> "MetricSettings":
+        """The same metric judged under `protocol` alone."""
+        return MetricSettings(self.num_grasps, self.iou_threshold, self.max_angle_deg, check_protocol(protocol))
 
     def as_dict(self) -> dict:
-        return asdict(self)
+        values = asdict(self)
+        values["also_protocols"] = list(self.also_protocols)
+        return values
+
+    def metric_dict(self) -> dict:
+        """The rectangle metric alone (top-k, IoU threshold, angle), without the protocol."""
+        return {k: getattr(self, k) for k in METRIC_KEYS}
 
     def describe(self) -> str:
         """E.g. "top-1 grasp, IoU > 0.25 with a ground-truth rectangle within 30 degrees"."""
@@ -72,15 +131,17 @@ def target_tensor(examples: Sequence[Example]) -> torch.Tensor:
 
 
 def judge_example(example: Example, grasps: list[GraspRectangle], metric: MetricSettings) -> dict:
-    """One per-image row: the top grasp, and whether the top-k pass the metric under both IoUs."""
+    """One per-image row: the top grasp, whether the top-k pass the metric under both IoUs against the
+    example's ground truth, and the verdict of the metric's protocol (``correct``)."""
     grasps = grasps[: metric.num_grasps]
-    truths = [g.corners() for g in example.grasps]
+    truths = list(example.truths) if example.truths is not None else [g.corners() for g in example.grasps]
     kwargs = {"iou_threshold": metric.iou_threshold, "max_angle_deg": metric.max_angle_deg}
     exact = any(grasp_correct(g.corners(), truths, iou=rectangle_iou, **kwargs) for g in grasps)
     raster = any(grasp_correct(g.corners(), truths, iou=rectangle_iou_raster, **kwargs) for g in grasps)
     top = grasps[0] if grasps else None
     return {
         "image_id": example.image_id,
+        "protocol": metric.protocol,
         "n_truths": len(truths),
         "n_predicted": len(grasps),
         "pred_x": top.x if top else math.nan,
@@ -89,7 +150,8 @@ def judge_example(example: Example, grasps: list[GraspRectangle], metric: Metric
         "pred_length": top.length if top else math.nan,
         "pred_quality": top.quality if top else math.nan,
         "max_iou": max((rectangle_iou(top.corners(), t) for t in truths), default=0.0) if top else 0.0,
-        "correct": exact,
+        "correct": raster if PROTOCOL_IOU[metric.protocol] == "raster" else exact,
+        "correct_polygon": exact,
         "correct_raster": raster,
     }
 
@@ -115,10 +177,11 @@ def score_examples(predictor, examples: Sequence[Example], metric: MetricSetting
 
 
 def accuracy_summary(per_image: pd.DataFrame) -> dict:
-    """Accuracy with its Wilson 95% interval, for both IoU modes."""
+    """Accuracy with its Wilson 95% interval under both IoU rules against the examples' ground truth:
+    ``exact`` (polygon IoU) and ``raster`` (the public code's); a protocol's verdict is ``PROTOCOL_IOU[protocol]``."""
     n = int(len(per_image))
     summary: dict = {"n": n}
-    for column, key in (("correct", "exact"), ("correct_raster", "raster")):
+    for column, key in (("correct_polygon", "exact"), ("correct_raster", "raster")):
         k = int(per_image[column].sum()) if n else 0
         lo, hi = wilson_interval(k, n) if n else (math.nan, math.nan)
         summary[key] = {"correct": k, "accuracy": k / n if n else math.nan, "ci95": [lo, hi]}

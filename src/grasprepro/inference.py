@@ -43,13 +43,15 @@ from grasprepro.transforms import View, ViewSettings, network_input, transform_g
 DTYPES = {"float32": torch.float32, "bfloat16": torch.bfloat16}
 DEPTH_MM_SUFFIXES = (".png",)
 DEPTH_TIFF_SUFFIXES = (".tiff", ".tif")
+DEPTH_PCD_SUFFIXES = (".txt", ".pcd")  # Cornell's ASCII point clouds (pcdXXXX.txt)
 
 
 # ---------------------------------------------------------------------------- reading
 
 
 def read_depth(path: str | os.PathLike, inpaint: bool = True) -> np.ndarray:
-    """Depth in metres (float32): a float32 TIFF in metres, or a 16-bit PNG in millimetres.
+    """Depth in metres (float32): a float32 TIFF in metres, a 16-bit PNG in millimetres, or a Cornell PCD
+    (``pcdXXXX.txt``, converted as the dataset's ``convert_cornell_depth`` rule does).
 
     With `inpaint`, missing pixels (zero, negative, NaN) are filled as the dataset loaders do;
     an image without holes is returned as read, without a copy.
@@ -63,8 +65,13 @@ def read_depth(path: str | os.PathLike, inpaint: bool = True) -> np.ndarray:
         if raw.dtype != np.uint16:
             raise GraspReproError(f"{path}: expected 16-bit depth in millimetres, got {raw.dtype}")
         depth = raw.astype(np.float32) * np.float32(1e-3)
+    elif suffix in DEPTH_PCD_SUFFIXES:
+        from grasprepro.datasets.cornell import pcd_to_depth, read_pcd
+
+        depth = pcd_to_depth(read_pcd(path), source=str(path))
     else:
-        raise GraspReproError(f"{path}: unknown depth file type {suffix!r} (expected .tiff in metres or 16-bit .png in mm)")
+        raise GraspReproError(f"{path}: unknown depth file type {suffix!r} (expected .tiff in metres, 16-bit .png in mm "
+                              "or a Cornell PCD .txt)")
     if inpaint:
         missing = ~(depth > 0)  # also true for NaN
         if missing.any():

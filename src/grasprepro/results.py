@@ -29,6 +29,8 @@ import numpy as np
 import pandas as pd
 
 from grasprepro import GraspReproError
+from grasprepro.evaluation import PROTOCOL_IOU
+from grasprepro.evaluation import PROTOCOLS as EVAL_PROTOCOLS  # public | exact (this module's PROTOCOLS: checkpoint × part)
 from grasprepro.metrics import wilson_interval
 from grasprepro.provenance import Provenance
 
@@ -42,8 +44,10 @@ ACCURACY_COLUMNS = (
     "architecture", "description", "model_spec", "parameters", "parameters_full_width",
     "checkpoint", "epoch", "part", "n", "correct", "accuracy", "ci95_lo", "ci95_hi", "correct_raster", "accuracy_raster",
     "train_format", "eval_format", "train_source", "eval_source", "train_images", "eval_images",
-    "eval_crop_size", "input_size", "width_target", "min_distance", "metric", *PROV_COLUMNS,
+    "eval_crop_size", "input_size", "width_target", "min_distance", "metric", "protocol", "protocol_role", *PROV_COLUMNS,
 )
+#: A row's evaluation protocol is the evaluation's headline one, or one reported beside it (``also_protocols``).
+PROTOCOL_ROLES = ("headline", "sensitivity")
 METRICS_COLUMNS = ("epoch", "train_loss", "val_loss", "val_accuracy", "val_correct", "val_n")
 SIMULATION_TEXTS = ("policy", "policy_architecture", "policy_scale", "prov_train_datasets", "prov_weights",
                     "prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit")
@@ -64,38 +68,55 @@ def _dataset_of(provenance: Provenance, role: str, path: str) -> Any:
     return found[0]
 
 
+def _protocol_results(summary: dict, path: str) -> list[tuple[str, str, dict]]:
+    """(protocol, role, results) of a summary: its headline protocol's results, then each in ``sensitivity``."""
+    protocol = summary.get("protocol")
+    if protocol not in EVAL_PROTOCOLS:
+        raise GraspReproError(f"{path}: evaluation summary's protocol must be one of {list(EVAL_PROTOCOLS)}, got {protocol!r}")
+    extra = summary.get("sensitivity") or {}
+    unknown = sorted(set(extra) - set(EVAL_PROTOCOLS)) + ([protocol] if protocol in extra else [])
+    if unknown:
+        raise GraspReproError(f"{path}: sensitivity names protocol(s) {unknown} (expected others of {list(EVAL_PROTOCOLS)})")
+    return [(protocol, "headline", summary["results"])] + [(p, "sensitivity", extra[p]) for p in EVAL_PROTOCOLS if p in extra]
+
+
 def accuracy_rows(summary: dict, path: str = "<summary>") -> list[dict]:
-    """The accuracy.csv rows of one evaluation (or baseline) summary."""
-    for key in ("run", "eval_dataset", "results", "provenance", "view", "metric"):
+    """The accuracy.csv rows of one evaluation (or baseline) summary: one per protocol × checkpoint × part.
+
+    ``accuracy`` is the protocol's verdict: the exact polygon IoU under ``exact``, the public code's
+    raster IoU under ``public`` (``accuracy_raster`` is the raster IoU under either)."""
+    for key in ("run", "eval_dataset", "results", "provenance", "view", "metric", "protocol"):
         if key not in summary:
             raise GraspReproError(f"{path}: evaluation summary lacks {key!r} (written by an older grasprepro?)")
     run = summary["run"]
     baseline = run["model"] == BASELINE
     spec = summary["model_spec"]
     rows = []
-    for checkpoint, parts in summary["results"].items():
-        provenance = Provenance.from_dict(summary["provenance"][checkpoint], f"{path}: provenance.{checkpoint}")
-        train, evaluated = _dataset_of(provenance, "train", path), _dataset_of(provenance, "evaluate", path)
-        for part, r in parts.items():
-            rows.append({
-                "train_dataset": run["dataset"], "split": run["split"], "split_mode": run["split_mode"],
-                "fold": run["fold"], "seed": run["seed"], "model": run["model"], "eval_dataset": summary["eval_dataset"],
-                "transfer": summary["eval_dataset"] != run["dataset"],
-                "architecture": BASELINE_ARCHITECTURE if baseline else spec["name"], "description": summary["description"],
-                "model_spec": "" if spec is None else json.dumps(spec, sort_keys=True),
-                "parameters": summary["parameters"], "parameters_full_width": summary["parameters_full_width"],
-                "checkpoint": checkpoint, "epoch": summary["best_epoch"] if checkpoint == "best" else summary["epochs"],
-                "part": part, "n": r["n"], "correct": r["exact"]["correct"], "accuracy": r["exact"]["accuracy"],
-                "ci95_lo": r["exact"]["ci95"][0], "ci95_hi": r["exact"]["ci95"][1],
-                "correct_raster": r["raster"]["correct"], "accuracy_raster": r["raster"]["accuracy"],
-                "train_format": train.format, "eval_format": evaluated.format, "train_source": train.source,
-                "eval_source": evaluated.source, "train_images": train.images, "eval_images": evaluated.images,
-                "eval_crop_size": summary["view"]["crop_size"], "input_size": summary["view"]["input_size"],
-                "width_target": summary["width_target"] or "",
-                "min_distance": summary["post"]["min_distance"] if summary["post"] else "",
-                "metric": json.dumps(summary["metric"], sort_keys=True),
-                **provenance.flat(),
-            })
+    for protocol, role, results in _protocol_results(summary, path):
+        for checkpoint, parts in results.items():
+            provenance = Provenance.from_dict(summary["provenance"][checkpoint], f"{path}: provenance.{checkpoint}")
+            train, evaluated = _dataset_of(provenance, "train", path), _dataset_of(provenance, "evaluate", path)
+            for part, r in parts.items():
+                verdict = r[PROTOCOL_IOU[protocol]]
+                rows.append({
+                    "train_dataset": run["dataset"], "split": run["split"], "split_mode": run["split_mode"],
+                    "fold": run["fold"], "seed": run["seed"], "model": run["model"], "eval_dataset": summary["eval_dataset"],
+                    "transfer": summary["eval_dataset"] != run["dataset"],
+                    "architecture": BASELINE_ARCHITECTURE if baseline else spec["name"], "description": summary["description"],
+                    "model_spec": "" if spec is None else json.dumps(spec, sort_keys=True),
+                    "parameters": summary["parameters"], "parameters_full_width": summary["parameters_full_width"],
+                    "checkpoint": checkpoint, "epoch": summary["best_epoch"] if checkpoint == "best" else summary["epochs"],
+                    "part": part, "n": r["n"], "correct": verdict["correct"], "accuracy": verdict["accuracy"],
+                    "ci95_lo": verdict["ci95"][0], "ci95_hi": verdict["ci95"][1],
+                    "correct_raster": r["raster"]["correct"], "accuracy_raster": r["raster"]["accuracy"],
+                    "train_format": train.format, "eval_format": evaluated.format, "train_source": train.source,
+                    "eval_source": evaluated.source, "train_images": train.images, "eval_images": evaluated.images,
+                    "eval_crop_size": summary["view"]["crop_size"], "input_size": summary["view"]["input_size"],
+                    "width_target": summary["width_target"] or "",
+                    "min_distance": summary["post"]["min_distance"] if summary["post"] else "",
+                    "metric": json.dumps(summary["metric"], sort_keys=True), "protocol": protocol, "protocol_role": role,
+                    **provenance.flat(),
+                })
     return rows
 
 
@@ -182,13 +203,15 @@ def load_accuracy(path: str | Path) -> pd.DataFrame:
     if frame.empty:
         raise GraspReproError(f"{path}: accuracy table has a header but no rows")
     text = ("train_dataset", "split", "split_mode", "model", "eval_dataset", "architecture", "description", "model_spec",
-            "train_format", "eval_format", "train_source", "eval_source", "width_target", "metric",
-            *[c for c in PROV_COLUMNS if c != "prov_synthetic"])
+            "train_format", "eval_format", "train_source", "eval_source", "width_target", "metric", "protocol",
+            "protocol_role", *[c for c in PROV_COLUMNS if c != "prov_synthetic"])
     out = _texts(frame, text)
     out["prov_synthetic"] = _booleans(frame, path, "prov_synthetic")
     out["transfer"] = _booleans(frame, path, "transfer")
     out["checkpoint"] = _choices(frame, path, "checkpoint", CHECKPOINTS)
     out["part"] = _choices(frame, path, "part", PARTS)
+    out["protocol"] = _choices(frame, path, "protocol", EVAL_PROTOCOLS)
+    out["protocol_role"] = _choices(frame, path, "protocol_role", PROTOCOL_ROLES)
     for column in ("fold", "seed", "epoch", "parameters", "parameters_full_width", "train_images", "eval_images",
                    "eval_crop_size", "input_size"):
         out[column] = _numbers(frame, path, column, integer=True, lo=0)
@@ -199,11 +222,17 @@ def load_accuracy(path: str | Path) -> pd.DataFrame:
     if over.any():
         i = over.idxmax()
         raise GraspReproError(f"{path}: line {_line(i)}: column 'correct': {out['correct'][i]} exceeds n={out['n'][i]}")
-    keys = ["train_dataset", "eval_dataset", "split", "model", "fold", "seed", "checkpoint", "part"]
+    keys = ["train_dataset", "eval_dataset", "split", "model", "fold", "seed", "checkpoint", "part", "protocol"]
     repeated = out.duplicated(keys)
     if repeated.any():
         i = repeated.idxmax()
-        raise GraspReproError(f"{path}: line {_line(i)}: a second row for the same run, checkpoint and part ({keys})")
+        raise GraspReproError(f"{path}: line {_line(i)}: a second row for the same run, checkpoint, part and protocol ({keys})")
+    headlines = out[out["protocol_role"] == "headline"].groupby(["train_dataset", "eval_dataset", "split", "model"])["protocol"]
+    mixed = headlines.nunique() > 1
+    if mixed.any():
+        group = mixed.idxmax()
+        raise GraspReproError(f"{path}: the runs of {list(group)} have different headline protocols "
+                              f"{sorted(set(headlines.get_group(group)))}")
     return out
 
 
@@ -253,7 +282,10 @@ def load_per_image(paths: Sequence[str | Path]) -> pd.DataFrame:
         missing = [k for k in ("run", "eval_dataset") if k not in summary] if isinstance(summary, dict) else ["run"]
         if missing:
             raise GraspReproError(f"{summary_path}: evaluation summary lacks {missing} (written by an older grasprepro?)")
-        frame = _read_csv(path, ("image_id", "correct", "correct_raster", "checkpoint", "split"), "per-image results")
+        frame = _read_csv(path, ("image_id", "protocol", "correct", "correct_raster", "checkpoint", "split"), "per-image results")
+        frame = frame[frame["protocol"] == summary.get("protocol")]  # the headline protocol's verdicts
+        if frame.empty:
+            raise GraspReproError(f"{path}: no per-image rows under the summary's protocol {summary.get('protocol')!r}")
         run = summary["run"]
         frame = frame.assign(train_dataset=run["dataset"], split_name=run["split"], fold=run["fold"], seed=run["seed"],
                              model=run["model"], eval_dataset=summary["eval_dataset"], part=frame["split"],
@@ -369,7 +401,7 @@ def pooled_accuracy(rows: pd.DataFrame) -> PooledAccuracy:
                           pooled_pct=100.0 * correct / n, ci95_lo_pct=100.0 * lo, ci95_hi_pct=100.0 * hi, correct=correct, n=n)
 
 
-GROUP_KEYS = ["train_dataset", "eval_dataset", "split", "model"]
+GROUP_KEYS = ["train_dataset", "eval_dataset", "split", "model", "protocol"]
 #: (checkpoint, part) behind each protocol column; "val_best" is the paper's protocol.
 PROTOCOLS = {"val_best": ("best", "val"), "val_last": ("last", "val"), "test_best": ("best", "test"),
              "test_last": ("last", "test")}
@@ -453,10 +485,14 @@ class LoadedResults:
     timing: pd.DataFrame
     simulation: pd.DataFrame | None
     per_image: pd.DataFrame
+    sensitivity: pd.DataFrame | None = None  # the rows of protocols reported beside the headline one
     protocols: pd.DataFrame = field(init=False)
+    sensitivity_protocols: pd.DataFrame = field(init=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "protocols", accuracy_by_protocol(self.accuracy))
+        extra = self.sensitivity if self.sensitivity is not None else self.accuracy.iloc[0:0]
+        object.__setattr__(self, "sensitivity_protocols", accuracy_by_protocol(extra))
 
     @property
     def metric(self) -> dict:
@@ -483,9 +519,12 @@ def discover_inputs(results: str | Path) -> TableInputs:
 
 
 def load_results(inputs: TableInputs) -> LoadedResults:
-    """Load every input named in `inputs`."""
+    """Load every input named in `inputs`; the accuracy rows split into the headline protocol's and the others'."""
+    accuracy = load_accuracy(inputs.accuracy)
+    headline = accuracy["protocol_role"] == "headline"
     return LoadedResults(
-        accuracy=load_accuracy(inputs.accuracy),
+        accuracy=accuracy[headline].reset_index(drop=True),
+        sensitivity=accuracy[~headline].reset_index(drop=True),
         curves=load_training_metrics(inputs.metrics),
         timing=load_timing(inputs.timing),
         simulation=load_simulation(inputs.simulation) if inputs.simulation is not None else None,

@@ -45,7 +45,8 @@ RUN = "run"
 SYNTHETIC = "synthetic"
 REAL = "real"
 NO_DATA = "none"  # a row that no dataset fed: the geometric heuristic's simulation trials
-TABLE_NAMES = ("table2", "table3", "table3_multi", "table4", "table5", "selection_bias", "paired_tests")
+TABLE_NAMES = ("table2", "table3", "table3_multi", "table4", "table5", "selection_bias", "paired_tests",
+               "protocol_sensitivity")
 SYNTHETIC_NOTE = (
     "SYNTHETIC DATA: rows marked 'synthetic' (their provenance names a synthetic dataset) show that the pipeline "
     "runs; they are not a reproduction of any number in the paper."
@@ -293,6 +294,7 @@ def _accuracy_row(group: dict) -> dict:
         "split_mode": group["split_mode"], "model": group["model"], "architecture": group["description"] if spec is None
         else spec.label, "kernels": spec.kernels_label if spec else "", "runs": group["runs"],
         "parameters_full_width": group["parameters_full_width"], "parameters_trained": group["parameters_trained"],
+        "protocol": group["protocol"],
     }
     row.update({key: group[key] for key in ACCURACY_CSV_FIELDS})
     row["selection_gap_pct"] = group["selection_gap_pct"]
@@ -560,6 +562,38 @@ def paired_table(audit: Sequence[AuditRow]) -> PaperTable:
                       _frame(rows), tuple(columns), (note,))
 
 
+SENSITIVITY_KEYS = ["train_dataset", "eval_dataset", "split", "model"]
+
+
+def protocol_sensitivity_table(results: LoadedResults) -> PaperTable:
+    """Every group under its headline evaluation protocol and under each protocol reported beside it."""
+    rows = []
+    extra = results.sensitivity_protocols
+    for group in results.protocols.to_dict("records"):
+        rows.append(dict(_accuracy_row(group), role="headline"))
+        if extra.empty:
+            continue
+        same = (extra[SENSITIVITY_KEYS] == pd.Series({k: group[k] for k in SENSITIVITY_KEYS})).all(axis=1)
+        rows += [dict(_accuracy_row(g), role="sensitivity") for g in extra[same].to_dict("records")]
+    if not rows:
+        rows = [_not_run_row(protocol="", role="no evaluation")]
+    columns = [
+        Column("data", lambda r: r["data"]),
+        Column("scored on", _status_or(_dataset_cell)),
+        Column("split", lambda r: r.get("split", "")),
+        Column("model", lambda r: r.get("architecture", "")),
+        Column("protocol", lambda r: r["protocol"]),
+        Column("role", lambda r: r["role"]),
+        *[Column(c.header, _status_or(c.render), c.reproduced) for c in _accuracy_columns(["val_best", "test_best"])],
+    ]
+    note = ("Evaluation protocols: 'public' reproduces the public loaders (scikit-image's anti-aliased resize, ground-truth "
+            "corners cast to int, the raster IoU); 'exact' is float geometry with the exact polygon IoU. The headline "
+            "protocol is the one every other table shows."
+            + ("" if not extra.empty else " This preset evaluates one protocol only (evaluation.also_protocols is empty)."))
+    return PaperTable("protocol_sensitivity", "Protocol sensitivity: the same checkpoints under each evaluation protocol.",
+                      _frame(rows), tuple(columns), (note,))
+
+
 def _frame(rows: list[dict]) -> pd.DataFrame:
     frame = pd.DataFrame(rows)
     first = [c for c in ("data", "status") if c in frame.columns]
@@ -576,6 +610,7 @@ def paper_tables(results: LoadedResults, claims: Sequence[Claim], audit: Sequenc
         table5(results, claims, audit),
         selection_bias_table(results),
         paired_table(audit),
+        protocol_sensitivity_table(results),
     ]
     assert tuple(t.name for t in tables) == TABLE_NAMES
     return tables

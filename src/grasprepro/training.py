@@ -33,10 +33,10 @@ from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path
 from grasprepro.checkpoints import TrainedModel, load_checkpoint, save_checkpoint
 from grasprepro.datasets.sample import GraspSample
-from grasprepro.evaluation import MAP_NAMES, MetricSettings, grasp_loss, score_examples
+from grasprepro.evaluation import MAP_NAMES, MetricSettings, check_protocol, grasp_loss, score_examples
 from grasprepro.grasp import WIDTH_TARGETS
 from grasprepro.inference import GraspPredictor
-from grasprepro.transforms import Example, prepare_example, random_augmentation
+from grasprepro.transforms import Example, prepare_example, prepare_public_example, random_augmentation
 
 METRIC_COLUMNS = ["epoch", "train_loss", "val_loss", "val_accuracy", "val_correct", "val_n"]
 OUTPUTS = ("best.pt", "last.pt", "metrics.csv")
@@ -106,10 +106,13 @@ def make_batch(samples: list[GraspSample], picks: np.ndarray, trained: TrainedMo
     return torch.from_numpy(np.stack(xs)), torch.from_numpy(np.stack(ys))
 
 
-def validation_examples(samples: list[GraspSample], trained: TrainedModel, view=None) -> list[Example]:
-    """Un-augmented crops at `view` (default: the training view), targets encoded as in training."""
+def validation_examples(samples: list[GraspSample], trained: TrainedModel, view=None, protocol: str = "exact") -> list[Example]:
+    """Un-augmented crops at `view` (default: the training view) prepared under the evaluation `protocol`
+    (``exact``: :func:`prepare_example`; ``public``: :func:`prepare_public_example`), targets encoded as in training."""
     view = view or trained.view
-    return [prepare_example(s, view, trained.spec.channels, width_encoding=trained.width_target) for s in samples]
+    check_protocol(protocol)
+    prepare = prepare_public_example if protocol == "public" else prepare_example
+    return [prepare(s, view, trained.spec.channels, width_encoding=trained.width_target) for s in samples]
 
 
 def validate(model: torch.nn.Module, trained: TrainedModel, examples: list[Example], metric: MetricSettings,
@@ -216,7 +219,7 @@ def train(trained: TrainedModel, train_samples: list[GraspSample], val_samples: 
     start, rows, best = _resume(out, model, optimizer, trained, settings)
     work = out / PROGRESS
     work.mkdir(exist_ok=True)
-    val_examples = validation_examples(val_samples, trained)
+    val_examples = validation_examples(val_samples, trained, protocol=metric.protocol)
     show = sys.stderr.isatty() if progress is None else progress
     for epoch in range(start, settings.epochs + 1):
         rng = np.random.default_rng([settings.seed, epoch])

@@ -8,6 +8,15 @@ All of it is one affine map, applied to the images and to the rectangles alike.
 
 Inputs: depth minus its mean, clipped to [-1, 1]; RGB / 255 minus its mean;
 channel order depth, R, G, B (``channels="depth"`` gives depth only, for GG-CNN).
+
+:func:`prepare_public_example` is the evaluation protocol ``public``: the public loaders' geometry
+(GR-ConvNet's and GG-CNN's ``get_depth`` / ``get_rgb`` / ``get_gtbb``). The crop has an integer
+top-left corner (the whole image when the crop covers it, as their Jacquard loader; else centred on
+the int-cast mean of the rounded ground-truth corners, kept inside the image, as their Cornell loader);
+depth is normalised on the crop, then both images are resized with ``skimage.transform.resize``
+(bilinear, anti-aliased when shrinking; RGB cast back to uint8 by truncation, as they do); the
+ground-truth corners are offset, scaled by input/crop and cast to int (truncation, after the
+``(p - c) + c`` of their ``rotate``/``zoom`` about c = input // 2).
 """
 
 from __future__ import annotations
@@ -129,6 +138,7 @@ class Example:
     grasps: list[GraspRectangle]
     view: View
     image_id: str
+    truths: np.ndarray | None = None  # (N, 4, 2) ground-truth corners to judge against, when not the grasps' own
 
 
 def prepare_example(
@@ -151,3 +161,63 @@ def prepare_example(
 def random_augmentation(rng: np.random.Generator) -> tuple[int, float]:
     """A rotation by a multiple of 90° and a zoom in U(0.5, 1.0), the GR-ConvNet training augmentation."""
     return int(rng.integers(4)), float(rng.uniform(0.5, 1.0))
+
+
+# ---------------------------------------------------------------------------- the public loaders' geometry
+
+
+def public_crop(sample: GraspSample, crop_size: int) -> tuple[int, int, int]:
+    """The public loaders' crop: (left, top, side) in native pixels, integers.
+
+    The whole image when the crop covers its shorter side (their Jacquard loader); otherwise centred on
+    the int-cast mean of the ground-truth corners rounded to whole pixels, kept inside the image (their
+    Cornell loader: ``left = max(0, min(cx - side // 2, W - side))``).
+    """
+    height, width = sample.shape
+    side = int(min(crop_size, height, width))
+    if side == min(height, width):
+        return (width - side) // 2, (height - side) // 2, side
+    corners = np.round(np.concatenate([g.corners() for g in sample.grasps]))
+    cx, cy = (int(v) for v in corners.mean(axis=0))
+    return max(0, min(cx - side // 2, width - side)), max(0, min(cy - side // 2, height - side)), side
+
+
+def skimage_resize(image: np.ndarray, size: int) -> np.ndarray:
+    """``skimage.transform.resize(image, (size, size), preserve_range=True)`` cast back to the image's dtype
+    (truncation for uint8), and the image itself when it already has that size, as the public ``Image.resize``."""
+    from skimage.transform import resize
+
+    if image.shape[:2] == (size, size):
+        return image
+    return resize(image, (size, size), preserve_range=True).astype(image.dtype)
+
+
+def public_truths(sample: GraspSample, left: int, top: int, factor: float, input_size: int) -> np.ndarray:
+    """Ground-truth corners (N, 4, 2) as the public ``get_gtbb``: offset, scaled, then cast to int about
+    c = input // 2 (``((p - c) + c).astype(int)``, truncation toward zero)."""
+    corners = np.stack([g.corners() for g in sample.grasps]) - np.array([left, top], dtype=np.float64)
+    if factor != 1.0:
+        corners = corners * factor
+    c = float(input_size // 2)
+    return np.trunc((corners - c) + c)
+
+
+def prepare_public_example(sample: GraspSample, settings: ViewSettings, channels: str = "rgbd",
+                           width_encoding: str = "scale150") -> Example:
+    """An un-augmented example under the ``public`` protocol (see the module docstring); its ``truths`` are
+    the int-cast corners, its ``grasps`` those corners refitted (for the targets), its view the crop's map."""
+    if channels not in CHANNELS:
+        raise GraspReproError(f"unknown input channels {channels!r}; expected one of {', '.join(CHANNELS)}")
+    left, top, side = public_crop(sample, settings.crop_size)
+    size = settings.input_size
+    depth = normalise_depth(sample.depth[top : top + side, left : left + side])
+    x = skimage_resize(depth, size)[None]
+    if channels == "rgbd":
+        rgb = skimage_resize(np.ascontiguousarray(sample.rgb[top : top + side, left : left + side]), size)
+        x = np.concatenate([x, normalise_rgb(rgb)], axis=0)
+    truths = public_truths(sample, left, top, size / side, size)
+    grasps = [GraspRectangle.from_corners(t) for t in truths]
+    # input pixel i is native left + (i + 0.5) * side / size - 0.5 (skimage's pixel centres): a plain similarity
+    view = View((left + (side - 1) / 2.0, top + (side - 1) / 2.0), side, size)
+    targets = grasp_target_maps(grasps, (size, size), width_encoding)
+    return Example(x.astype(np.float32), targets, grasps, view, sample.image_id, truths)

@@ -107,9 +107,18 @@ def model_spec(key):
     return ModelSpec.from_config(C.get("models", key), C.get("training", "width_mult"), f"models.{key}")
 
 
-def recipe_json():
-    return json_arg({k: C.get("training", k) for k in ("epochs", "batches_per_epoch", "batch_size", "lr", "augment",
-                                                        "bf16", "channels_last", "width_target")})
+def model_setting(key, name):
+    """A per-model setting (MODEL_SETTINGS: input_size, width_target): the model entry's own, else training's."""
+    if C.has("models", key, name):
+        return C.get("models", key, name)
+    return C.get("training", name)
+
+
+def recipe_json(key):
+    """The training recipe of model `key` (its own width_target when its entry sets one)."""
+    recipe = {k: C.get("training", k) for k in ("epochs", "batches_per_epoch", "batch_size", "lr", "augment", "bf16",
+                                                 "channels_last")}
+    return json_arg({**recipe, "width_target": model_setting(key, "width_target")})
 
 
 def metric_json():

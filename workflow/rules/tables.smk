@@ -34,8 +34,14 @@ rule paper_tables:
         selection_bias_tex=f"{RESULTS}/paper_tables/selection_bias.tex",
         paired=report(f"{RESULTS}/paper_tables/paired_tests.csv", caption="../report/paired_tests.rst", category="Paper tables"),
         paired_tex=f"{RESULTS}/paper_tables/paired_tests.tex",
+        sensitivity=report(
+            f"{RESULTS}/paper_tables/protocol_sensitivity.csv", caption="../report/protocol_sensitivity.rst",
+            category="Paper tables",
+        ),
+        sensitivity_tex=f"{RESULTS}/paper_tables/protocol_sensitivity.tex",
         notes=expand(f"{RESULTS}/paper_tables/{{name}}.notes.txt",
-                     name=["table2", "table3", "table3_multi", "table4", "table5", "selection_bias", "paired_tests"]),
+                     name=["table2", "table3", "table3_multi", "table4", "table5", "selection_bias", "paired_tests",
+                           "protocol_sensitivity"]),
         accuracy_kernels=report(
             f"{RESULTS}/figures/accuracy_kernels.png", caption="../report/fig_accuracy_kernels.rst", category="Figures"
         ),

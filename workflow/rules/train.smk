@@ -17,8 +17,8 @@ rule train:
         ),
     params:
         spec=lambda wc: json_arg(model_spec(wc.model).as_dict()),
-        recipe=recipe_json(),
-        input_size=C.get("training", "input_size"),
+        recipe=lambda wc: recipe_json(wc.model),
+        input_size=lambda wc: model_setting(wc.model, "input_size"),
         peak_distance=C.get("training", "peak_distance"),
         metric=metric_json(),
         out=lambda wc, output: os.path.dirname(output.best),

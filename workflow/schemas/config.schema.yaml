@@ -72,6 +72,8 @@ properties:
         variant: {enum: [paper, released]}
         gate: {enum: [softmax, sigmoid]}
         width_mult: {type: number, exclusiveMinimum: 0}
+        input_size: {type: integer, minimum: 32}      # this model's own (GG-CNN: 300, as its public code)
+        width_target: {enum: [public, scale150]}      # this model's own (GG-CNN: scale150 = clip(0, 150) / 150)
   training:
     type: object
     additionalProperties: false
@@ -127,11 +129,13 @@ properties:
   evaluation:
     type: object
     additionalProperties: false
-    required: [num_grasps, iou_threshold, max_angle_deg]
+    required: [num_grasps, iou_threshold, max_angle_deg, protocol]
     properties:
       num_grasps: {type: integer, minimum: 1}
       iou_threshold: {type: number, minimum: 0, maximum: 1}
       max_angle_deg: {type: number, exclusiveMinimum: 0, maximum: 90}
+      protocol: {enum: [public, exact]}              # grasprepro.evaluation.PROTOCOLS
+      also_protocols: {type: array, items: {enum: [public, exact]}, uniqueItems: true}
   timing:
     type: object
     additionalProperties: false

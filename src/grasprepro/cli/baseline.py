@@ -34,11 +34,11 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.atomic import atomic_path, write_text_atomic
     from grasprepro.cli._options import json_block
     from grasprepro.dataset_record import load_record
-    from grasprepro.evaluation import MetricSettings, accuracy_summary, centre_baseline, median_opening
+    from grasprepro.evaluation import PROTOCOL_IOU, MetricSettings, accuracy_summary, centre_baseline, median_opening
     from grasprepro.provenance import Provenance
     from grasprepro.splits import ids_of, load_fold
     from grasprepro.training import load_samples
-    from grasprepro.transforms import ViewSettings, prepare_example
+    from grasprepro.transforms import ViewSettings, prepare_example, prepare_public_example
 
     train_record = load_record(args.train_dataset)
     split, manifest_path, manifest = load_fold(args.splits, args.fold)
@@ -57,18 +57,23 @@ def run(args: argparse.Namespace) -> int:
         index = record.open()
         parts, eval_ref = {"test": index.ids}, record.ref("evaluate")
     view = ViewSettings(record.crop_size, args.input_size)
-    results, frames = {"none": {}}, []
+    by_protocol, frames = {p: {"none": {}} for p in metric.protocols}, []
     for part, ids in parts.items():
-        examples = [prepare_example(s, view, "depth") for s in load_samples(index, ids)]
-        per_image = centre_baseline(examples, opening, metric)
-        results["none"][part] = accuracy_summary(per_image)
-        frames.append(per_image.assign(checkpoint="none", split=part))
+        samples = load_samples(index, ids)
+        for protocol in metric.protocols:
+            prepare = prepare_public_example if protocol == "public" else prepare_example
+            per_image = centre_baseline([prepare(s, view, "depth") for s in samples], opening, metric.under(protocol))
+            by_protocol[protocol]["none"][part] = accuracy_summary(per_image)
+            frames.append(per_image.assign(checkpoint="none", split=part))
+    results = by_protocol[metric.protocol]
     summary = {
         "run": {"dataset": train_record.name, "split": split["name"], "split_mode": split["mode"], "fold": args.fold,
                 "seed": args.seed, "model": BASELINE},
         "eval_dataset": record.name, "model_spec": None,
         "description": f"centre grasp, horizontal, opening {opening:.1f} px (median of the fold's training rectangles)",
-        "parameters": 0, "parameters_full_width": 0, "best_epoch": 0, "epochs": 0, "metric": metric.as_dict(),
+        "parameters": 0, "parameters_full_width": 0, "best_epoch": 0, "epochs": 0, "metric": metric.metric_dict(),
+        "protocol": metric.protocol, "also_protocols": list(metric.also_protocols),
+        "sensitivity": {p: by_protocol[p] for p in metric.also_protocols},
         "view": {**view.as_dict(), "resize_factor": view.resize_factor, "training_crop_size": train_record.crop_size},
         "post": None, "width_target": None, "results": results,
         "provenance": {"none": Provenance.here((train_ref, eval_ref), weights="none (no network)").as_dict()},
@@ -77,5 +82,5 @@ def run(args: argparse.Namespace) -> int:
         pd.concat(frames).to_csv(tmp, index=False, float_format="%.6g")
     write_text_atomic(args.summary, json.dumps(summary, indent=2) + "\n")
     for part, r in results["none"].items():
-        print(f"baseline {part:4s} n={r['n']} accuracy={r['exact']['accuracy']:.3f}")
+        print(f"baseline {part:4s} protocol={metric.protocol} n={r['n']} accuracy={r[PROTOCOL_IOU[metric.protocol]]['accuracy']:.3f}")
     return 0

@@ -1,7 +1,11 @@
-"""`grasprepro evaluate`: the rectangle metric for a trained run's best and last checkpoints.
+"""`grasprepro evaluate`: the rectangle metric for a training run's best and last checkpoints, or for any one checkpoint.
 
-The images are cropped at the EVALUATED dataset's crop (its record) and resized to the
-network's input size; the maps are decoded with the checkpoint's decoder settings.
+Two modes: ``--run DIR`` scores a run's ``best.pt`` and ``last.pt`` (what the workflow runs);
+``--checkpoint CKPT`` scores one checkpoint (trained here, or imported with ``import-weights``) on
+any dataset record, with no run folder. The images are cropped at the EVALUATED dataset's crop (its
+record) and resized to the network's input size; the maps are decoded with the checkpoint's decoder
+settings; each protocol of the metric prepares and judges the images its own way
+(:mod:`grasprepro.scoring`).
 """
 
 from __future__ import annotations
@@ -10,33 +14,86 @@ import argparse
 import json
 from pathlib import Path
 
+#: The rectangle metric a standalone evaluation uses unless --metric-json says otherwise (the paper's).
+STANDALONE_METRIC = {"num_grasps": 1, "iou_threshold": 0.25, "max_angle_deg": 30.0}
+SPLIT_PARTS = ("train", "val", "test")
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser("evaluate", help="score a run's best.pt and last.pt on validation and test images")
-    p.add_argument("--run", required=True, help="run folder with best.pt, last.pt and metrics.csv")
+    from grasprepro.evaluation import PROTOCOLS
+
+    p = subparsers.add_parser("evaluate", help="score a run's best.pt and last.pt, or any one checkpoint, on a dataset",
+                              description=__doc__.splitlines()[0])
+    which = p.add_mutually_exclusive_group(required=True)
+    which.add_argument("--run", help="run folder with best.pt and last.pt (made by `grasprepro train`)")
+    which.add_argument("--checkpoint", help="one checkpoint (trained here or imported with import-weights)")
     p.add_argument("--dataset", required=True, help="record JSON of the dataset to evaluate on")
-    what = p.add_mutually_exclusive_group(required=True)
-    what.add_argument("--splits", help="split folder of the training: scores fold --fold's val and test parts")
-    what.add_argument("--all-images", action="store_true", help="score every image of the dataset as a test split (transfer)")
+    p.add_argument("--images", default=None, help="with --checkpoint: 'all' (default) or a split part "
+                                                  f"({'|'.join(SPLIT_PARTS)}, needs --splits and --fold)")
+    p.add_argument("--splits", help="split folder: with --run, scores fold --fold's val and test parts")
+    p.add_argument("--all-images", action="store_true", help="with --run: score every image of the dataset as a test split (transfer)")
     p.add_argument("--fold", type=int, help="with --splits: the fold")
-    p.add_argument("--metric-json", required=True, help="the rectangle metric as JSON (num_grasps, iou_threshold, max_angle_deg)")
+    p.add_argument("--metric-json", help="the config's evaluation block as JSON (required with --run)")
+    p.add_argument("--protocol", choices=PROTOCOLS, help="with --checkpoint and no --metric-json: the evaluation protocol "
+                   "(top-1 grasp, IoU > 0.25, 30 degrees)")
+    p.add_argument("--also-protocol", action="append", default=[], choices=PROTOCOLS,
+                   help="with --protocol: also report this protocol (repeatable)")
     p.add_argument("--per-image", required=True, help="per-image CSV output")
-    p.add_argument("--summary", required=True, help="summary JSON output")
+    p.add_argument("--summary", help="summary JSON output (required with --run; default: the per-image path with .json)")
     p.set_defaults(func=run)
 
 
-def _images(args: argparse.Namespace, index, record) -> tuple[dict[str, list[str]], object]:
-    """The image ids per part, and the evaluated dataset's provenance entry."""
+def _metric(args: argparse.Namespace):
+    from grasprepro import GraspReproError
+    from grasprepro.cli._options import json_block
+    from grasprepro.evaluation import MetricSettings
+
+    if args.metric_json is not None:
+        if args.protocol or args.also_protocol:
+            raise GraspReproError("--metric-json states the protocol: drop --protocol/--also-protocol")
+        return MetricSettings.from_config(json_block(args.metric_json, "--metric-json"), "--metric-json")
+    if args.run is not None:
+        raise GraspReproError("--run needs --metric-json (the config's evaluation block)")
+    if args.protocol is None:
+        raise GraspReproError("--checkpoint needs --protocol public|exact (or --metric-json)")
+    return MetricSettings.from_config({**STANDALONE_METRIC, "protocol": args.protocol, "also_protocols": args.also_protocol})
+
+
+def _run_parts(args: argparse.Namespace, index, record) -> tuple[dict[str, list[str]], object]:
+    """--run: the image ids per part, and the evaluated dataset's provenance entry."""
     from grasprepro import GraspReproError
     from grasprepro.splits import ids_of, load_fold
 
     if args.all_images:
         return {"test": index.ids}, record.ref("evaluate")
-    if args.fold is None:
-        raise GraspReproError("--splits needs --fold")
+    if args.splits is None or args.fold is None:
+        raise GraspReproError("--run needs --splits with --fold, or --all-images")
     split, manifest_path, manifest = load_fold(args.splits, args.fold)
     parts = {s: ids_of(manifest, s) for s in ("val", "test") if ids_of(manifest, s)}
     return parts, record.ref("evaluate", split["name"], split["mode"], manifest_path)
+
+
+def _checkpoint_parts(args: argparse.Namespace, index, record) -> tuple[dict[str, list[str]], object]:
+    """--checkpoint: every image (``--images all``) or one part of a split's fold."""
+    from grasprepro import GraspReproError
+    from grasprepro.splits import ids_of, load_fold
+
+    if args.all_images:
+        raise GraspReproError("--checkpoint takes --images all|<split part>, not --all-images")
+    images = args.images or "all"
+    if images == "all":
+        if args.splits is not None:
+            raise GraspReproError("--images all scores every image: drop --splits (or name a part)")
+        return {"all": index.ids}, record.ref("evaluate")
+    if images not in SPLIT_PARTS:
+        raise GraspReproError(f"--images: expected all or one of {list(SPLIT_PARTS)}, got {images!r}")
+    if args.splits is None or args.fold is None:
+        raise GraspReproError(f"--images {images} needs --splits DIR and --fold F")
+    split, manifest_path, manifest = load_fold(args.splits, args.fold)
+    ids = ids_of(manifest, images)
+    if not ids:
+        raise GraspReproError(f"{manifest_path}: fold {args.fold} has no {images!r} images")
+    return {images: ids}, record.ref("evaluate", split["name"], split["mode"], manifest_path)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -45,50 +102,51 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro import GraspReproError
     from grasprepro.atomic import atomic_path, write_text_atomic
     from grasprepro.checkpoints import load_model
-    from grasprepro.cli._options import json_block
     from grasprepro.dataset_record import load_record
-    from grasprepro.evaluation import MetricSettings, accuracy_summary, score_examples
-    from grasprepro.inference import GraspPredictor
-    from grasprepro.provenance import Provenance
-    from grasprepro.training import load_samples, validation_examples
-    from grasprepro.transforms import ViewSettings
+    from grasprepro.scoring import (evaluation_provenance, evaluation_view, print_results, score_parts,
+                                    split_by_protocol, summary_block)
+    from grasprepro.training import load_samples
 
-    run_dir = Path(args.run)
+    metric = _metric(args)
     record = load_record(args.dataset)
     index = record.open()
-    parts, eval_ref = _images(args, index, record)
-    metric = MetricSettings.from_config(json_block(args.metric_json, "--metric-json"), "--metric-json")
-    metrics = pd.read_csv(run_dir / "metrics.csv")
+    if args.run is not None:
+        if args.images is not None:
+            raise GraspReproError("--images is for --checkpoint; --run takes --splits/--fold or --all-images")
+        if args.summary is None:
+            raise GraspReproError("--run needs --summary")
+        parts, eval_ref = _run_parts(args, index, record)
+        paths = {"best": Path(args.run) / "best.pt", "last": Path(args.run) / "last.pt"}
+    else:
+        parts, eval_ref = _checkpoint_parts(args, index, record)
+        paths = {"checkpoint": Path(args.checkpoint)}
+    summary_path = args.summary or str(Path(args.per_image).with_suffix(".json"))
     samples = {part: load_samples(index, ids) for part, ids in parts.items()}
-    results, provenance, frames = {}, {}, []
-    for checkpoint in ("best", "last"):
-        path = run_dir / f"{checkpoint}.pt"
+    by_checkpoint, provenance, frames, epochs = {}, {}, [], {}
+    for label, path in paths.items():
         model, trained = load_model(path)
-        if trained.identity is None:
+        if args.run is not None and trained.identity is None:
             raise GraspReproError(f"{path}: checkpoint records no run identity (not made by `grasprepro train`)")
-        view = ViewSettings(record.crop_size, trained.view.input_size, record.crop_metres())
-        predictor = GraspPredictor.from_trained(model, trained, view=view)
-        results[checkpoint] = {}
-        for part, part_samples in samples.items():
-            per_image, _ = score_examples(predictor, validation_examples(part_samples, trained, view), metric)
-            results[checkpoint][part] = accuracy_summary(per_image)
-            frames.append(per_image.assign(checkpoint=checkpoint, split=part))
-        train_prov = trained.provenance
-        provenance[checkpoint] = Provenance.here(train_prov.datasets_of("train") + (eval_ref,), weights=trained.weights).as_dict()
+        view = evaluation_view(record.crop_size, trained, record.crop_metres())
+        by_checkpoint[label], label_frames = score_parts(model, trained, samples, view, metric)
+        frames += [f.assign(checkpoint=label) for f in label_frames]
+        provenance[label] = evaluation_provenance(trained, eval_ref).as_dict()
+        epochs[label] = trained.epoch
+    results, sensitivity = split_by_protocol(by_checkpoint, metric)
     summary = {
-        "run": trained.identity.as_dict(), "eval_dataset": record.name,
-        "model_spec": trained.spec.as_dict(), "description": trained.spec.label,
-        "parameters": trained.spec.parameters(), "parameters_full_width": trained.spec.full_width_parameters(),
-        "best_epoch": int(metrics.loc[metrics["val_accuracy"].idxmax(), "epoch"]), "epochs": int(metrics["epoch"].max()),
-        "metric": metric.as_dict(), "view": {**view.as_dict(), "resize_factor": view.resize_factor,
-                                             "training_crop_size": trained.view.crop_size},
-        "post": trained.post.as_dict(), "width_target": trained.width_target,
-        "results": results, "provenance": provenance,
+        "run": trained.identity.as_dict() if trained.identity else None, "eval_dataset": record.name,
+        "checkpoint_path": None if args.run is not None else str(args.checkpoint),
+        **summary_block(trained, view, metric),
+        "best_epoch": epochs.get("best"), "epochs": epochs.get("last", epochs.get("checkpoint")),
+        "results": results, "sensitivity": sensitivity, "provenance": provenance,
     }
+    if args.run is not None and (summary["best_epoch"] is None or summary["epochs"] is None):
+        raise GraspReproError(f"{args.run}: best.pt or last.pt records no epoch (not made by `grasprepro train`)")
     with atomic_path(args.per_image) as tmp:
         pd.concat(frames).to_csv(tmp, index=False, float_format="%.6g")
-    write_text_atomic(args.summary, json.dumps(summary, indent=2) + "\n")
-    for checkpoint, parts_ in results.items():
-        for part, r in parts_.items():
-            print(f"{checkpoint:4s} {part:4s} n={r['n']} accuracy={r['exact']['accuracy']:.3f} (raster {r['raster']['accuracy']:.3f})")
+    write_text_atomic(summary_path, json.dumps(summary, indent=2) + "\n")
+    for label, per_protocol in by_checkpoint.items():
+        print("\n".join(print_results(label, per_protocol, metric)))
+    if args.run is None:
+        print(f"weights: {provenance['checkpoint']['weights_origin']}; summary: {summary_path}")
     return 0

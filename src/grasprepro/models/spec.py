@@ -22,6 +22,9 @@ ARCHITECTURES = ("grcnn", "grattnet", "ggcnn")
 #: How the paper and the tables spell each architecture.
 FAMILY_LABELS = {"grcnn": "GR-CNN", "grattnet": "GR-AttNet", "ggcnn": "GG-CNN"}
 SPEC_KEYS = ("name", "kernels", "variant", "gate", "width_mult")
+#: Keys a ``models.<key>`` config entry may set beside its spec: training settings of that model alone
+#: (its input size, e.g. GG-CNN at 300 as its public code; its width target), overriding the training block's.
+MODEL_SETTINGS = ("input_size", "width_target")
 
 
 @dataclass(frozen=True)
@@ -49,12 +52,14 @@ class ModelSpec:
 
     @classmethod
     def from_config(cls, entry: Mapping[str, Any], default_width_mult: float = 1.0, where: str = "models") -> "ModelSpec":
-        """The spec of one ``models.<key>`` config entry; its own ``width_mult`` overrides the default."""
+        """The spec of one ``models.<key>`` config entry; its own ``width_mult`` overrides the default
+        (its MODEL_SETTINGS are training settings, not part of the architecture)."""
         if not isinstance(entry, Mapping) or "name" not in entry:
             raise GraspReproError(f"config: {where}: expected a mapping with a 'name'")
-        unknown = sorted(set(entry) - set(SPEC_KEYS))
+        unknown = sorted(set(entry) - set(SPEC_KEYS) - set(MODEL_SETTINGS))
         if unknown:
-            raise GraspReproError(f"config: {where}: unknown key(s) {unknown}; a model has {list(SPEC_KEYS)}")
+            raise GraspReproError(f"config: {where}: unknown key(s) {unknown}; a model has {list(SPEC_KEYS)} "
+                                  f"and optionally {list(MODEL_SETTINGS)}")
         kernels = entry.get("kernels")
         try:
             return cls(str(entry["name"]), None if kernels is None else tuple(kernels), entry.get("variant"),
