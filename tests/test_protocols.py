@@ -244,3 +244,18 @@ def test_predict_reads_16bit_png_depth_and_refuses_a_missing_rgb(tmp_path, capsy
     assert main(["predict", "--checkpoint", str(rgbd), "--rgb", str(depth), "--depth", str(tmp_path / "none.tiff"),
                  "--out", str(tmp_path / "y.png")]) == 2
     assert "none.tiff" in capsys.readouterr().err
+
+
+def test_agreement_counts_differing_images_per_protocol(tmp_path, capsys):
+    ours = tmp_path / "ours.csv"
+    pd.DataFrame({"image_id": ["a", "b", "a", "b"], "protocol": ["public", "public", "exact", "exact"],
+                  "correct": [True, False, False, False]}).to_csv(ours, index=False)
+    theirs = tmp_path / "theirs.csv"
+    pd.DataFrame({"image_id": ["b", "a"], "verdict": [False, True]}).to_csv(theirs, index=False)
+    out = tmp_path / "both.csv"
+    assert main(["agreement", "--ours", str(ours), "--theirs", str(theirs), "--their-column", "verdict", "--out", str(out)]) == 0
+    assert pd.read_csv(out).groupby("protocol")["same"].sum().to_dict() == {"exact": 1, "public": 2}
+    assert "differ" in capsys.readouterr().out
+    pd.DataFrame({"image_id": ["a", "c"], "verdict": [True, True]}).to_csv(theirs, index=False)
+    assert main(["agreement", "--ours", str(ours), "--theirs", str(theirs), "--their-column", "verdict"]) == 2
+    assert "name different images" in capsys.readouterr().err

@@ -61,6 +61,7 @@ def preset_cost(config: Mapping[str, Any], tflops: float = ASSUMED_TFLOPS) -> Pr
     total, per_model = 0.0, {}
     for _, _, model, _, _ in runs:
         spec = ModelSpec.from_config(config["models"][model], training["width_mult"], f"models.{model}")
-        total += BACKWARD_FACTOR * forward_gflop(spec, training["input_size"]) * 1e9 * samples
+        input_size = config["models"][model].get("input_size", training["input_size"])  # a model entry may set its own
+        total += BACKWARD_FACTOR * forward_gflop(spec, input_size) * 1e9 * samples
         per_model[model] = per_model.get(model, 0) + 1
     return PresetCost(config["preset"], len(runs), total / 1e15, total / (tflops * 1e12) / 3600, per_model)
