@@ -10,6 +10,8 @@
 #   claimed   the number in `unit`; null only where the text gives an interval and
 #             the point value is printed in a table the text does not reproduce
 #   unit      percent, ms, params or count
+#   number    how `claimed` (and `interval`, `trials`, `objects`) was obtained: `stated` (printed
+#             in the `source` sentence) or {derived: how it was derived from stated numbers}
 #   source    the sentence of the paper's text the number comes from, verbatim
 #             (the tables themselves are not in the text; the sentence that states
 #             the table's number is quoted instead)
@@ -19,34 +21,194 @@
 #               halfwidth  Wilson half-width at `factor` times the trials (data-free)
 #               bound      a stated bound compared with the paper's own numbers in `refs`
 #                          (data-free) and later with measurements
-#               paired     is the difference between two accuracy claims (`refs`) distinguishable
-#                          at the paper's own sample size (`images`)? (data-free: the number of
-#                          images the difference amounts to and the best-case exact McNemar
-#                          p-value; with data: the paired test on the harness's per-image results)
+#               paired     could the difference between two accuracy claims (`refs`) be
+#                          significant at the paper's sample size (`images`)? (data-free: the
+#                          number of images it amounts to and the best-case exact McNemar p, with
+#                          each image scored once and with `runs` runs' scorings pooled; with data:
+#                          the paired test on the harness's per-image results)
 #               accuracy   rectangle-metric accuracy on a dataset (needs data)
 #               timing     inference latency (needs a measurement)
-#               simulation PyBullet grasp trials (needs the simulation)
+#               simulation grasp trials in a simulator (needs the simulation)
+#   conditions  what the claim implies, one entry per condition, each with its `basis` (stated:
+#             the paper says so; derived: follows from what it says; assumed: the paper is silent
+#             and this is the harness's reading; reconstructed: rests on code the authors did not
+#             publish, rebuilt here) and its `reason`; a `value` (null: the paper leaves it open, so
+#             it is not compared; a list: any of these). architecture, kernels, dataset and
+#             device_class take their value from the claim's model, kernels, dataset and
+#             device_class keys. A result gets a verdict only when every condition its check
+#             compares matches (accuracy: architecture, variant, kernels, width, input_size,
+#             dataset, data_source, split_mode, protocol, weights, runs; timing: the same less
+#             split_mode, protocol and runs, plus device_class, device_model and the FLOPs at the
+#             measured size; simulation: architecture, weights, data_source, simulator);
+#             otherwise it is "not comparable" and the row names each difference.
 # Optional keys:
 #   interval    [lo, hi] the claimed interval (same unit)
-#   resolution  the step the number is printed to (2.8M -> 100000 params; 79.7% -> 0.1)
+#   resolution  the step the number is printed to (derived from its printed digits:
+#               2.8M -> 100000 params; 79.7% -> 0.1)
 #   kernels     the attention kernel sizes of the GR-AttNet variant the claim is about
 #   variants    architecture variants to count parameters for: paper (5 residual
 #               blocks, matching the counts the paper prints) and released (3
 #               residual blocks, as the released network.py and the paper's text)
 #   trials      the number of trials the paper says the number rests on
 #   objects     objects per simulation trial
-#   refs        ids of the claims a halfwidth or bound check is computed from
+#   refs        ids of the claims a halfwidth, bound or paired check is computed from
 #   factor      the trials multiplier of a halfwidth claim
 #   bound       lower (the claim says "more than") or upper ("at most")
-#   tolerance   relative tolerance of a timing check: the harness's choice, not the
-#               paper's (timings depend on the hardware); a bound claim needs none
+#   tolerance   timing: {value: the relative tolerance, reason: why}; the harness's choice, not
+#               the paper's (a bound claim needs none)
 #   measures    timing: pipeline (the whole Python inference pipeline) or kernel (the
 #               network's forward pass, "GPU kernel time")
-#   device_class  timing: the device the claim implies (gpu | cpu); a measurement on another
-#               class of device is shown beside the claim as "not comparable"
-#   device_basis  timing: why that device class (the paper names no hardware)
-#   images      paired: the number of images both accuracies rest on
-#   images_basis  paired: where that number comes from (stated by the paper, or assumed)
+#   device_class  timing: the device the claim implies (gpu | cpu); its condition's reason says why
+#   images      paired: the numbers of images the two accuracies may rest on, each
+#               {count, basis (stated | derived | assumed), reason}; the check is shown under each
+#
+# `shared` holds condition entries several claims use (YAML anchors), so each reason is written once.
+
+shared:
+  architecture_grattnet: &arch_grattnet
+    basis: reconstructed
+    reason: "GR-AttNet, the paper's network. Its attention module's body is not released (the released network.py leaves it empty); the harness's is taken from another stored version of that file, with the assumptions listed in grasprepro/models/grattnet.py."
+  architecture_grcnn: &arch_grcnn
+    basis: stated
+    reason: "GR-CNN (Kumra et al.'s GR-ConvNet), the network of the public GR-ConvNet code."
+  architecture_ggcnn: &arch_ggcnn
+    basis: stated
+    reason: "GG-CNN (Morrison et al.), the network of the public GG-CNN code."
+  variant_grattnet: &variant_grattnet
+    value: [paper, released]
+    basis: reconstructed
+    reason: "The paper's text describes three residual blocks (the released file's, variant 'released'); its printed parameter counts need GR-CNN's five (variant 'paper'). Which one the paper trained is not established, so either is accepted; both rest on the reconstructed attention body."
+  kernels_named: &kernels_named
+    basis: stated
+    reason: "The sentence names the kernel pair."
+  kernels_table3: &kernels_table3
+    basis: derived
+    reason: "Table 3's 98.1% and 2.8M are Table 2's figures for kernels 3x3 + 7x7, the pair the paper selects."
+  kernels_open: &kernels_open
+    basis: stated
+    reason: "The paper does not say which kernel pair this number was measured with."
+  width_full: &width_full
+    value: 1.0
+    basis: derived
+    reason: "The paper's networks are the full networks: its parameter counts (2.8M, 3.1M, 1.9M) are those at width multiplier 1; a narrower network is another model."
+  input_224_grcnn: &input_224_grcnn
+    value: 224
+    basis: stated
+    reason: "GR-CNN \"crops the depth images into squares and then resizes them to a resolution of 224 × 224 pixels\"."
+  input_224_grattnet: &input_224_grattnet
+    value: 224
+    basis: assumed
+    reason: "The paper states GR-CNN's 224 × 224 input and builds GR-AttNet on GR-CNN's pipeline (its train.py uses GR-ConvNet's data code); GR-AttNet's own input size is not stated."
+  input_300_ggcnn: &input_300_ggcnn
+    value: 300
+    basis: assumed
+    reason: "The 73% is cited from Morrison et al.; the public GG-CNN code trains and evaluates at 300 x 300 depth images. This paper states no input size for it."
+  dataset_named: &dataset_named
+    basis: stated
+    reason: "The sentence names the dataset."
+  dataset_table4: &dataset_table4
+    basis: derived
+    reason: "Table 4 is the Jacquard table; the sentence's times are set beside it."
+  real_data: &real_data
+    value: real
+    basis: stated
+    reason: "The paper's numbers are measured on the real dataset, not on synthetic images."
+  real_images_timing: &real_images_timing
+    value: real
+    basis: assumed
+    reason: "The paper times 'in practical testing' without saying on which images; read as the dataset's own images."
+  split_cornell: &split_cornell
+    value: [image, object, sequential]
+    basis: stated
+    reason: "\"five-fold cross-validation is adopted\" on Cornell; whether the folds are cut by image or by object is not stated, so every k-fold split mode is accepted (not 'ordered', the public code's single 90/10 cut)."
+  split_jacquard: &split_jacquard
+    value: [ordered]
+    basis: assumed
+    reason: "The paper gives no split for Jacquard; assumed: the public GR-ConvNet code's default (files sorted, the first 90% train, the rest validate), as the paper preset runs it."
+  split_open: &split_open
+    value: null
+    basis: stated
+    reason: "The paper does not state the split behind this number."
+  protocol_public: &protocol_public
+    value: public
+    basis: assumed
+    reason: "GR-AttNet's train.py evaluates with the public GR-ConvNet data code and rectangle metric; assumed: the 'public' protocol (the public loaders' geometry and raster IoU), not the exact polygon IoU."
+  weights_trained: &weights_trained
+    value: [trained_here, released]
+    basis: derived
+    reason: "A trained network: trained on the dataset by this harness, or the released weights; an untrained network says nothing about the paper's number."
+  runs_five: &runs_five
+    value: 5
+    basis: assumed
+    reason: "\"Each convolution kernel combination is tested through five independent experiments, and the results are averaged.\" Read as five repetitions (seeds) of the whole protocol; if the five experiments are the five folds of the cross-validation, one seed matches instead. The paper does not say which."
+  runs_open: &runs_open
+    value: null
+    basis: stated
+    reason: "The paper does not say how many runs this number averages."
+  device_gpu: &device_gpu
+    basis: assumed
+    reason: "The paper names no hardware. It compares its times with GR-ConvNet's GPU kernel time, and its repository (zsliu0304/GR-AttNet) ships TensorRT scripts (benchmark_trt.py, trt_fp16.py), which run on NVIDIA GPUs."
+  device_gpu_kumra: &device_gpu_kumra
+    basis: stated
+    reason: "The paper: the 20 ms reported by Kumra et al. refers to the GPU kernel time."
+  device_model_open: &device_model_open
+    value: null
+    basis: stated
+    reason: "The paper names no GPU model, so any device of the class is accepted; the verdict says the model is unstated."
+  simulator_paper: &simulator_paper
+    value: paper
+    basis: stated
+    reason: "The paper's own PyBullet simulation (its scene, gripper, objects and failure rules), which is not published; the harness's PyBullet world is another simulator."
+  data_simulation: &data_simulation
+    value: real
+    basis: assumed
+    reason: "The paper's simulation policy is its network trained on its real datasets (which one is not stated)."
+  tolerance_10: &tolerance_10
+    value: 0.1
+    reason: "The harness's choice, not the paper's: the paper prints one time per model with no spread, repeat count or hardware; 10% allows for run-to-run variation of a median on one device."
+  tolerance_about: &tolerance_about
+    value: 0.25
+    reason: "The harness's choice: the sentence says \"about 200 ms\", a rounded figure, so a wider band than for the exactly printed times."
+
+  # Condition sets of whole checks (claims merge one with `<<:` and add their own entries).
+  accuracy_grattnet: &accuracy_grattnet
+    architecture: *arch_grattnet
+    variant: *variant_grattnet
+    width: *width_full
+    input_size: *input_224_grattnet
+    data_source: *real_data
+    protocol: *protocol_public
+    weights: *weights_trained
+  accuracy_grcnn: &accuracy_grcnn
+    architecture: *arch_grcnn
+    width: *width_full
+    input_size: *input_224_grcnn
+    data_source: *real_data
+    protocol: *protocol_public
+    weights: *weights_trained
+  timing_grattnet: &timing_grattnet
+    architecture: *arch_grattnet
+    variant: *variant_grattnet
+    width: *width_full
+    input_size: *input_224_grattnet
+    data_source: *real_images_timing
+    weights: *weights_trained
+    device_model: *device_model_open
+  timing_grcnn: &timing_grcnn
+    architecture: *arch_grcnn
+    width: *width_full
+    input_size: *input_224_grcnn
+    data_source: *real_images_timing
+    weights: *weights_trained
+    device_model: *device_model_open
+  simulation_grattnet: &simulation_grattnet
+    architecture: *arch_grattnet
+    weights: *weights_trained
+    data_source: *data_simulation
+    simulator: *simulator_paper
+  params_grattnet: &params_grattnet
+    architecture: *arch_grattnet
+    width: *width_full
 
 claims:
   # --- Table 2: attention kernel pairs (five runs each, averaged) ---------------
@@ -57,10 +219,17 @@ claims:
     dataset: cornell
     claimed: 98.1
     unit: percent
+    number: stated
     resolution: 0.1
     kernels: [3, 7]
     checks: [accuracy]
     source: "Specifically, in the network architecture proposed in this paper, convolutional kernels of size 3 × 3 and 7 × 7 achieved the highest accuracy, reaching 98.1% on the Cornell Grasping Dataset, with only 2.8M parameters."
+    conditions:
+      <<: *accuracy_grattnet
+      kernels: *kernels_named
+      dataset: *dataset_named
+      split_mode: *split_cornell
+      runs: *runs_five
 
   - id: t2.grattnet.k3-7.params
     table: Table 2
@@ -69,11 +238,15 @@ claims:
     dataset: "-"
     claimed: 2800000
     unit: params
+    number: stated
     resolution: 100000
     kernels: [3, 7]
     variants: [paper, released]
     checks: [params]
     source: "Specifically, in the network architecture proposed in this paper, convolutional kernels of size 3 × 3 and 7 × 7 achieved the highest accuracy, reaching 98.1% on the Cornell Grasping Dataset, with only 2.8M parameters."
+    conditions:
+      <<: *params_grattnet
+      kernels: *kernels_named
 
   - id: t2.grattnet.k5-7.jacquard.acc
     table: Table 2
@@ -82,10 +255,17 @@ claims:
     dataset: jacquard
     claimed: 95.1
     unit: percent
+    number: stated
     resolution: 0.1
     kernels: [5, 7]
     checks: [accuracy]
     source: "On the Jacquard dataset, convolutional kernels of size 5 × 5 and 7 × 7 achieved the highest accuracy of 95.1%, but the number of parameters also increased to 3.1M."
+    conditions:
+      <<: *accuracy_grattnet
+      kernels: *kernels_named
+      dataset: *dataset_named
+      split_mode: *split_jacquard
+      runs: *runs_five
 
   - id: t2.grattnet.k5-7.params
     table: Table 2
@@ -94,11 +274,15 @@ claims:
     dataset: "-"
     claimed: 3100000
     unit: params
+    number: stated
     resolution: 100000
     kernels: [5, 7]
     variants: [paper, released]
     checks: [params]
     source: "On the Jacquard dataset, convolutional kernels of size 5 × 5 and 7 × 7 achieved the highest accuracy of 95.1%, but the number of parameters also increased to 3.1M."
+    conditions:
+      <<: *params_grattnet
+      kernels: *kernels_named
 
   # --- Table 3: Cornell (five-fold cross-validation) ---------------------------
   - id: t3.grattnet.cornell.acc
@@ -108,10 +292,17 @@ claims:
     dataset: cornell
     claimed: 98.1
     unit: percent
+    number: stated
     resolution: 0.1
     kernels: [3, 7]
     checks: [accuracy]
     source: "The GR-AttNet achieves an accuracy rate of 98.1%, which is higher than the baseline GR-CNN’s 97.7%."
+    conditions:
+      <<: *accuracy_grattnet
+      kernels: *kernels_table3
+      dataset: *dataset_named
+      split_mode: *split_cornell
+      runs: *runs_five
 
   - id: t3.grcnn.cornell.acc
     table: Table 3
@@ -120,9 +311,15 @@ claims:
     dataset: cornell
     claimed: 97.7
     unit: percent
+    number: stated
     resolution: 0.1
     checks: [accuracy]
     source: "The GR-AttNet achieves an accuracy rate of 98.1%, which is higher than the baseline GR-CNN’s 97.7%."
+    conditions:
+      <<: *accuracy_grcnn
+      dataset: *dataset_named
+      split_mode: *split_cornell
+      runs: *runs_open
 
   - id: t3.ggcnn.cornell.acc
     table: Table 3
@@ -131,9 +328,20 @@ claims:
     dataset: cornell
     claimed: 73
     unit: percent
+    number: stated
     resolution: 1
     checks: [accuracy]
     source: "Morrison’s GG-CNN [8] (Generative Grasping Convolutional Neural Network) was the first to map a depth image directly to pixel-wise grasp quality, angle, and width via a fully convolutional network, achieving 73% accuracy on the Cornell dataset."
+    conditions:
+      architecture: *arch_ggcnn
+      width: *width_full
+      input_size: *input_300_ggcnn
+      dataset: *dataset_named
+      data_source: *real_data
+      split_mode: *split_open
+      protocol: *protocol_public
+      weights: *weights_trained
+      runs: *runs_open
 
   - id: t3.grattnet.params
     table: Table 3
@@ -142,11 +350,15 @@ claims:
     dataset: "-"
     claimed: 2800000
     unit: params
+    number: stated
     resolution: 100000
     kernels: [3, 7]
     variants: [paper, released]
     checks: [params]
     source: "In addition, compared with other large-scale networks, GR-AttNet has only 2.8M parameters."
+    conditions:
+      <<: *params_grattnet
+      kernels: *kernels_table3
 
   - id: t3.grcnn.params
     table: Table 3
@@ -155,10 +367,14 @@ claims:
     dataset: "-"
     claimed: 1900000
     unit: params
+    number: stated
     resolution: 100000
     variants: [paper]
     checks: [params]
     source: "[14] added early RGB-D fusion and residual bottlenecks to GG-CNN, boosting accuracy on the Cornell Grasping Dataset to 97.7% with only 1.9 M parameters."
+    conditions:
+      architecture: *arch_grcnn
+      width: *width_full
 
   - id: t3.grattnet.cornell.time
     table: Table 3
@@ -167,14 +383,19 @@ claims:
     dataset: cornell
     claimed: 148
     unit: ms
+    number: stated
     resolution: 1
     kernels: [3, 7]
-    tolerance: 0.1
+    tolerance: *tolerance_10
     measures: pipeline
     device_class: gpu
-    device_basis: "The paper names no hardware. It compares its times with GR-ConvNet's GPU kernel time, and its repository (zsliu0304/GR-AttNet) ships TensorRT scripts (benchmark_trt.py, trt_fp16.py), which run on NVIDIA GPUs."
     checks: [timing]
     source: "In contrast, the method proposed in this paper only takes 148 ms and 163 ms to complete inference in practical testing."
+    conditions:
+      <<: *timing_grattnet
+      kernels: *kernels_table3
+      dataset: *dataset_named
+      device_class: *device_gpu
 
   # --- Table 4: Jacquard --------------------------------------------------------
   - id: t4.grattnet.jacquard.acc
@@ -184,9 +405,16 @@ claims:
     dataset: jacquard
     claimed: 94.9
     unit: percent
+    number: stated
     resolution: 0.1
     checks: [accuracy]
     source: "GR-AttNet achieves an accuracy rate of 94.9%, which is also higher than the baseline GR-CNN’s 94.6%."
+    conditions:
+      <<: *accuracy_grattnet
+      kernels: *kernels_open
+      dataset: *dataset_named
+      split_mode: *split_jacquard
+      runs: *runs_open
 
   - id: t4.grcnn.jacquard.acc
     table: Table 4
@@ -195,9 +423,15 @@ claims:
     dataset: jacquard
     claimed: 94.6
     unit: percent
+    number: stated
     resolution: 0.1
     checks: [accuracy]
     source: "GR-AttNet achieves an accuracy rate of 94.9%, which is also higher than the baseline GR-CNN’s 94.6%."
+    conditions:
+      <<: *accuracy_grcnn
+      dataset: *dataset_named
+      split_mode: *split_jacquard
+      runs: *runs_open
 
   - id: t4.grattnet.jacquard.time
     table: Table 4
@@ -206,13 +440,18 @@ claims:
     dataset: jacquard
     claimed: 163
     unit: ms
+    number: stated
     resolution: 1
-    tolerance: 0.1
+    tolerance: *tolerance_10
     measures: pipeline
     device_class: gpu
-    device_basis: "The paper names no hardware. It compares its times with GR-ConvNet's GPU kernel time, and its repository (zsliu0304/GR-AttNet) ships TensorRT scripts (benchmark_trt.py, trt_fp16.py), which run on NVIDIA GPUs."
     checks: [timing]
     source: "In contrast, the method proposed in this paper only takes 148 ms and 163 ms to complete inference in practical testing."
+    conditions:
+      <<: *timing_grattnet
+      kernels: *kernels_open
+      dataset: *dataset_table4
+      device_class: *device_gpu
 
   - id: t4.grcnn.time.reported
     table: Table 4
@@ -221,13 +460,17 @@ claims:
     dataset: jacquard
     claimed: 20
     unit: ms
+    number: stated
     resolution: 1
-    tolerance: 0.1
+    tolerance: *tolerance_10
     measures: kernel
     device_class: gpu
-    device_basis: "The paper: the 20 ms reported by Kumra et al. refers to the GPU kernel time."
     checks: [timing]
     source: "Although the baseline method is theoretically capable of achieving an inference speed of 20 ms, we found that its actual running speed is about 200 ms in our tests."
+    conditions:
+      <<: *timing_grcnn
+      dataset: *dataset_table4
+      device_class: *device_gpu_kumra
 
   - id: t4.grcnn.time.measured
     table: Table 4
@@ -236,13 +479,17 @@ claims:
     dataset: jacquard
     claimed: 200
     unit: ms
+    number: stated
     resolution: 1
-    tolerance: 0.25
+    tolerance: *tolerance_about
     measures: pipeline
     device_class: gpu
-    device_basis: "The paper names no hardware. It compares its times with GR-ConvNet's GPU kernel time, and its repository (zsliu0304/GR-AttNet) ships TensorRT scripts (benchmark_trt.py, trt_fp16.py), which run on NVIDIA GPUs."
     checks: [timing]
     source: "Although the baseline method is theoretically capable of achieving an inference speed of 20 ms, we found that its actual running speed is about 200 ms in our tests."
+    conditions:
+      <<: *timing_grcnn
+      dataset: *dataset_table4
+      device_class: *device_gpu
 
   - id: t4.latency_bound
     table: Section "GR-AttNet training results"
@@ -251,14 +498,19 @@ claims:
     dataset: "-"
     claimed: 200
     unit: ms
+    number: stated
     resolution: 1
     bound: upper
     refs: [t3.grattnet.cornell.time, t4.grattnet.jacquard.time]
     measures: pipeline
     device_class: gpu
-    device_basis: "The paper names no hardware. It compares its times with GR-ConvNet's GPU kernel time, and its repository (zsliu0304/GR-AttNet) ships TensorRT scripts (benchmark_trt.py, trt_fp16.py), which run on NVIDIA GPUs."
     checks: [bound, timing]
     source: "As reported in Zeng [35] and Vidovič [36], a 200 ms vision-to-actuation latency is the upper bound for 0.5m/s conveyor picking to keep error < 10 mm."
+    conditions:
+      <<: *timing_grattnet
+      kernels: *kernels_open
+      dataset: *dataset_named
+      device_class: *device_gpu
 
   # --- Paired comparisons: is a claimed improvement distinguishable at the paper's sample size? ---
   - id: t3.grattnet_vs_grcnn.cornell.paired
@@ -268,12 +520,23 @@ claims:
     dataset: cornell
     claimed: 0.4
     unit: percent
+    number: {derived: "98.1 - 97.7: the difference of the two stated accuracies"}
     resolution: 0.1
     refs: [t3.grattnet.cornell.acc, t3.grcnn.cornell.acc]
-    images: 885
-    images_basis: "stated: five-fold cross-validation on Cornell's 885 images scores every image once"
+    images:
+      - count: 1035
+        basis: stated
+        reason: "the paper's Cornell: \"containing 1,035 RGB-D images and 8,019 grasping annotations\"; five-fold cross-validation scores every image once per run"
+      - count: 885
+        basis: derived
+        reason: "the labelled images the public code reads: its file list (pcd*cpos.txt) holds 885 images, ids 0100-0949 and 1000-1034; five-fold cross-validation scores each once per run"
     checks: [paired]
     source: "The GR-AttNet achieves an accuracy rate of 98.1%, which is higher than the baseline GR-CNN’s 97.7%."
+    conditions:
+      runs:
+        value: 5
+        basis: derived
+        reason: "Table 3's 98.1% is Table 2's figure, an average of five independent experiments; the pooled reading takes each image as scored once per run"
 
   - id: t4.grattnet_vs_grcnn.jacquard.paired
     table: Table 4
@@ -282,12 +545,20 @@ claims:
     dataset: jacquard
     claimed: 0.3
     unit: percent
+    number: {derived: "94.9 - 94.6: the difference of the two stated accuracies"}
     resolution: 0.1
     refs: [t4.grattnet.jacquard.acc, t4.grcnn.jacquard.acc]
-    images: 5400
-    images_basis: "assumed (the paper gives no split): the public GR-ConvNet code's validation part, the last 10% of the images, of the paper's 54,000"
+    images:
+      - count: 5400
+        basis: assumed
+        reason: "the paper gives no split: the public GR-ConvNet code's validation part, the last 10% of the paper's 54,000 images"
     checks: [paired]
     source: "GR-AttNet achieves an accuracy rate of 94.9%, which is also higher than the baseline GR-CNN’s 94.6%."
+    conditions:
+      runs:
+        value: 5
+        basis: assumed
+        reason: "not stated for Table 4; assumed: five runs, as Table 2's kernel experiments"
 
   # --- Multi-object Cornell ----------------------------------------------------
   - id: multicornell.grattnet.acc
@@ -297,9 +568,16 @@ claims:
     dataset: multi-cornell
     claimed: 89.2
     unit: percent
+    number: stated
     resolution: 0.1
     checks: [accuracy]
     source: "Moreover, we tested the proposed method on the Multi-Cornell dataset [33] and achieved an accuracy of 89.2%, with some of the grasping results shown in Fig 6-8."
+    conditions:
+      <<: *accuracy_grattnet
+      kernels: *kernels_open
+      dataset: *dataset_named
+      split_mode: *split_open
+      runs: *runs_open
 
   # --- Table 5: PyBullet simulation -----------------------------------------------
   - id: t5.sim.trials
@@ -309,9 +587,12 @@ claims:
     dataset: simulation
     claimed: 50
     unit: count
+    number: stated
     resolution: 1
     checks: [simulation]
     source: "In simulation, we conducted 50 trials for each of the four cases of grasping 1, 5, 10 and 15 objects."
+    conditions:
+      <<: *simulation_grattnet
 
   - id: t5.sim.1obj.success
     table: Table 5
@@ -321,11 +602,14 @@ claims:
     claimed: 79.7
     interval: [68.1, 87.8]
     unit: percent
+    number: stated
     resolution: 0.1
     trials: 50
     objects: 1
     checks: [wilson, simulation]
     source: "For single-object grasping, the success rate of 79.7% yields a 95% CI of [68.1%, 87.8%], indicating a relatively reliable performance."
+    conditions:
+      <<: *simulation_grattnet
 
   - id: t5.sim.5obj.success
     table: Table 5
@@ -335,11 +619,14 @@ claims:
     claimed: null
     interval: [72.8, 81.7]
     unit: percent
+    number: stated
     resolution: 0.1
     trials: 50
     objects: 5
     checks: [wilson, simulation]
     source: "However, as the number of objects increases, the CIs widen significantly: for 5, 10, and 15 objects, the 95% CIs are [72.8%, 81.7%], [63.6%, 71.0%], and [40.4%, 45.2%], respectively."
+    conditions:
+      <<: *simulation_grattnet
 
   - id: t5.sim.10obj.success
     table: Table 5
@@ -349,11 +636,14 @@ claims:
     claimed: null
     interval: [63.6, 71.0]
     unit: percent
+    number: stated
     resolution: 0.1
     trials: 50
     objects: 10
     checks: [wilson, simulation]
     source: "However, as the number of objects increases, the CIs widen significantly: for 5, 10, and 15 objects, the 95% CIs are [72.8%, 81.7%], [63.6%, 71.0%], and [40.4%, 45.2%], respectively."
+    conditions:
+      <<: *simulation_grattnet
 
   - id: t5.sim.15obj.success
     table: Table 5
@@ -363,11 +653,14 @@ claims:
     claimed: null
     interval: [40.4, 45.2]
     unit: percent
+    number: stated
     resolution: 0.1
     trials: 50
     objects: 15
     checks: [wilson, simulation]
     source: "However, as the number of objects increases, the CIs widen significantly: for 5, 10, and 15 objects, the 95% CIs are [72.8%, 81.7%], [63.6%, 71.0%], and [40.4%, 45.2%], respectively."
+    conditions:
+      <<: *simulation_grattnet
 
   - id: t5.sim.halfwidth_4x
     table: Section "Simulation results"
@@ -376,6 +669,7 @@ claims:
     dataset: simulation
     claimed: 5.6
     unit: percent
+    number: stated
     resolution: 0.1
     factor: 4
     refs: [t5.sim.1obj.success, t5.sim.5obj.success, t5.sim.10obj.success, t5.sim.15obj.success]
@@ -389,11 +683,14 @@ claims:
     dataset: simulation
     claimed: 50
     unit: percent
+    number: stated
     resolution: 1
     bound: lower
     refs: [t5.sim.1obj.success, t5.sim.5obj.success, t5.sim.10obj.success, t5.sim.15obj.success]
     checks: [bound, simulation]
     source: "Simulations further validate over 50% success rates across different scenario complexities."
+    conditions:
+      <<: *simulation_grattnet
 
   - id: conclusion.sim.severe_occlusion_50
     table: Conclusion
@@ -402,8 +699,11 @@ claims:
     dataset: simulation
     claimed: 50
     unit: percent
+    number: stated
     resolution: 1
     bound: lower
     refs: [t5.sim.15obj.success]
     checks: [bound, simulation]
     source: "The network shows good adaptability in the grasping task of different numbers of objects in the simulated environment, and still achieves a 50% grasping success rate in the face of severe occlusion."
+    conditions:
+      <<: *simulation_grattnet

@@ -16,7 +16,7 @@ or the stated n and the back-solved n); every claim gives at least one row.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Callable, Iterable, NamedTuple, Sequence
 
@@ -34,7 +34,10 @@ INCONSISTENT = "inconsistent"
 NOT_CHECKABLE = "not checkable on this data"
 #: Measured, but under conditions other than the claim's (device, weights, images): shown beside it, no verdict.
 NOT_COMPARABLE = "not comparable"
-VERDICTS = (CONSISTENT, INCONSISTENT, NOT_CHECKABLE, NOT_COMPARABLE)
+#: Arithmetic on the paper's numbers about something the paper does not claim (the significance of a difference):
+#: the row states what the arithmetic shows (its `finding`), never a verdict on the paper.
+NOT_CLAIMED = "not claimed"
+VERDICTS = (CONSISTENT, INCONSISTENT, NOT_CHECKABLE, NOT_COMPARABLE, NOT_CLAIMED)
 
 SYNTHETIC_WHY = "reproduced on synthetic data: shows the pipeline runs, not a reproduction of the paper's number"
 DATA_BACKED_CHECKS = ("accuracy", "timing", "simulation")
@@ -46,7 +49,9 @@ PAIRED_ALPHA = 0.05
 ARCHITECTURE, ARITHMETIC, MEASURED, NO_BASIS = "architecture", "arithmetic", "measured", "none"
 BASES = (ARCHITECTURE, ARITHMETIC, MEASURED, NO_BASIS)
 STATED_N, BACK_SOLVED = "stated_n", "back_solved"
-HYPOTHESES = ("", STATED_N, BACK_SOLVED)
+#: Paired rows: each image scored once, or the scorings of the claim's runs pooled.
+SCORED_ONCE, RUNS_POOLED = "scored_once", "runs_pooled"
+HYPOTHESES = ("", STATED_N, BACK_SOLVED, SCORED_ONCE, RUNS_POOLED)
 
 ParamCounter = Callable[[str, tuple[int, ...], str], int]
 """(architecture name as in claims.yaml, attention kernel sizes, variant) -> number of parameters."""
@@ -68,6 +73,22 @@ class AuditRow:
     synthetic: bool = False  # the reproduced value rests on synthetic data (from its provenance)
     basis: str = "measured"  # where the reproduced value comes from: one of BASES (what tables select rows by)
     hypothesis: str = ""  # Wilson rows: "stated_n" (the paper's stated trials) or "back_solved"; else ""
+    mismatches: tuple[str, ...] = ()  # not comparable: the conditions that differ (grasprepro.comparability names)
+    rests_on: tuple[str, ...] = ()  # what the row rests on beyond the paper: reconstructions, assumptions, open conditions
+    finding: str = ""  # not claimed: what the arithmetic shows
+
+    @property
+    def verdict_text(self) -> str:
+        """The verdict in words, carrying what it rests on: "consistent (reconstructed architecture)"."""
+        if self.verdict == NOT_CLAIMED:
+            return self.finding
+        if self.verdict == NOT_COMPARABLE and self.mismatches:
+            from grasprepro.comparability import CONDITION_WORDS
+
+            return f"{NOT_COMPARABLE} ({', '.join(CONDITION_WORDS.get(m, m) for m in self.mismatches)})"
+        if self.verdict in (CONSISTENT, INCONSISTENT) and self.rests_on:
+            return f"{self.verdict} ({'; '.join(self.rests_on)})"
+        return self.verdict
 
     def __post_init__(self) -> None:
         if self.verdict not in VERDICTS:
@@ -76,6 +97,8 @@ class AuditRow:
             raise ValueError(f"basis must be one of {BASES}, got {self.basis!r}")
         if self.hypothesis not in HYPOTHESES:
             raise ValueError(f"hypothesis must be one of {HYPOTHESES}, got {self.hypothesis!r}")
+        if (self.verdict == NOT_CLAIMED) != bool(self.finding):
+            raise ValueError("a 'not claimed' row states its finding, and only such a row has one")
 
 
 # --------------------------------------------------------------------------- Wilson
@@ -290,13 +313,20 @@ def _param_row(claim: Claim, variant: str, count: int, rule: str) -> AuditRow:
 
 
 def audit_params(claim: Claim, param_counter: ParamCounter, rule: str = "nearest") -> list[AuditRow]:
-    """One row per architecture variant named in the claim."""
+    """One row per architecture variant named in the claim; a count of a reconstructed architecture says so."""
+    from grasprepro.comparability import rests_on
+
     if rule not in PARAM_ROUNDING_RULES:
         raise GraspReproError(f"parameter rounding rule must be one of {PARAM_ROUNDING_RULES}, got {rule!r}")
     rows = []
+    basis = rests_on(claim, "params")
     for variant in claim.variants:
         count = int(param_counter(claim.model, tuple(claim.kernels), variant))
-        rows.append(_param_row(claim, variant, count, rule))
+        row = _param_row(claim, variant, count, rule)
+        if basis:
+            row = replace(row, rests_on=basis, why=row.why + f". Rests on: {'; '.join(basis)}: the count is that of the "
+                          "harness's reconstruction (grasprepro/models/grattnet.py), whose attention body is not released")
+        rows.append(row)
     return rows
 
 
@@ -541,40 +571,97 @@ def largest_other_way(difference: int, alpha: float = PAIRED_ALPHA) -> int | Non
     return c
 
 
-def audit_paired(claim: Claim, by_id: dict[str, Claim]) -> list[AuditRow]:
-    """Is the improvement of refs[0] over refs[1] distinguishable at the paper's `images`?
+@dataclass(frozen=True)
+class PairedReading:
+    """The printed accuracies as counts of n scorings: the difference range and the best-case exact McNemar p."""
 
-    The printed accuracies are counts of images out of n = `images` (every k whose k/n rounds to
-    the printed value); their difference is a number of images. The best case for the claim is
-    that every image the two models disagree on favours the first: b = difference, c = 0. If even
-    then the exact McNemar p-value is not below 0.05, no paired test on these numbers can show the
-    improvement (inconsistent with a claim of superiority); otherwise it can (consistent), and the
-    row says how many images the second model may win for the test to still show it.
-    """
+    n: int
+    counts_a: list[int]
+    counts_b: list[int]
+
+    @property
+    def printable(self) -> bool:
+        return bool(self.counts_a and self.counts_b)
+
+    @property
+    def difference(self) -> tuple[int, int]:
+        return min(self.counts_a) - max(self.counts_b), max(self.counts_a) - min(self.counts_b)
+
+    @property
+    def best_p(self) -> float:
+        return exact_mcnemar_p(self.difference[1], 0)
+
+    @property
+    def can_be_significant(self) -> bool:
+        return self.printable and self.best_p < PAIRED_ALPHA
+
+
+def paired_reading(a: Claim, b: Claim, n: int) -> PairedReading:
+    """Every count k of n whose k/n prints as each claim's accuracy."""
+    return PairedReading(n, counts_printed_as(a.claimed, n, a.decimals), counts_printed_as(b.claimed, n, b.decimals))
+
+
+def paired_finding(once: PairedReading, pooled: PairedReading | None, runs: int | None) -> str:
+    """What the arithmetic shows, in the words a row's verdict carries."""
+    first = f"{'can' if once.can_be_significant else 'cannot'} be significant if each image is scored once"
+    if pooled is None:
+        return first + "; the number of runs is not stated"
+    return first + f"; {'can' if pooled.can_be_significant else 'cannot'} be if {runs} runs are pooled"
+
+
+def _paired_row(claim: Claim, a: Claim, b: Claim, images, reading: PairedReading, hypothesis: str, finding: str,
+                runs: int | None) -> AuditRow:
     from grasprepro.models.spec import FAMILY_LABELS
 
-    a, b = (by_id[r] for r in claim.refs)
-    n = claim.images
-    ka, kb = counts_printed_as(a.claimed, n, a.decimals), counts_printed_as(b.claimed, n, b.decimals)
-    if not ka or not kb:
-        which = a.id if not ka else b.id
-        return [AuditRow(claim.id, f"images behind {which} at n={n}", claim.claimed, None, None, INCONSISTENT,
-                         f"no count k of {n} images prints as {by_id[which].claimed:g}% ({claim.images_basis})", "arithmetic",
-                         basis=ARITHMETIC)]
-    low, high = min(ka) - max(kb), max(ka) - min(kb)
-    best_p = exact_mcnemar_p(high, 0)
-    verdict = CONSISTENT if best_p < PAIRED_ALPHA else INCONSISTENT
+    scored = (f"each of the {images.count:,} images scored once" if hypothesis == SCORED_ONCE else
+              f"{runs} runs x {images.count:,} images = {reading.n:,} scorings pooled")
+    where = f"n = {images.count:,} images ({images.basis}: {images.reason})"
+    reading_words = "each image scored once" if hypothesis == SCORED_ONCE else f"{runs} runs' scorings pooled"
+    quantity = f"{claim.quantity}: n = {images.count:,} images ({images.basis}), {reading_words}; best-case exact McNemar p"
+    pooled_note = ("; pooling takes the runs' scorings of the same image as independent trials, which they are not: it "
+                   "shows the most a test over pooled scorings could reach" if hypothesis == RUNS_POOLED else "")
+    if not reading.printable:
+        which = a if not reading.counts_a else b
+        why = f"{where}, {scored}: no count k of {reading.n:,} prints as {which.claimed:g}%{pooled_note}"
+        return AuditRow(claim.id, quantity, claim.claimed, None, None, NOT_CLAIMED, why, "arithmetic", basis=ARITHMETIC,
+                        hypothesis=hypothesis, finding=finding)
+    low, high = reading.difference
     other = largest_other_way(high)
     tail = (f"; with b = c + {high}, p < {PAIRED_ALPHA:g} only while {FAMILY_LABELS[b.model]} is right on at most "
-            f"c = {other} images {FAMILY_LABELS[a.model]} gets wrong"
+            f"c = {other} {'scorings' if hypothesis == RUNS_POOLED else 'images'} {FAMILY_LABELS[a.model]} gets wrong"
             if other is not None else "")
-    why = (f"{a.claimed:g}% and {b.claimed:g}% of n = {n} images ({claim.images_basis}) are {ka[0]}..{ka[-1]} and "
-           f"{kb[0]}..{kb[-1]} correct images: a difference of {low}..{high} images. Best case for the claim "
-           f"(every disagreement favours {FAMILY_LABELS[a.model]}: b = {high}, c = 0): exact McNemar p = {best_p:.3g} "
-           f"({'below' if best_p < PAIRED_ALPHA else 'not below'} {PAIRED_ALPHA:g}){tail}")
-    return [AuditRow(claim.id, f"{claim.quantity}: difference in images at n = {n}, best-case exact McNemar p",
-                     claimed=claim.claimed, reproduced=float(high), interval=(float(low), float(high)), verdict=verdict,
-                     why=why, data="arithmetic", basis=ARITHMETIC)]
+    ka, kb = reading.counts_a, reading.counts_b
+    why = (f"{where}, {scored}: {a.claimed:g}% and {b.claimed:g}% of {reading.n:,} are {ka[0]}..{ka[-1]} and "
+           f"{kb[0]}..{kb[-1]} correct: a difference of {low}..{high}. Best case for a difference (every disagreement "
+           f"favours {FAMILY_LABELS[a.model]}: b = {high}, c = 0): exact McNemar p = {reading.best_p:.3g} "
+           f"({'below' if reading.best_p < PAIRED_ALPHA else 'not below'} {PAIRED_ALPHA:g}){tail}{pooled_note}. "
+           "The paper claims a higher accuracy, not a significant difference: no verdict")
+    return AuditRow(claim.id, quantity, claim.claimed, float(high), (float(low), float(high)), NOT_CLAIMED, why,
+                    "arithmetic", basis=ARITHMETIC, hypothesis=hypothesis, finding=finding)
+
+
+def audit_paired(claim: Claim, by_id: dict[str, Claim]) -> list[AuditRow]:
+    """Could the difference between refs[0] and refs[1] be significant, for each image count the claim lists?
+
+    The printed accuracies are counts of n scorings (every k whose k/n rounds to the printed value);
+    their difference is a number of scorings. Best case: every disagreement favours the first model
+    (b = difference, c = 0). Two readings per image count: each image scored once (n = images), and
+    the claim's `runs` runs pooled (n = runs x images). The paper claims a higher accuracy, not a
+    significant difference, so no row is a verdict (``NOT_CLAIMED``): each states what the arithmetic
+    shows, "cannot be significant if each image is scored once; can be if five runs are pooled".
+    """
+    a, b = (by_id[r] for r in claim.refs)
+    runs_condition = claim.condition("runs")
+    runs = runs_condition.values[0] if runs_condition is not None and runs_condition.stated else None
+    rows = []
+    for images in claim.images:
+        once = paired_reading(a, b, images.count)
+        pooled = paired_reading(a, b, runs * images.count) if runs else None
+        finding = paired_finding(once, pooled, runs)
+        rows.append(_paired_row(claim, a, b, images, once, SCORED_ONCE, finding, runs))
+        if pooled is not None:
+            rows.append(_paired_row(claim, a, b, images, pooled, RUNS_POOLED, finding, runs))
+    return rows
 
 
 # --------------------------------------------------------------------------- the data-free audit
@@ -695,9 +782,10 @@ def _timing_verdict(claim: Claim, reproduced: float, rel_tolerance: float | None
         raise GraspReproError(f"claim {claim.id}: key 'tolerance': a timing check needs a relative tolerance")
     error = abs(reproduced - claim.claimed) / claim.claimed
     ok = error <= tol + 1e-12
+    reason = f" ({claim.tolerance_reason})" if rel_tolerance is None and claim.tolerance_reason else ""
     return (
         CONSISTENT if ok else INCONSISTENT,
-        f"{reproduced:g} ms is {100 * error:.1f}% from {claim.claimed:g} ms; tolerance {100 * tol:g}%",
+        f"{reproduced:g} ms is {100 * error:.1f}% from {claim.claimed:g} ms; tolerance {100 * tol:g}%{reason}",
     )
 
 
@@ -739,12 +827,16 @@ def _flat(row: AuditRow) -> dict:
     for key in ("interval", "claimed_interval"):
         pair = record.pop(key)
         record[f"{key}_lo"], record[f"{key}_hi"] = pair if pair is not None else (None, None)
+    for key in ("mismatches", "rests_on"):
+        record[key] = "; ".join(record[key])
+    record["verdict_text"] = row.verdict_text
     return record
 
 
 CSV_COLUMNS = [
     "claim_id", "quantity", "claimed", "claimed_interval_lo", "claimed_interval_hi", "reproduced",
-    "interval_lo", "interval_hi", "verdict", "why", "data", "synthetic", "basis", "hypothesis",
+    "interval_lo", "interval_hi", "verdict", "verdict_text", "why", "data", "synthetic", "basis", "hypothesis",
+    "mismatches", "rests_on", "finding",
 ]
 
 MARKDOWN_PREFACE = """\
@@ -760,9 +852,15 @@ variant, the stated or the back-solved number of trials).
 - **not checkable on this data**: no verdict; either the data needed were not used, or
   the value comes from synthetic data (the result's provenance says so). *Synthetic numbers
   show that the pipeline runs; they are never a reproduction of the paper's number.*
-- **not comparable**: measured, but under other conditions than the claim's (e.g. a CPU
-  timing against a GPU claim, untrained weights); the number is shown beside the claim,
-  *why* says what differs.
+- **not comparable**: measured, but under other conditions than the claim's (each claim states its
+  conditions in `paper_tables/claims.yaml`: architecture, width, input size, dataset, split mode,
+  protocol, weights, device, runs, simulator); the number is shown beside the claim, the verdict
+  names each condition that differs and *why* says how (the CSV's `mismatches` lists them).
+- **not claimed**: arithmetic on the paper's numbers about something the paper does not claim (the
+  significance of a difference); the verdict column states what the arithmetic shows.
+
+A verdict that rests on a reconstruction or an assumption says so in brackets, e.g.
+"consistent (reconstructed architecture; assumed input size)"; the CSV's `rests_on` holds it.
 
 *data* says where the reproduced value comes from: `architecture` (counted from the
 model definition), `arithmetic` (recomputed from the paper's own printed numbers), or the
@@ -795,7 +893,7 @@ def audit_markdown(rows: Sequence[AuditRow]) -> str:
         reproduced = _cell(row.reproduced)
         if reproduced and row.synthetic:
             reproduced += " (synthetic)"
-        cells = [row.claim_id, row.quantity, claimed, reproduced, _cell(row.interval), row.verdict, row.why, row.data]
+        cells = [row.claim_id, row.quantity, claimed, reproduced, _cell(row.interval), row.verdict_text, row.why, row.data]
         lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
     counts = verdict_counts(rows)
     summary = ", ".join(f"{n} {v}" for v, n in counts.items())

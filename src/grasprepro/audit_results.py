@@ -1,16 +1,21 @@
-"""The data-backed audit: each claim against the harness's own results, decided from provenance fields.
+"""The data-backed audit: each claim against the harness's own results, decided from their fields.
 
-- accuracy: the claim against every matching group's pooled accuracy and Wilson interval (the
-  paper's protocol and the held-out test; best and last checkpoint for the transfer to a
-  multi-object set); synthetic provenance → no verdict;
-- timing: a verdict only where the measurement's conditions match the claim's — the claim's
-  device class (``device_class`` in claims.yaml), trained weights, real images of the claim's
-  dataset; otherwise the number stands beside the claim as "not comparable: <reasons>". Kernel
-  claims are compared with the forward pass, pipeline claims with the whole pipeline (the
-  claim's ``measures``);
-- simulation: rates per number of objects, only for a policy of the claim's architecture;
+Every kind of claim goes through one rule (:mod:`grasprepro.comparability`): a result gets
+consistent / inconsistent only when every condition the claim states for its check matches;
+otherwise it stands beside the claim as "not comparable", the row listing every condition that
+differs (the ``mismatches`` field, and in words in *why*). A verdict carries what it rests on
+(``rests_on``: "reconstructed architecture", assumed or unstated conditions).
+
+- accuracy: the claim against every group of its architecture (and kernels) on its dataset's
+  format: pooled accuracy and Wilson interval (the paper's protocol and the held-out test; best and
+  last checkpoint for the transfer to a multi-object set);
+- timing: the claim's conditions plus the FLOPs at the measured size and the timing's own
+  ``valid`` flag. Kernel claims are compared with the forward pass, pipeline claims with the whole
+  pipeline (the claim's ``measures``) and with the re-implementation of the public evaluation loop;
+- simulation: the harness's simulator is not the paper's, so every rate is "not comparable: a
+  different simulator" (the data-free Wilson checks stay in :mod:`grasprepro.audit`);
 - paired: the exact McNemar test on per-image results of the two models of a paired claim,
-  per fold and pooled over the disjoint validation folds.
+  per fold and pooled over the disjoint validation folds, when both groups match their claims.
 """
 
 from __future__ import annotations
@@ -28,12 +33,19 @@ from grasprepro.audit import (
     NOT_CHECKABLE,
     NOT_COMPARABLE,
     PAIRED_ALPHA,
-    SYNTHETIC_WHY,
     AuditRow,
     check_value,
     exact_mcnemar_p,
 )
 from grasprepro.claims import CLAIM_FORMATS, Claim
+from grasprepro.comparability import (
+    Mismatch,
+    accuracy_measured,
+    mismatches,
+    rests_on,
+    simulation_measured,
+    timing_mismatches,
+)
 from grasprepro.models.spec import FAMILY_LABELS, ModelSpec
 from grasprepro.results import PROTOCOL_LABELS, LoadedResults
 
@@ -41,7 +53,8 @@ NOT_RUN = "not run in this preset"
 #: The dataset format a claim's dataset is in.
 TIMING_ROWS = {"kernel": ("forward_ms_median", "forward pass only (kernel time), median"),
                "pipeline": ("pipeline_ms_median", "the harness's whole pipeline (files to rectangles), median")}
-REFERENCE_ROW = ("reference_pipeline_ms_median", "the public code's evaluation loop, timed the way it times itself, median")
+REFERENCE_ROW = ("reference_pipeline_ms_median",
+                 "a re-implementation of the public evaluation loop, timed the way that loop times itself, median")
 
 
 def spec_of(group: dict) -> ModelSpec | None:
@@ -63,6 +76,19 @@ def _not_run(claim: Claim, what: str) -> AuditRow:
                     claim.interval, basis=NO_BASIS)
 
 
+def judged(claim: Claim, check: str, found: Sequence[Mismatch], reproduced: float, interval: tuple[float, float] | None,
+           data: str, *, synthetic: bool, quantity: str) -> AuditRow:
+    """The comparability rule: "not comparable" naming every mismatch, else the claim's verdict; both carry `rests_on`."""
+    basis = rests_on(claim, check)
+    if found:
+        return AuditRow(claim.id, quantity, claim.claimed, reproduced, interval, NOT_COMPARABLE,
+                        "not comparable: " + "; ".join(m.words for m in found), data, claim.interval, bool(synthetic),
+                        mismatches=tuple(m.condition for m in found), rests_on=basis)
+    row = check_value(claim, reproduced, interval, data, synthetic=synthetic, check=check)
+    why = row.why + (f"; rests on: {'; '.join(basis)}" if basis and row.verdict in (CONSISTENT, INCONSISTENT) else "")
+    return replace(row, quantity=quantity, why=why, rests_on=basis)
+
+
 def _dataset_label(group: dict, role: str = "eval") -> str:
     """The dataset behind a group's numbers; for a transfer, the training set too."""
     label = f"{group[f'{role}_dataset']} ({group[f'{role}_source']}, {group[f'{role}_images']} images)"
@@ -74,8 +100,21 @@ def _dataset_label(group: dict, role: str = "eval") -> str:
 # --------------------------------------------------------------------------- accuracy
 
 
+def judge_accuracy(claim: Claim, group: dict, protocol: str) -> AuditRow:
+    """One accuracy group under one protocol (val_best, test_best, ...) against the claim."""
+    transfer = bool(group["transfer"])
+    where = f"trained on {_dataset_label(group, 'train')}" if transfer else f"split {group['split']} ({group['split_mode']})"
+    quantity = (f"{claim.quantity}: {group['model']} on {group['eval_dataset']} ({where}, "
+                f"{group[f'{protocol}_runs']:.0f} run(s), n={group[f'{protocol}_n']:.0f}); "
+                f"{PROTOCOL_LABELS[protocol]}; pooled accuracy, Wilson 95%")
+    found = mismatches(claim, "accuracy", accuracy_measured(group, protocol))
+    return judged(claim, "accuracy", found, group[f"{protocol}_pooled_pct"],
+                  (group[f"{protocol}_ci95_lo_pct"], group[f"{protocol}_ci95_hi_pct"]), _dataset_label(group),
+                  synthetic=bool(group["synthetic"]), quantity=quantity)
+
+
 def audit_accuracy(claim: Claim, results: LoadedResults) -> list[AuditRow]:
-    """The claim against every matching group (transfer claims: the multi-object set)."""
+    """The claim against every group of its architecture (and kernels) on its dataset's format."""
     transfer = claim.dataset == "multi-cornell"
     rows = []
     for group in results.protocols.to_dict("records"):
@@ -84,15 +123,8 @@ def audit_accuracy(claim: Claim, results: LoadedResults) -> list[AuditRow]:
         if not claim_matches(claim, spec_of(group)):
             continue
         for protocol in (("test_best", "test_last") if transfer else ("val_best", "test_best")):
-            if math.isnan(group[f"{protocol}_pooled_pct"]):
-                continue
-            row = check_value(claim, group[f"{protocol}_pooled_pct"],
-                              (group[f"{protocol}_ci95_lo_pct"], group[f"{protocol}_ci95_hi_pct"]),
-                              _dataset_label(group), synthetic=group["synthetic"], check="accuracy")
-            where = f"trained on {_dataset_label(group, 'train')}" if transfer else f"split {group['split']} ({group['split_mode']})"
-            rows.append(replace(row, quantity=f"{claim.quantity}: {group['model']} on {group['eval_dataset']} ({where}, "
-                                              f"{group[f'{protocol}_runs']:.0f} run(s), n={group[f'{protocol}_n']:.0f}); "
-                                              f"{PROTOCOL_LABELS[protocol]}; pooled accuracy, Wilson 95%"))
+            if not math.isnan(group[f"{protocol}_pooled_pct"]):
+                rows.append(judge_accuracy(claim, group, protocol))
     if not rows:
         kernels = f" with kernels {'+'.join(map(str, claim.kernels))}" if claim.kernels else ""
         kind = "transfer to a multi-object dataset" if transfer else f"in-dataset runs on a {claim.dataset}-format dataset"
@@ -101,22 +133,6 @@ def audit_accuracy(claim: Claim, results: LoadedResults) -> list[AuditRow]:
 
 
 # --------------------------------------------------------------------------- timing
-
-
-def timing_mismatches(claim: Claim, t: dict) -> list[str]:
-    """What differs between a timing's conditions and the claim's (empty: comparable)."""
-    reasons = []
-    if t["device_class"] != claim.device_class:
-        reasons.append(f"measured on {t['device_class']} ({t['device_name']}); the claim implies a {claim.device_class} "
-                       f"({claim.device_basis})")
-    if not t["trained"]:
-        reasons.append("untrained weights")
-    if t["synthetic"]:
-        reasons.append("synthetic data (images or training set)")
-    wanted = CLAIM_FORMATS.get(claim.dataset)
-    if wanted is not None and t["images_format"] != wanted:
-        reasons.append(f"images of a {t['images_format']}-format dataset, the claim is about {claim.dataset}")
-    return reasons
 
 
 def _timing_candidates(claim: Claim, results: LoadedResults) -> list[dict]:
@@ -132,22 +148,18 @@ def _timing_candidates(claim: Claim, results: LoadedResults) -> list[dict]:
 
 
 def audit_timing(claim: Claim, results: LoadedResults) -> list[AuditRow]:
-    """The claim against the matching timing(s): its own row (kernel or pipeline) and the public-code loop."""
+    """The claim against the matching timing(s): its own row (kernel or pipeline) and the re-implemented public loop."""
     rows = []
     keys = [TIMING_ROWS[claim.measures]] + ([REFERENCE_ROW] if claim.measures == "pipeline" else [])
     for t in _timing_candidates(claim, results):
-        reasons = timing_mismatches(claim, t)
+        found = timing_mismatches(claim, t)
         data = (f"timing on {t['device']} ({t['device_name']}, {t['dtype']}, torch {t['torch']}), images "
                 f"{t['dataset'] or 'bench-written'} ({t['images_source']}, {t['image_shape']}), weights {t['weights'][:19]}")
         for key, label in keys:
             if math.isnan(t[key]):
                 continue  # a row the bench skipped
-            quantity = f"{claim.quantity}: {t['model']}, {label}"
-            if reasons:
-                rows.append(AuditRow(claim.id, quantity, claim.claimed, float(t[key]), None, NOT_COMPARABLE,
-                                     "not comparable: " + "; ".join(reasons), data, claim.interval, bool(t["synthetic"])))
-                continue
-            rows.append(replace(check_value(claim, float(t[key]), None, data, synthetic=False, check="timing"), quantity=quantity))
+            rows.append(judged(claim, "timing", found, float(t[key]), None, data, synthetic=bool(t["synthetic"]),
+                               quantity=f"{claim.quantity}: {t['model']}, {label}"))
     if not rows:
         rows.append(_not_run(claim, f"no timing of a {FAMILY_LABELS[claim.model]} model"))
     return rows
@@ -172,18 +184,10 @@ def audit_simulation(claim: Claim, results: LoadedResults, claims_by_id: dict[st
     for s in sim[sim["objects"].isin(objects)].to_dict("records"):
         quantity = (f"{claim.quantity}: {s['objects']} object(s), policy {s['policy']} ({s['policy_architecture']}), "
                     f"{s['successes']} of {s['attempts']} attempts, Wilson 95%")
-        interval = (s["ci95_lo_pct"], s["ci95_hi_pct"])
         data = f"simulation, policy trained on {s['prov_train_datasets'] or 'nothing'}"
-        if s["policy_architecture"] != claim.model:
-            why = (f"the policy {s['policy']!r} is a {s['policy_architecture']}, not a {FAMILY_LABELS[claim.model]} model, "
-                   "so its rate says nothing about the paper's")
-            if s["prov_synthetic"]:
-                why += "; and " + SYNTHETIC_WHY
-            rows.append(AuditRow(claim.id, quantity, claim.claimed, s["success_rate_pct"], interval, NOT_CHECKABLE, why, data,
-                                 claim.interval, bool(s["prov_synthetic"])))
-            continue
-        rows.append(replace(check_value(claim, s["success_rate_pct"], interval, data, synthetic=s["prov_synthetic"],
-                                        check="simulation"), quantity=quantity))
+        found = mismatches(claim, "simulation", simulation_measured(s))
+        rows.append(judged(claim, "simulation", found, s["success_rate_pct"], (s["ci95_lo_pct"], s["ci95_hi_pct"]), data,
+                           synthetic=bool(s["prov_synthetic"]), quantity=quantity))
     if not rows:
         rows.append(_not_run(claim, f"no simulation with {objects} object(s)"))
     return rows
@@ -212,8 +216,16 @@ def _paired_groups(claim: Claim, results: LoadedResults, by_id: dict[str, Claim]
         seconds = [g for g in group.to_dict("records") if claim_matches(b, spec_of(g))]
         for one in firsts:
             for other in seconds:
-                pairs.append((one["model"], other["model"], {**one, "synthetic": bool(one["synthetic"] or other["synthetic"])}))
+                found = _paired_mismatches(a, one) + _paired_mismatches(b, other)
+                pairs.append((one["model"], other["model"], {**one, "synthetic": bool(one["synthetic"] or other["synthetic"]),
+                                                             "mismatches": found}))
     return pairs
+
+
+def _paired_mismatches(claim: Claim, group: dict) -> list[Mismatch]:
+    """The accuracy conditions on which a group differs from its claim, named by model (runs aside: the test is per fold)."""
+    found = mismatches(claim, "accuracy", accuracy_measured(group, "val_best"))
+    return [replace(m, words=f"{group['model']}: {m.words}") for m in found if m.condition != "runs"]
 
 
 def audit_paired_results(claim: Claim, results: LoadedResults, by_id: dict[str, Claim]) -> list[AuditRow]:
@@ -246,9 +258,12 @@ def _paired_row(claim: Claim, group: dict, where: str, b: int, c: int, n: int) -
     p = exact_mcnemar_p(b, c)
     data = _dataset_label(group)
     quantity = f"{claim.quantity}: {where}, best-on-val checkpoints, exact McNemar on the same {n} images"
-    if group["synthetic"]:
-        return AuditRow(claim.id, quantity, claim.claimed, float(b - c), None, NOT_CHECKABLE,
-                        f"b = {b}, c = {c} discordant images, p = {p:.3g}; " + SYNTHETIC_WHY, data, synthetic=True)
+    found = group["mismatches"]
+    if found:
+        names = tuple(dict.fromkeys(m.condition for m in found))
+        return AuditRow(claim.id, quantity, claim.claimed, float(b - c), None, NOT_COMPARABLE,
+                        f"b = {b}, c = {c} discordant images, p = {p:.3g}; not comparable: " + "; ".join(m.words for m in found),
+                        data, synthetic=bool(group["synthetic"]), mismatches=names)
     better = b > c and p < PAIRED_ALPHA
     why = (f"{b} images only the first model gets right, {c} only the second: exact McNemar p = {p:.3g} "
            f"({'a significant improvement' if better else 'no significant improvement'} at {PAIRED_ALPHA:g})")

@@ -1,5 +1,12 @@
 """The paper's claims as data: load and validate ``paper_tables/claims.yaml``.
 
+Every claim states, as fields, the conditions it implies (:data:`CONDITIONS`: architecture,
+width, input size, dataset, split mode, protocol, weights, device, runs, simulator), each with
+its basis (stated by the paper, derived, assumed, or a reconstruction) and its reason; every
+number is marked stated (its sentence is ``source``) or derived (with how). A result is judged
+against a claim only when every condition the claim's check compares matches
+(:mod:`grasprepro.comparability`).
+
 Every error names the file, the claim id (or index) and the key at fault.
 """
 
@@ -12,6 +19,8 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from grasprepro import GraspReproError
+from grasprepro.provenance import WEIGHTS_ORIGINS
+from grasprepro.splits import SPLIT_MODES
 from grasprepro.yamlfile import read_yaml
 
 CHECKS = frozenset({"params", "wilson", "halfwidth", "bound", "paired", "accuracy", "timing", "simulation"})
@@ -26,16 +35,80 @@ UNITS = frozenset({"percent", "ms", "params", "count"})
 VARIANTS = frozenset({"paper", "released"})
 BOUNDS = frozenset({"lower", "upper"})
 
-REQUIRED_KEYS = ("id", "table", "quantity", "model", "dataset", "claimed", "unit", "source", "checks")
+REQUIRED_KEYS = ("id", "table", "quantity", "model", "dataset", "claimed", "unit", "source", "checks", "number")
 OPTIONAL_KEYS = (
     "interval", "resolution", "kernels", "variants", "trials", "objects", "refs", "factor", "bound", "tolerance",
-    "measures", "device_class", "device_basis", "images", "images_basis",
+    "measures", "device_class", "images", "conditions",
 )
+#: How a number of claims.yaml was obtained: printed in its `source` sentence, or derived (the entry says how).
+NUMBER_BASES = ("stated", "derived")
+#: The conditions a claim can imply, in the order rows list them (one owner: claims.yaml and the comparability rule).
+CONDITIONS = ("architecture", "variant", "kernels", "width", "input_size", "dataset", "data_source", "split_mode",
+              "protocol", "weights", "device_class", "device_model", "runs", "simulator")
+#: Conditions whose value is a field of the claim itself: claims.yaml gives their basis and reason only.
+CLAIM_FIELD_CONDITIONS = {"architecture": "model", "kernels": "kernels", "dataset": "dataset", "device_class": "device_class"}
+#: Where a condition's value comes from: the paper states it, it is derived from what the paper states, it is an
+#: assumption (the paper is silent), or it rests on a reconstruction (of code the paper's authors did not publish).
+CONDITION_BASES = ("stated", "derived", "assumed", "reconstructed")
+#: Conditions that apply to GR-AttNet claims only.
+GRATTNET_CONDITIONS = ("variant", "kernels")
+#: The conditions each data-backed check compares (a claim with the check must state each of them).
+CHECK_CONDITIONS = {
+    "accuracy": ("architecture", "variant", "kernels", "width", "input_size", "dataset", "data_source", "split_mode",
+                 "protocol", "weights", "runs"),
+    "timing": ("architecture", "variant", "kernels", "width", "input_size", "dataset", "data_source", "weights",
+               "device_class", "device_model"),
+    "simulation": ("architecture", "weights", "data_source", "simulator"),
+    "params": ("architecture", "kernels", "width"),
+    "paired": ("runs",),
+}
+DATA_SOURCES = ("real", "synthetic")
+#: The evaluation protocol an accuracy was computed under: ``public`` reproduces the public loaders, ``exact``
+#: is float geometry with the exact polygon IoU (the accuracy table's ``protocol`` column).
+EVALUATION_PROTOCOLS = ("public", "exact")
+#: Whose simulator a success rate comes from: the paper's (not published) or the harness's PyBullet world.
+SIMULATORS = ("paper", "harness")
 ID_PATTERN = re.compile(r"^[a-z0-9][a-z0-9_.\-]*$")
 
 
 #: The dataset format each claim's dataset name stands for (what a measurement's images must be to compare).
 CLAIM_FORMATS = {"cornell": "cornell", "jacquard": "jacquard", "multi-cornell": "multi"}
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One condition a claim implies: the accepted values (None: the paper does not state it), basis and reason."""
+
+    name: str
+    values: tuple | None
+    basis: str
+    reason: str
+
+    @property
+    def stated(self) -> bool:
+        """False where the paper leaves the condition open (nothing to compare)."""
+        return self.values is not None
+
+    def shown(self) -> str:
+        """The accepted values in words ("1.0", "image or object", "not stated")."""
+        if self.values is None:
+            return "not stated"
+        return " or ".join(_value_text(v) for v in self.values)
+
+
+def _value_text(value: Any) -> str:
+    if isinstance(value, tuple):
+        return "+".join(f"{k}x{k}" for k in value)
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+@dataclass(frozen=True)
+class ImageCount:
+    """A number of images a paired check can rest on, with its basis (stated | derived | assumed) and reason."""
+
+    count: int
+    basis: str
+    reason: str
 
 
 @dataclass(frozen=True)
@@ -63,9 +136,25 @@ class Claim:
     tolerance: float | None = None
     measures: str | None = None  # timing: pipeline | kernel
     device_class: str | None = None  # timing: the device the claim implies (gpu | cpu)
-    device_basis: str | None = None  # timing: why that device class
-    images: int | None = None  # paired: the number of images the compared accuracies rest on
-    images_basis: str | None = None  # paired: where that number comes from (stated or assumed)
+    images: tuple[ImageCount, ...] = ()  # paired: the numbers of images the compared accuracies may rest on
+    number: str = "stated"  # the claimed number (and interval): stated in `source`, or derived
+    derivation: str | None = None  # how a derived number was obtained
+    tolerance_reason: str | None = None  # why the timing tolerance is what it is
+    conditions: tuple[Condition, ...] = ()
+
+    @property
+    def device_basis(self) -> str | None:
+        """Timing: why the claim implies its device class (the reason of its device_class condition)."""
+        found = self.condition("device_class")
+        return found.reason if found else None
+
+    def condition(self, name: str) -> Condition | None:
+        """The claim's condition `name` (None when the claim implies none)."""
+        return next((c for c in self.conditions if c.name == name), None)
+
+    def compared(self, check: str) -> tuple[Condition, ...]:
+        """The conditions `check` compares, in :data:`CONDITIONS` order."""
+        return tuple(c for c in self.conditions if c.name in applicable_conditions(check, self.model))
 
     @property
     def decimals(self) -> int:
@@ -134,6 +223,100 @@ def _kernels(value: Any, where: _Where) -> tuple[int, ...]:
     return sizes
 
 
+def applicable_conditions(check: str, model: str) -> tuple[str, ...]:
+    """The conditions a `check` compares for a claim about `model` (variant and kernels: GR-AttNet only)."""
+    names = CHECK_CONDITIONS.get(check, ())
+    return tuple(n for n in names if model == "grattnet" or n not in GRATTNET_CONDITIONS)
+
+
+def _condition_value(name: str, value: Any, where: _Where) -> Any:
+    """One accepted value of a condition, checked against its vocabulary or type."""
+    key = f"conditions.{name}"
+    vocabularies = {"variant": VARIANTS, "dataset": DATASETS, "data_source": DATA_SOURCES, "split_mode": SPLIT_MODES,
+                    "protocol": EVALUATION_PROTOCOLS, "weights": WEIGHTS_ORIGINS, "simulator": SIMULATORS}
+    if name in vocabularies:
+        if value not in vocabularies[name]:
+            raise where.error(key, f"expected one of {list(vocabularies[name])}, got {value!r}")
+        return value
+    if name == "width":
+        number = _number(value, where, key)
+        if number <= 0:
+            raise where.error(key, f"must be positive, got {value!r}")
+        return number
+    if name in ("input_size", "runs"):
+        return _positive_int(value, where, key)
+    return _text(value, where, key)  # architecture, device_model
+
+
+def _conditions(entry: Any, claim_fields: dict, where: _Where) -> tuple[Condition, ...]:
+    """The `conditions` mapping: name -> {value, basis, reason}; the claim's own fields give the value of
+    architecture, kernels, dataset and device_class (claims.yaml gives only their basis and reason)."""
+    if not isinstance(entry, dict):
+        raise where.error("conditions", f"expected a mapping of condition -> {{value, basis, reason}}, got {entry!r}")
+    unknown = sorted(set(entry) - set(CONDITIONS))
+    if unknown:
+        raise where.error(f"conditions.{unknown[0]}", f"unknown condition; allowed: {list(CONDITIONS)}")
+    found = []
+    for name in CONDITIONS:
+        if name not in entry:
+            continue
+        spec, key = entry[name], f"conditions.{name}"
+        if not isinstance(spec, dict) or not {"basis", "reason"} <= set(spec) or set(spec) - {"value", "basis", "reason"}:
+            raise where.error(key, f"expected a mapping with 'basis', 'reason' and (except for {sorted(CLAIM_FIELD_CONDITIONS)}) "
+                                   f"'value', got {spec!r}")
+        if spec["basis"] not in CONDITION_BASES:
+            raise where.error(key, f"basis must be one of {list(CONDITION_BASES)}, got {spec['basis']!r}")
+        if name in CLAIM_FIELD_CONDITIONS:
+            if "value" in spec:
+                raise where.error(key, f"the value is the claim's '{CLAIM_FIELD_CONDITIONS[name]}': give basis and reason only")
+            own = claim_fields[CLAIM_FIELD_CONDITIONS[name]]
+            values = None if own in (None, (), "-") else (own,)
+        else:
+            if "value" not in spec:
+                raise where.error(key, "missing 'value' (null where the paper does not state it)")
+            raw = spec["value"]
+            values = None if raw is None else tuple(_condition_value(name, v, where) for v in (raw if isinstance(raw, list) else [raw]))
+            if values == ():
+                raise where.error(key, "an empty list accepts nothing; use null where the paper does not state it")
+        found.append(Condition(name, values, spec["basis"], _text(spec["reason"], where, key)))
+    return tuple(found)
+
+
+def _images(value: Any, where: _Where) -> tuple[ImageCount, ...]:
+    """A paired claim's image counts: a list of {count, basis, reason}."""
+    if not isinstance(value, list) or not value:
+        raise where.error("images", f"expected a non-empty list of {{count, basis, reason}}, got {value!r}")
+    counts = []
+    for item in value:
+        if not isinstance(item, dict) or set(item) != {"count", "basis", "reason"}:
+            raise where.error("images", f"expected {{count, basis, reason}}, got {item!r}")
+        if item["basis"] not in ("stated", "derived", "assumed"):
+            raise where.error("images", f"basis must be stated, derived or assumed, got {item['basis']!r}")
+        counts.append(ImageCount(_positive_int(item["count"], where, "images"), item["basis"],
+                                 _text(item["reason"], where, "images")))
+    return tuple(counts)
+
+
+def _number_basis(entry: dict, where: _Where) -> tuple[str, str | None]:
+    """`number`: 'stated' (the number is printed in `source`) or {derived: how it was derived}."""
+    value = entry["number"]
+    if value == "stated":
+        return "stated", None
+    if isinstance(value, dict) and set(value) == {"derived"}:
+        return "derived", _text(value["derived"], where, "number")
+    raise where.error("number", f"expected 'stated' or {{derived: <how>}}, got {value!r}")
+
+
+def _tolerance(value: Any, where: _Where) -> tuple[float, str]:
+    """`tolerance`: {value: relative tolerance, reason: why}."""
+    if not isinstance(value, dict) or set(value) != {"value", "reason"}:
+        raise where.error("tolerance", f"expected {{value, reason}}, got {value!r}")
+    number = _number(value["value"], where, "tolerance")
+    if number < 0:
+        raise where.error("tolerance", f"must not be negative, got {number}")
+    return number, _text(value["reason"], where, "tolerance")
+
+
 def _claim_from_mapping(entry: Any, index: int, path: Path) -> Claim:
     """Validate one YAML mapping and build its Claim."""
     where = _Where(path, f"#{index + 1}")
@@ -160,9 +343,8 @@ def _claim_from_mapping(entry: Any, index: int, path: Path) -> Claim:
     resolution = _number(entry["resolution"], where, "resolution") if "resolution" in entry else None
     if resolution is not None and resolution <= 0:
         raise where.error("resolution", f"must be positive, got {resolution}")
-    tolerance = _number(entry["tolerance"], where, "tolerance") if "tolerance" in entry else None
-    if tolerance is not None and tolerance < 0:
-        raise where.error("tolerance", f"must not be negative, got {tolerance}")
+    tolerance, tolerance_reason = _tolerance(entry["tolerance"], where) if "tolerance" in entry else (None, None)
+    number, derivation = _number_basis(entry, where)
     bound = entry.get("bound")
     if bound is not None and bound not in BOUNDS:
         raise where.error("bound", f"expected one of {sorted(BOUNDS)}, got {bound!r}")
@@ -178,6 +360,8 @@ def _claim_from_mapping(entry: Any, index: int, path: Path) -> Claim:
     device_class = entry.get("device_class")
     if device_class is not None and device_class not in DEVICE_CLASSES:
         raise where.error("device_class", f"expected one of {sorted(DEVICE_CLASSES)}, got {device_class!r}")
+    kernels = _kernels(entry["kernels"], where) if "kernels" in entry else ()
+    fields = {"model": model, "kernels": tuple(sorted(kernels)) or None, "dataset": dataset, "device_class": device_class}
     claim = Claim(
         id=claim_id,
         table=_text(entry["table"], where, "table"),
@@ -190,7 +374,7 @@ def _claim_from_mapping(entry: Any, index: int, path: Path) -> Claim:
         checks=_string_list(entry["checks"], where, "checks", CHECKS),
         interval=interval,
         resolution=resolution,
-        kernels=_kernels(entry["kernels"], where) if "kernels" in entry else (),
+        kernels=kernels,
         variants=_string_list(entry["variants"], where, "variants", VARIANTS) if "variants" in entry else (),
         trials=_positive_int(entry["trials"], where, "trials") if "trials" in entry else None,
         objects=_positive_int(entry["objects"], where, "objects") if "objects" in entry else None,
@@ -200,11 +384,14 @@ def _claim_from_mapping(entry: Any, index: int, path: Path) -> Claim:
         tolerance=tolerance,
         measures=measures,
         device_class=device_class,
-        device_basis=_text(entry["device_basis"], where, "device_basis") if "device_basis" in entry else None,
-        images=_positive_int(entry["images"], where, "images") if "images" in entry else None,
-        images_basis=_text(entry["images_basis"], where, "images_basis") if "images_basis" in entry else None,
+        images=_images(entry["images"], where) if "images" in entry else (),
+        number=number,
+        derivation=derivation,
+        tolerance_reason=tolerance_reason,
+        conditions=_conditions(entry["conditions"], fields, where) if "conditions" in entry else (),
     )
     _check_requirements(claim, where)
+    _check_conditions(claim, where)
     return claim
 
 
@@ -233,16 +420,29 @@ def _check_requirements(claim: Claim, where: _Where) -> None:
         elif check == "timing":
             if claim.unit != "ms":
                 raise where.error("unit", "check 'timing' needs unit 'ms'")
-            _require(claim, where, check, ("measures", "device_class", "device_basis"))
+            _require(claim, where, check, ("measures", "device_class"))
             if claim.bound is None:
                 _require(claim, where, check, ("claimed", "tolerance"))
         elif check == "paired":
-            _require(claim, where, check, ("refs", "images", "images_basis"))
+            _require(claim, where, check, ("refs", "images"))
             if len(claim.refs) != 2:
                 raise where.error("refs", "check 'paired' compares exactly two accuracy claims")
         elif check in ("accuracy", "simulation"):
             if claim.bound is None and claim.claimed is None and claim.interval is None:
                 raise where.error("claimed", f"check '{check}' needs a claimed value or interval")
+
+
+def _check_conditions(claim: Claim, where: _Where) -> None:
+    """Every condition a data-backed check compares must be stated (a null value says the paper leaves it open)."""
+    stated = {c.name for c in claim.conditions}
+    for check in claim.checks:
+        for name in applicable_conditions(check, claim.model):
+            if name not in stated:
+                raise where.error(f"conditions.{name}", f"needed by check '{check}' (null value where the paper does not state it)")
+    if claim.model != "grattnet":
+        extra = [c.name for c in claim.conditions if c.name in GRATTNET_CONDITIONS]
+        if extra:
+            raise where.error(f"conditions.{extra[0]}", f"applies to GR-AttNet claims only, this claim is about {claim.model}")
 
 
 def load_claims(path: str | Path) -> list[Claim]:
@@ -251,6 +451,9 @@ def load_claims(path: str | Path) -> list[Claim]:
     document = read_yaml(path, "claims file")
     if not isinstance(document, dict) or not isinstance(document.get("claims"), list) or not document["claims"]:
         raise GraspReproError(f"{path}: key 'claims': expected a non-empty list of claims")
+    unknown = sorted(set(document) - {"claims", "shared"})
+    if unknown:
+        raise GraspReproError(f"{path}: key {unknown[0]!r}: unknown top-level key (a claims file has 'claims' and 'shared')")
     claims = [_claim_from_mapping(entry, i, path) for i, entry in enumerate(document["claims"])]
     seen: set[str] = set()
     for claim in claims:

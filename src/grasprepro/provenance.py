@@ -97,6 +97,11 @@ def torch_version() -> str:
     return str(torch.__version__)
 
 
+def derived_weights_origin(weights: str) -> str:
+    """The origin a `weights` field implies when none is recorded: untrained, none (no network) or trained here."""
+    return "untrained" if weights == UNTRAINED else "none" if str(weights).startswith("none") else "trained_here"
+
+
 @dataclass(frozen=True)
 class DatasetRef:
     """One dataset as a result used it: role (train | evaluate | images), identity, source, size and split."""
@@ -140,9 +145,7 @@ class Provenance:
 
     def __post_init__(self) -> None:
         if not self.weights_origin:
-            derived = ("untrained" if self.weights == UNTRAINED else
-                       "none" if str(self.weights).startswith("none") else "trained_here")
-            object.__setattr__(self, "weights_origin", derived)
+            object.__setattr__(self, "weights_origin", derived_weights_origin(self.weights))
         if self.weights_origin not in WEIGHTS_ORIGINS:
             raise GraspReproError(f"provenance: weights_origin must be one of {WEIGHTS_ORIGINS}, got {self.weights_origin!r}")
 
@@ -247,5 +250,5 @@ def empty_flat() -> dict:
 
 __all__ = [
     "DatasetRef", "Provenance", "RunIdentity", "UNTRAINED", "SOURCES", "WEIGHTS_ORIGINS", "cpu_capability", "file_sha256", "weights_id", "git_commit",
-    "cpu_name", "device_name", "provenance_json", "empty_flat",
+    "cpu_name", "device_name", "provenance_json", "empty_flat", "derived_weights_origin",
 ]

@@ -30,7 +30,7 @@ import pandas as pd
 
 from grasprepro import GraspReproError
 from grasprepro.metrics import wilson_interval
-from grasprepro.provenance import Provenance
+from grasprepro.provenance import Provenance, derived_weights_origin
 
 BASELINE = "centre-baseline"
 BASELINE_ARCHITECTURE = "baseline"
@@ -269,6 +269,14 @@ def _finite_number(value: Any, path: Path, key: str, positive: bool = True) -> f
     return float(value)
 
 
+def _timing_valid(data: dict, path: Path) -> bool:
+    """The timing's own ``valid`` flag (figures that contradict each other); a file without it counts as valid."""
+    valid = data.get("valid", True)
+    if not isinstance(valid, bool):
+        raise GraspReproError(f"{path}: key 'valid': expected true or false, got {valid!r}")
+    return valid
+
+
 def load_timing(paths: Sequence[str | Path]) -> pd.DataFrame:
     """One row per timing JSON, with the fields the tables and the audit decide from."""
     rows = []
@@ -290,6 +298,8 @@ def load_timing(paths: Sequence[str | Path]) -> pd.DataFrame:
             "description": data.get("description", ""), "device": provenance.device, "device_class": provenance.device_class,
             "device_name": provenance.device_name, "dtype": provenance.dtype, "torch": provenance.torch_version,
             "trained": provenance.trained, "weights": provenance.weights, "synthetic": provenance.synthetic,
+            "weights_origin": provenance.weights_origin,
+            "valid": _timing_valid(data, path), "invalid_reasons": tuple(data.get("invalid_reasons") or ()),
             "images_format": images[0].format if images else "", "images_source": images[0].source if images else "",
             "images_count": images[0].images if images else 0,
             "image_shape": "x".join(str(v) for v in data["images"].get("shape", [])),
@@ -322,6 +332,8 @@ def load_simulation(path: str | Path) -> pd.DataFrame:
     out["prov_synthetic"] = _booleans(frame, path, "prov_synthetic")
     for column in ("success_rate", "ci_low", "ci_high", "trial_success_rate"):
         out[column] = _numbers(frame, path, column, lo=0.0, hi=1.0)
+    out["weights_origin"] = (out["prov_weights_origin"] if "prov_weights_origin" in frame.columns
+                             else out["prov_weights"].map(derived_weights_origin))
     out["success_rate_pct"] = 100.0 * out["success_rate"]
     out["ci95_lo_pct"], out["ci95_hi_pct"] = 100.0 * out["ci_low"], 100.0 * out["ci_high"]
     if out.duplicated(["objects", "policy"]).any():
@@ -394,6 +406,12 @@ def _distinct(values: pd.Series) -> str:
     return "; ".join(sorted({str(v) for v in values}))
 
 
+def _single(values: pd.Series) -> str | None:
+    """A group's one value of a column (None when blank or when the group's rows disagree)."""
+    found = {str(v) for v in values if isinstance(v, str) and v}
+    return found.pop() if len(found) == 1 else None
+
+
 def accuracy_by_protocol(accuracy: pd.DataFrame) -> pd.DataFrame:
     """One row per dataset pair × split × model with the four protocols side by side (percent), and its provenance."""
     rows = []
@@ -408,6 +426,8 @@ def accuracy_by_protocol(accuracy: pd.DataFrame) -> pd.DataFrame:
             eval_images=int(first["eval_images"]), eval_crop_size=int(first["eval_crop_size"]),
             input_size=int(first["input_size"]), width_target=first["width_target"],
             runs=int(group[["fold", "seed"]].drop_duplicates().shape[0]),
+            protocol=_single(group["protocol"]) if "protocol" in group else None,
+            weights_origins=_distinct(group["prov_weights_origin"]),
             parameters_trained=int(first["parameters"]), parameters_full_width=int(first["parameters_full_width"]),
             devices=_distinct(group["prov_device_name"]), commits=_distinct(group["prov_commit"]),
             weights=_distinct(group["prov_weights"]), dtypes=_distinct(group["prov_dtype"]),
@@ -419,6 +439,7 @@ def accuracy_by_protocol(accuracy: pd.DataFrame) -> pd.DataFrame:
             pooled = pooled_accuracy(selected) if len(selected) else None
             for name in ("runs", "mean_pct", "std_pct", "pooled_pct", "ci95_lo_pct", "ci95_hi_pct", "n"):
                 record[f"{protocol}_{name}"] = getattr(pooled, name) if pooled else math.nan
+            record[f"{protocol}_seeds"] = int(selected["seed"].nunique()) if len(selected) else math.nan
         record["selection_gap_pct"] = record["val_best_mean_pct"] - record["test_best_mean_pct"]
         record["last_vs_best_val_pct"] = record["val_best_mean_pct"] - record["val_last_mean_pct"]
         rows.append(record)
