@@ -40,6 +40,8 @@ CPU_NAME = "Intel(R) Xeon(R) Platinum 8480+"
 GPU_NAME = "NVIDIA H100 80GB HBM3"
 TORCHES = {"cpu": "2.13.0+cpu", "cuda": "2.13.0+cu128"}
 COMMIT = "0123456789abcdef0123456789abcdef01234567"
+#: The evaluation protocol the fixtures' accuracy rows record (the accuracy table's ``protocol`` column).
+PROTOCOL = "public"
 
 
 @dataclass(frozen=True)
@@ -213,14 +215,18 @@ def write_evaluation(results: Path, model: str, train: Dataset, evaluated: Datas
     return summary
 
 
-def write_accuracy(results: Path, summaries: Sequence[dict]) -> Path:
-    """``evaluate/accuracy.csv`` from the summaries, as ``grasprepro collect-accuracy`` writes it."""
+def write_accuracy(results: Path, summaries: Sequence[dict], protocol: str | None = PROTOCOL) -> Path:
+    """``evaluate/accuracy.csv`` from the summaries, as ``grasprepro collect-accuracy`` writes it, with the evaluation
+    ``protocol`` column (public | exact) where `protocol` is given (None: a table without it)."""
     rows = []
     for summary in summaries:
         rows += accuracy_rows(summary, "fixture summary")
     path = results / "evaluate" / "accuracy.csv"
     path.parent.mkdir(parents=True, exist_ok=True)
-    pd.DataFrame(rows, columns=list(ACCURACY_COLUMNS)).to_csv(path, index=False, float_format="%.6g")
+    frame = pd.DataFrame(rows, columns=list(ACCURACY_COLUMNS))
+    if protocol is not None:
+        frame["protocol"] = protocol
+    frame.to_csv(path, index=False, float_format="%.6g")
     return path
 
 
@@ -242,13 +248,18 @@ def write_metrics(results: Path, dataset: Dataset, model: str, fold: int, seed: 
 
 def write_timing(results: Path, model: str, forward: float, pipeline: float, reference: float, *,
                  images: Dataset | None, train: Dataset | None = CORNELL, device: str = "cuda", trained: bool = True,
-                 label: str | None = None) -> Path:
-    """A ``grasprepro bench`` JSON at ``timing/<dataset>/<model>.json``.
+                 label: str | None = None, spec: ModelSpec | None = None, input_size: int = INPUT_SIZE,
+                 validity: tuple[bool, list[str]] | None = None) -> Path:
+    """A ``grasprepro bench`` JSON at ``timing/<dataset>/<model>.json``, its FLOPs those of `spec` at `input_size`.
 
     `images`: the dataset whose files were timed (None: the bench wrote synthetic images itself);
-    `train`: the dataset the timed checkpoint was trained on (ignored when untrained).
+    `train`: the dataset the timed checkpoint was trained on (ignored when untrained); `spec`: the
+    network (default: the model's); `validity`: the ``valid`` and ``invalid_reasons`` keys (None: absent).
     """
-    spec, full = MODELS[model]
+    from grasprepro.cost import forward_gflop
+
+    default, full = MODELS[model]
+    spec = spec or default
     dataset_name = images.name if images is not None else None
     if images is None:
         images_ref = DatasetRef("images", "bench-synthetic-images", "cornell", "synthetic", 20)
@@ -266,13 +277,15 @@ def write_timing(results: Path, model: str, forward: float, pipeline: float, ref
         "parameters": full, "checkpoint": "best.pt" if trained else None, "weights": weights,
         "trained_on": train.name if trained and train is not None else None,
         "device": device, "device_name": prov.device_name, "torch_version": TORCHES[device], "dtype": "float32",
-        "input_size": INPUT_SIZE, "input_shape": [1, 1 if spec.channels == "depth" else 4, INPUT_SIZE, INPUT_SIZE],
+        "input_size": input_size, "input_shape": [1, 1 if spec.channels == "depth" else 4, input_size, input_size],
         "crop_size": 224, "post": PostSettings().as_dict(), "batch": 1, "warmup": 3, "repeats": 20, "images": source,
-        "gflop": 22.0, "forward_ms_median": forward, "forward_ms_p90": forward * 1.1,
+        "gflop": forward_gflop(spec, input_size), "forward_ms_median": forward, "forward_ms_p90": forward * 1.1,
         "pipeline_ms_median": pipeline, "pipeline_ms_p90": pipeline * 1.1,
         "reference_pipeline_ms_median": reference, "reference_pipeline_ms_p90": reference * 1.1,
         "provenance": prov.as_dict(), "dataset": dataset_name,
     }
+    if validity is not None:
+        data["valid"], data["invalid_reasons"] = validity
     path = results / "timing" / (dataset_name or "bench") / f"{label or model}.json"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data, indent=2))

@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from grasprepro import GraspReproError
-from grasprepro.claims import Claim, claims_missing_from_text, load_claims
+from grasprepro.claims import CHECK_CONDITIONS, CONDITIONS, Claim, applicable_conditions, claims_missing_from_text, load_claims
 
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS = ROOT / "paper_tables" / "claims.yaml"
@@ -25,6 +25,31 @@ GOOD = {
     "unit": "percent",
     "source": "It reaches 98.1%.",
     "checks": ["accuracy"],
+    "number": "stated",
+    "conditions": {
+        "architecture": {"basis": "stated", "reason": "named"},
+        "variant": {"value": ["paper", "released"], "basis": "reconstructed", "reason": "either"},
+        "kernels": {"basis": "stated", "reason": "open"},
+        "width": {"value": 1.0, "basis": "derived", "reason": "full network"},
+        "input_size": {"value": 224, "basis": "assumed", "reason": "GR-CNN's"},
+        "dataset": {"basis": "stated", "reason": "named"},
+        "data_source": {"value": "real", "basis": "stated", "reason": "the dataset"},
+        "split_mode": {"value": ["image", "object"], "basis": "stated", "reason": "five folds"},
+        "protocol": {"value": "public", "basis": "assumed", "reason": "public code"},
+        "weights": {"value": ["trained_here", "released"], "basis": "derived", "reason": "trained"},
+        "runs": {"value": 5, "basis": "stated", "reason": "five runs"},
+    },
+}
+TIMING_CONDITIONS = {
+    "architecture": {"basis": "stated", "reason": "named"},
+    "variant": {"value": "paper", "basis": "reconstructed", "reason": "paper"},
+    "kernels": {"basis": "stated", "reason": "open"},
+    "width": {"value": 1.0, "basis": "derived", "reason": "full"},
+    "input_size": {"value": 224, "basis": "assumed", "reason": "GR-CNN's"},
+    "dataset": {"basis": "stated", "reason": "named"},
+    "data_source": {"value": "real", "basis": "assumed", "reason": "own images"},
+    "weights": {"value": ["trained_here"], "basis": "derived", "reason": "trained"},
+    "device_model": {"value": None, "basis": "stated", "reason": "unnamed"},
 }
 
 
@@ -108,21 +133,73 @@ def test_timing_claims_say_what_they_measure_and_on_which_device(claims):
     }
     assert {c.device_class for c in timing.values()} == {"gpu"}
     assert all(c.device_basis and c.unit == "ms" for c in timing.values())
+    assert all(c.device_basis == c.condition("device_class").reason for c in timing.values())
     assert timing["t4.latency_bound"].bound == "upper" and timing["t4.latency_bound"].tolerance is None
+
+
+def test_every_tolerance_states_its_reason(claims):
+    tolerant = [c for c in claims if c.tolerance is not None]
+    assert {c.id: c.tolerance for c in tolerant} == {
+        "t3.grattnet.cornell.time": 0.1, "t4.grattnet.jacquard.time": 0.1, "t4.grcnn.time.reported": 0.1,
+        "t4.grcnn.time.measured": 0.25}
+    assert all(c.tolerance_reason and "harness's choice" in c.tolerance_reason for c in tolerant)
+    assert "about 200 ms" in next(c for c in tolerant if c.id == "t4.grcnn.time.measured").tolerance_reason
+
+
+def test_every_data_backed_claim_states_each_condition_its_check_compares(claims):
+    for claim in claims:
+        for check in claim.checks:
+            for name in applicable_conditions(check, claim.model):
+                condition = claim.condition(name)
+                assert condition is not None and condition.reason and condition.basis, (claim.id, name)
+    by_id = {c.id: c for c in claims}
+    acc = by_id["t3.grattnet.cornell.acc"]
+    assert acc.condition("width").values == (1.0,) and acc.condition("input_size").values == (224,)
+    assert acc.condition("kernels").values == ((3, 7),) and acc.condition("architecture").basis == "reconstructed"
+    assert acc.condition("data_source").values == ("real",) and acc.condition("runs").values == (5,)
+    assert set(acc.condition("weights").values) == {"trained_here", "released"}
+    assert acc.condition("protocol").values == ("public",)
+    assert by_id["t4.grcnn.jacquard.acc"].condition("split_mode").values == ("ordered",)
+    assert by_id["t4.grcnn.jacquard.acc"].condition("split_mode").basis == "assumed"
+    assert by_id["t3.grattnet.cornell.time"].condition("device_model").values is None  # the paper names no GPU
+    assert {by_id[i].condition("simulator").values for i in ("t5.sim.1obj.success", "abstract.sim.success_over_50")} == {
+        ("paper",)}
+    assert by_id["t3.grcnn.cornell.acc"].condition("variant") is None  # GR-AttNet conditions only on GR-AttNet claims
+    assert set(CHECK_CONDITIONS["accuracy"]) <= set(CONDITIONS)
+
+
+def test_every_number_is_marked_stated_or_derived(claims):
+    assert {c.number for c in claims} == {"stated", "derived"}
+    derived = {c.id: c.derivation for c in claims if c.number == "derived"}
+    assert set(derived) == {"t3.grattnet_vs_grcnn.cornell.paired", "t4.grattnet_vs_grcnn.jacquard.paired"}
+    assert all("difference of the two stated accuracies" in d for d in derived.values())
 
 
 def test_paired_claims_compare_two_accuracy_claims(claims):
     by_id = {c.id: c for c in claims}
     paired = {c.id: c for c in claims if "paired" in c.checks}
-    assert {i: (c.refs, c.images) for i, c in paired.items()} == {
-        "t3.grattnet_vs_grcnn.cornell.paired": (("t3.grattnet.cornell.acc", "t3.grcnn.cornell.acc"), 885),
-        "t4.grattnet_vs_grcnn.jacquard.paired": (("t4.grattnet.jacquard.acc", "t4.grcnn.jacquard.acc"), 5400),
+    assert {i: (c.refs, [(n.count, n.basis) for n in c.images]) for i, c in paired.items()} == {
+        "t3.grattnet_vs_grcnn.cornell.paired": (("t3.grattnet.cornell.acc", "t3.grcnn.cornell.acc"),
+                                                [(1035, "stated"), (885, "derived")]),
+        "t4.grattnet_vs_grcnn.jacquard.paired": (("t4.grattnet.jacquard.acc", "t4.grcnn.jacquard.acc"),
+                                                 [(5400, "assumed")]),
     }
     for claim in paired.values():
         first, second = (by_id[r] for r in claim.refs)
-        assert (first.model, second.model) == ("grattnet", "grcnn") and claim.images_basis
+        assert (first.model, second.model) == ("grattnet", "grcnn") and all(n.reason for n in claim.images)
         assert claim.claimed == pytest.approx(first.claimed - second.claimed)  # 98.1 - 97.7, 94.9 - 94.6
-    assert paired["t4.grattnet_vs_grcnn.jacquard.paired"].images_basis.startswith("assumed")
+        assert claim.condition("runs").values == (5,)
+
+
+@pytest.mark.skipif(not PAPER.exists(), reason=f"paper text not found at {PAPER} (set GRASPREPRO_PAPER_TEXT)")
+def test_cornell_size_stated_is_the_papers_sentence(claims):
+    """1,035 is the paper's own number (its sentence is in the paper); 885 is derived from the public code."""
+    (paired,) = [c for c in claims if c.id == "t3.grattnet_vs_grcnn.cornell.paired"]
+    stated, derived = paired.images
+    quoted = stated.reason.split('"')[1]
+    assert quoted == "containing 1,035 RGB-D images and 8,019 grasping annotations"
+    assert quoted in PAPER.read_text(encoding="utf-8") and "885" not in PAPER.read_text(encoding="utf-8")
+    assert "public code" in derived.reason
 
 
 @pytest.mark.skipif(not PAPER.exists(), reason=f"paper text not found at {PAPER} (set GRASPREPRO_PAPER_TEXT)")
@@ -177,9 +254,25 @@ def test_a_good_minimal_file_loads(tmp_path):
         ({"checks": ["wilson"], "interval": [1.0, 2.0], "resolution": 0.1}, "trials"),
         ({"checks": ["timing"], "unit": "ms"}, "measures"),
         ({"checks": ["timing"], "unit": "ms", "measures": "pipeline"}, "device_class"),
-        ({"checks": ["timing"], "unit": "ms", "measures": "pipeline", "device_class": "gpu"}, "device_basis"),
-        ({"checks": ["timing"], "unit": "ms", "measures": "pipeline", "device_class": "gpu", "device_basis": "x"},
-         "tolerance"),
+        ({"checks": ["timing"], "unit": "ms", "measures": "pipeline", "device_class": "gpu"}, "tolerance"),
+        ({"checks": ["timing"], "unit": "ms", "measures": "pipeline", "device_class": "gpu",
+          "tolerance": {"value": 0.1, "reason": "why"}, "conditions": TIMING_CONDITIONS}, "conditions.device_class"),
+        ({"tolerance": 0.1}, "tolerance"),
+        ({"tolerance": {"value": 0.1}}, "tolerance"),
+        ({"number": "guessed"}, "number"),
+        ({"number": {"derived": ""}}, "number"),
+        ({"conditions": {"colour": {"value": 1, "basis": "stated", "reason": "x"}}}, "conditions.colour"),
+        ({"conditions": GOOD["conditions"] | {"width": {"value": 1.0, "basis": "stated"}}}, "conditions.width"),
+        ({"conditions": GOOD["conditions"] | {"width": {"value": 0, "basis": "stated", "reason": "x"}}}, "conditions.width"),
+        ({"conditions": GOOD["conditions"] | {"width": {"value": 1.0, "basis": "hunch", "reason": "x"}}}, "conditions.width"),
+        ({"conditions": GOOD["conditions"] | {"protocol": {"value": "fancy", "basis": "stated", "reason": "x"}}},
+         "conditions.protocol"),
+        ({"conditions": GOOD["conditions"] | {"split_mode": {"value": [], "basis": "stated", "reason": "x"}}},
+         "conditions.split_mode"),
+        ({"conditions": GOOD["conditions"] | {"architecture": {"value": "grcnn", "basis": "stated", "reason": "x"}}},
+         "conditions.architecture"),
+        ({"conditions": {k: v for k, v in GOOD["conditions"].items() if k != "runs"}}, "conditions.runs"),
+        ({"model": "grcnn"}, "conditions.variant"),
         ({"checks": ["timing"]}, "unit"),
         ({"measures": "wall clock"}, "measures"),
         ({"device_class": "tpu"}, "device_class"),
@@ -187,9 +280,10 @@ def test_a_good_minimal_file_loads(tmp_path):
         ({"dataset": "imagenet"}, "dataset"),
         ({"checks": ["paired"]}, "refs"),
         ({"checks": ["paired"], "refs": ["a"]}, "images"),
-        ({"checks": ["paired"], "refs": ["a"], "images": 885}, "images_basis"),
-        ({"checks": ["paired"], "refs": ["a"], "images": 885, "images_basis": "stated"}, "refs"),
-        ({"images": 0}, "images"),
+        ({"checks": ["paired"], "refs": ["a"], "images": [{"count": 885, "basis": "stated", "reason": "x"}]}, "refs"),
+        ({"images": 885}, "images"),
+        ({"images": [{"count": 0, "basis": "stated", "reason": "x"}]}, "images"),
+        ({"images": [{"count": 885, "basis": "rumoured", "reason": "x"}]}, "images"),
         ({"bound": "sideways"}, "bound"),
         ({"trials": 0}, "trials"),
         ({"source": "  "}, "source"),
@@ -242,10 +336,12 @@ def test_bad_documents_are_refused(tmp_path):
 
 def test_a_paired_claim_loads_and_its_refs_must_exist(tmp_path):
     other = GOOD | {"id": "y.model.acc", "model": "grcnn", "claimed": 97.7}
+    other["conditions"] = {k: v for k, v in GOOD["conditions"].items() if k not in ("variant", "kernels")}
     paired = GOOD | {"id": "x.paired", "claimed": 0.4, "checks": ["paired"], "refs": ["x.model.acc", "y.model.acc"],
-                     "images": 885, "images_basis": "stated"}
+                     "images": [{"count": 885, "basis": "stated", "reason": "x"}],
+                     "conditions": {"runs": {"value": 5, "basis": "stated", "reason": "five"}}}
     loaded = load_claims(write_claims(tmp_path, [GOOD, other, paired]))
-    assert loaded[2].refs == ("x.model.acc", "y.model.acc") and loaded[2].images == 885
+    assert loaded[2].refs == ("x.model.acc", "y.model.acc") and [n.count for n in loaded[2].images] == [885]
     missing = paired | {"refs": ["x.model.acc", "z.model.acc"]}
     with pytest.raises(GraspReproError, match=r"claim x\.paired: key 'refs': unknown claim id 'z\.model\.acc'"):
         load_claims(write_claims(tmp_path, [GOOD, other, missing]))
