@@ -409,3 +409,45 @@ def wilson_pct(k: int, n: int) -> tuple[float, float]:
     centre = (k + Z * Z / 2) / (n + Z * Z)
     half = Z / (n + Z * Z) * math.sqrt(k * (n - k) / n + Z * Z / 4)
     return 100 * (centre - half), 100 * (centre + half)
+
+
+# --------------------------------------------------------------------------- claims and results that match
+
+
+def with_claim_fields(claim, **fields):
+    """`claim` with `fields` replaced; the conditions that take their value from a claim field follow it."""
+    from dataclasses import replace
+
+    from grasprepro.claims import CLAIM_FIELD_CONDITIONS
+
+    changed = replace(claim, **fields)
+    conditions = []
+    for condition in changed.conditions:
+        if condition.name in CLAIM_FIELD_CONDITIONS:
+            own = getattr(changed, CLAIM_FIELD_CONDITIONS[condition.name])
+            own = tuple(sorted(own)) if condition.name == "kernels" else own
+            condition = replace(condition, values=None if own in (None, (), "-") else (own,))
+        conditions.append(condition)
+    return replace(changed, conditions=tuple(conditions))
+
+
+def with_protocols(results, protocols: pd.DataFrame):
+    """A copy of loaded results whose accuracy groups are `protocols` (rows changed by a test)."""
+    from dataclasses import replace
+
+    copy = replace(results)
+    object.__setattr__(copy, "protocols", protocols.reset_index(drop=True))
+    return copy
+
+
+def matching_group(results, model: str = "grattnet-3-7", dataset: str = "cornell", **changes) -> dict:
+    """The accuracy group of `model` trained and scored on `dataset`, set to the claims' five runs (seeds) and split
+    mode of `dataset`'s claims, then `changes` applied: a result that matches every condition unless a test changes one."""
+    frame = results.protocols
+    group = frame[(frame["model"] == model) & (frame["train_dataset"] == dataset)
+                  & (frame["eval_dataset"] == dataset)].to_dict("records")[0]
+    group.update({f"{p}_seeds": 5 for p in ("val_best", "val_last", "test_best", "test_last")})
+    if dataset == JACQUARD.name:
+        group["split_mode"] = "ordered"
+    group.update(changes)
+    return group

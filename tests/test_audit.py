@@ -18,6 +18,7 @@ from grasprepro.audit import (
     CONSISTENT,
     INCONSISTENT,
     NOT_CHECKABLE,
+    NOT_CLAIMED,
     NOT_COMPARABLE,
     SYNTHETIC_WHY,
     AuditRow,
@@ -42,9 +43,10 @@ from grasprepro.audit_results import (
     audit_paired_results,
     audit_simulation,
     audit_timing,
-    timing_mismatches,
+    judge_accuracy,
 )
-from grasprepro.claims import Claim, load_claims
+from grasprepro.comparability import timing_mismatches
+from grasprepro.claims import Claim, ImageCount, load_claims
 from grasprepro.cli import main
 from grasprepro.metrics import wilson_interval
 from grasprepro.results import discover_inputs, load_results, load_simulation, load_timing
@@ -65,19 +67,20 @@ def binomial_two_sided(b: int, c: int) -> float:
     return min(1.0, 2 * sum(math.comb(n, i) for i in range(k, n + 1)) / 2**n) if n else 1.0
 
 
+CLAIMS_BY_ID = {c.id: c for c in load_claims(CLAIMS)}
+
+
 def make_claim(**fields) -> Claim:
-    base = dict(
-        id="test.claim", table="Table 9", quantity="accuracy", model="grattnet", dataset="cornell",
-        claimed=98.1, unit="percent", source="-", checks=("accuracy",), resolution=0.1,
-    )
-    return Claim(**(base | fields))
+    """An accuracy claim with the conditions of claims.yaml's t3.grattnet.cornell.acc (following the given fields)."""
+    base = dict(id="test.claim", table="Table 9", quantity="accuracy", model="grattnet", dataset="cornell",
+                claimed=98.1, unit="percent", source="-", checks=("accuracy",), resolution=0.1, kernels=())
+    return rf.with_claim_fields(CLAIMS_BY_ID["t3.grattnet.cornell.acc"], **(base | fields))
 
 
 def timing_claim(**fields) -> Claim:
-    base = dict(id="t.time", table="Table 3", quantity="inference time", model="grattnet", dataset="cornell",
-                claimed=148.0, unit="ms", source="-", checks=("timing",), resolution=1.0, kernels=(3, 7), tolerance=0.1,
-                measures="pipeline", device_class="gpu", device_basis="the paper's TensorRT scripts")
-    return Claim(**(base | fields))
+    """A timing claim with the conditions of claims.yaml's t3.grattnet.cornell.time."""
+    base = dict(id="t.time", table="Table 3", quantity="inference time", source="-")
+    return rf.with_claim_fields(CLAIMS_BY_ID["t3.grattnet.cornell.time"], **(base | fields))
 
 
 @pytest.fixture(scope="module")
@@ -228,7 +231,7 @@ def test_param_counter_from_models_counts_the_architectures():
 
 def test_every_claim_has_a_row_with_a_valid_verdict(claims, rows):
     assert {c.id for c in claims} == {r.claim_id for r in rows}
-    assert all(r.verdict in (CONSISTENT, INCONSISTENT, NOT_CHECKABLE) for r in rows)  # nothing measured: no "not comparable"
+    assert all(r.verdict in (CONSISTENT, INCONSISTENT, NOT_CHECKABLE, NOT_CLAIMED) for r in rows)  # nothing measured
     assert [r.verdict for r in rows_of(rows, "t3.grattnet.cornell.acc")] == [NOT_CHECKABLE]
     assert "needs data for check(s) accuracy" in rows_of(rows, "t3.grattnet.cornell.acc")[0].why
 
@@ -300,31 +303,55 @@ def test_largest_other_way():
     assert largest_other_way(21) == by_hand == 41
 
 
-def test_paired_cornell_is_indistinguishable_at_885_images(rows, by_id):
-    (row,) = audit_paired(by_id["t3.grattnet_vs_grcnn.cornell.paired"], by_id)
-    assert row.verdict == INCONSISTENT and row.data == "arithmetic"
-    assert row.reproduced == 3 and row.interval == (3, 3)
-    assert "868..868 and 865..865 correct images" in row.why and "b = 3, c = 0" in row.why
-    assert "p = 0.25 (not below 0.05)" in row.why and "at most c =" not in row.why
-    assert rows_of(rows, "t3.grattnet_vs_grcnn.cornell.paired") == [row]
+def test_paired_cornell_under_both_counts_and_both_readings(rows, by_id):
+    """1,035 (stated) and 885 (derived), each scored once and five runs pooled; never a verdict on the paper."""
+    found = audit_paired(by_id["t3.grattnet_vs_grcnn.cornell.paired"], by_id)
+    assert [(r.hypothesis, r.reproduced) for r in found] == [
+        ("scored_once", 4), ("runs_pooled", 25), ("scored_once", 3), ("runs_pooled", 21)]
+    assert {r.verdict for r in found} == {NOT_CLAIMED} and {r.data for r in found} == {"arithmetic"}
+    finding = "cannot be significant if each image is scored once; can be if 5 runs are pooled"
+    assert {r.finding for r in found} == {finding} and {r.verdict_text for r in found} == {finding}
+    stated_once, stated_pooled, derived_once, derived_pooled = found
+    assert "n = 1,035 images (stated" in stated_once.quantity and "1,035 RGB-D images" in stated_once.why
+    assert "1015..1015 and 1011..1011 correct" in stated_once.why and "p = 0.125 (not below 0.05)" in stated_once.why
+    assert "885 images (derived" in derived_once.quantity and "public code" in derived_once.why
+    assert derived_once.interval == (3, 3) and "868..868 and 865..865" in derived_once.why
+    assert "p = 0.25 (not below 0.05)" in derived_once.why and "at most c =" not in derived_once.why
+    assert "5 runs x 885 images = 4,425 scorings pooled" in derived_pooled.why
+    assert f"p = {exact_mcnemar_p(21, 0):.3g} (below 0.05)" in derived_pooled.why
+    assert "not independent" not in derived_pooled.why and "which they are not" in derived_pooled.why
+    assert "no verdict" in stated_once.why
+    assert rows_of(rows, "t3.grattnet_vs_grcnn.cornell.paired") == found
 
 
-def test_paired_jacquard_is_distinguishable_at_5400_images(by_id):
-    (row,) = audit_paired(by_id["t4.grattnet_vs_grcnn.jacquard.paired"], by_id)
-    assert row.verdict == CONSISTENT and row.reproduced == 21 and row.interval == (11, 21)
-    assert "5122..5127 and 5106..5111" in row.why and "difference of 11..21 images" in row.why
-    assert f"p = {2 * 0.5 ** 21:.3g} (below 0.05)" in row.why
-    assert "GR-CNN is right on at most c = 41 images GR-AttNet gets wrong" in row.why
-    assert "assumed" in row.why  # the sample size's basis is stated
+def test_paired_jacquard_reads_both_ways(by_id):
+    once, pooled = audit_paired(by_id["t4.grattnet_vs_grcnn.jacquard.paired"], by_id)
+    assert once.verdict == NOT_CLAIMED and once.reproduced == 21 and once.interval == (11, 21)
+    assert "5122..5127 and 5106..5111" in once.why and "difference of 11..21" in once.why
+    assert f"p = {2 * 0.5 ** 21:.3g} (below 0.05)" in once.why
+    assert "GR-CNN is right on at most c = 41 images GR-AttNet gets wrong" in once.why
+    assert "(assumed" in once.why  # the sample size's basis is stated
+    assert once.finding == "can be significant if each image is scored once; can be if 5 runs are pooled"
+    assert pooled.hypothesis == "runs_pooled" and "27,000 scorings" in pooled.why
 
 
 def test_paired_with_a_rate_no_count_can_print(by_id):
     a = make_claim(id="a.acc", claimed=50.0)
     b = make_claim(id="b.acc", claimed=33.3, model="grcnn")
-    claim = make_claim(id="x.paired", claimed=16.7, checks=("paired",), refs=("a.acc", "b.acc"), images=4,
-                       images_basis="assumed")
-    (row,) = audit_paired(claim, {"a.acc": a, "b.acc": b, "x.paired": claim})
-    assert row.verdict == INCONSISTENT and "no count k of 4 images prints as 33.3%" in row.why
+    claim = replace(make_claim(id="x.paired", claimed=16.7, checks=("paired",), refs=("a.acc", "b.acc"),
+                               images=(ImageCount(4, "assumed", "a guess"),)),
+                    conditions=by_id["t3.grattnet_vs_grcnn.cornell.paired"].conditions)
+    once, pooled = audit_paired(claim, {"a.acc": a, "b.acc": b, "x.paired": claim})
+    assert once.verdict == NOT_CLAIMED and "no count k of 4 prints as 33.3%" in once.why
+    assert once.finding.startswith("cannot be significant if each image is scored once")
+    assert pooled.reproduced is None and "of 20 prints" in pooled.why  # 5 runs x 4 images
+
+
+def test_a_not_claimed_row_states_its_finding():
+    with pytest.raises(ValueError, match="finding"):
+        AuditRow("a", "q", 1.0, 1.0, None, NOT_CLAIMED, "why", "arithmetic")
+    with pytest.raises(ValueError, match="finding"):
+        AuditRow("a", "q", 1.0, 1.0, None, CONSISTENT, "why", "arithmetic", finding="can be")
 
 
 # --------------------------------------------------------------------------- check_value: the rules
@@ -392,14 +419,24 @@ def test_verdicts_outside_the_four_are_refused():
 
 
 def test_real_accuracy_against_the_pooled_interval(real, by_id):
-    right = audit_accuracy(by_id["t3.grattnet.cornell.acc"], real)
+    claim = by_id["t3.grattnet.cornell.acc"]
+    group = rf.matching_group(real)
+    right = [judge_accuracy(claim, group, p) for p in ("val_best", "test_best")]
     # val: 39 of 40, Wilson [87.1, 99.6] holds 98.1; test: 8 of 10, [49.0, 94.3] does not
     assert [(r.reproduced, r.verdict) for r in right] == [(97.5, CONSISTENT), (80.0, INCONSISTENT)]
     assert right[0].interval == pytest.approx(wilson_pct(39, 40)) and not right[0].synthetic
-    assert right[0].data == "cornell (download, 885 images)"
+    assert right[0].data == "cornell (download, 885 images)" and right[0].mismatches == ()
     assert "paper's protocol" in right[0].quantity and "held-out test" in right[1].quantity and "n=40" in right[0].quantity
-    wrong = audit_accuracy(make_claim(id="wrong.claim", claimed=40.0, kernels=(3, 7)), real)
-    assert [r.verdict for r in wrong] == [INCONSISTENT, INCONSISTENT]
+    assert right[0].rests_on == ("reconstructed architecture", "assumed input size, protocol, runs")
+    assert right[0].verdict_text == "consistent (reconstructed architecture; assumed input size, protocol, runs)"
+    assert "rests on: reconstructed architecture" in right[0].why
+    wrong = judge_accuracy(make_claim(id="wrong.claim", claimed=40.0, kernels=(3, 7)), group, "val_best")
+    assert wrong.verdict == INCONSISTENT
+    # the fixture's runs use one seed, the claim five: beside the claim, not judged
+    found = audit_accuracy(claim, real)
+    assert [(r.reproduced, r.verdict, r.mismatches) for r in found] == [
+        (97.5, NOT_COMPARABLE, ("runs",)), (80.0, NOT_COMPARABLE, ("runs",))]
+    assert "runs: 1, the claim: 5" in found[0].why and found[0].verdict_text == "not comparable (runs)"
 
 
 def test_claim_kernels_pick_the_group(real):
@@ -415,14 +452,17 @@ def test_trained_on_synthetic_and_scored_on_real_is_synthetic(real, by_id):
     synthetic_rows = [r for r in rows if "trained on cornell-synth (synthetic" in r.quantity]
     assert [r.verdict for r in real_rows] == [CONSISTENT, CONSISTENT]  # 21/24 and 20/24 hold 89.2
     assert [r.reproduced for r in real_rows] == pytest.approx([87.5, 100 * 20 / 24])
+    assert "unstated kernels, split mode, runs" in real_rows[0].verdict_text  # the paper leaves them open
     assert len(synthetic_rows) == 2
-    assert all(r.verdict == NOT_CHECKABLE and r.why == SYNTHETIC_WHY and r.synthetic for r in synthetic_rows)
+    assert all(r.verdict == NOT_COMPARABLE and r.mismatches == ("data_source",) and r.synthetic for r in synthetic_rows)
+    assert "data source: synthetic" in synthetic_rows[0].why
     assert all("multi-cornell (download, 96 images)" in r.data for r in synthetic_rows)  # the images were real
 
 
 def test_synthetic_accuracy_is_never_a_verdict(synthetic, claims):
     rows = [r for c in claims if "accuracy" in c.checks for r in audit_accuracy(c, synthetic)]
-    assert len(rows) == 16 and all(r.verdict == NOT_CHECKABLE and r.why == SYNTHETIC_WHY and r.synthetic for r in rows)
+    assert len(rows) == 16 and all(r.verdict == NOT_COMPARABLE and "data_source" in r.mismatches and r.synthetic
+                                   for r in rows)
 
 
 def test_accuracy_without_a_matching_run(tmp_path, by_id):
@@ -477,25 +517,26 @@ def test_cpu_timing_against_a_gpu_claim_is_not_comparable(tmp_path, real):
     rows = audit_timing(timing_claim(), results)
     assert [(r.reproduced, r.verdict) for r in rows] == [(148.0, NOT_COMPARABLE), (210.0, NOT_COMPARABLE)]
     why = rows[0].why
-    assert why.startswith("not comparable: measured on cpu") and "the claim implies a gpu" in why
+    assert why.startswith("not comparable: device class: cpu") and "the claim: gpu" in why
     assert rf.CPU_NAME in why and "TensorRT" in why  # the device and the claim's basis are named
     assert "untrained" not in why and "synthetic" not in why
-    assert rows[0].claimed == 148.0 and not rows[0].synthetic
+    assert rows[0].claimed == 148.0 and not rows[0].synthetic and rows[0].mismatches == ("device_class",)
 
 
 def test_untrained_and_synthetic_timings_are_not_comparable(tmp_path, real):
     untrained = with_timing(real, rf.write_timing(tmp_path / "u", "grattnet-3-7", 12.0, 148.0, 210.0,
                                                   images=rf.CORNELL, trained=False))
     rows = audit_timing(timing_claim(), untrained)
-    assert {r.verdict for r in rows} == {NOT_COMPARABLE} and rows[0].why == "not comparable: untrained weights"
+    assert {r.verdict for r in rows} == {NOT_COMPARABLE} and rows[0].mismatches == ("weights",)
+    assert rows[0].why == "not comparable: weights: untrained, the claim: trained_here or released"
     bench_images = with_timing(real, rf.write_timing(tmp_path / "s", "grattnet-3-7", 12.0, 148.0, 210.0, images=None))
     rows = audit_timing(timing_claim(), bench_images)
     assert {r.verdict for r in rows} == {NOT_COMPARABLE} and rows[0].synthetic
-    assert "synthetic data" in rows[0].why
+    assert "data source: synthetic" in rows[0].why and rows[0].mismatches == ("data_source",)
     synthetic_trained = with_timing(real, rf.write_timing(tmp_path / "t", "grattnet-3-7", 12.0, 148.0, 210.0,
                                                           images=rf.CORNELL, train=rf.CORNELL_SYN))
     rows = audit_timing(timing_claim(), synthetic_trained)
-    assert {r.verdict for r in rows} == {NOT_COMPARABLE} and "synthetic data" in rows[0].why
+    assert {r.verdict for r in rows} == {NOT_COMPARABLE} and rows[0].mismatches == ("data_source",)
 
 
 def test_timing_on_another_dataset_format_is_not_comparable(tmp_path, real):
@@ -503,13 +544,15 @@ def test_timing_on_another_dataset_format_is_not_comparable(tmp_path, real):
                                                 train=rf.JACQUARD))
     rows = audit_timing(timing_claim(), results)
     assert {r.verdict for r in rows} == {NOT_COMPARABLE}
-    assert rows[0].why == "not comparable: images of a jacquard-format dataset, the claim is about cornell"
+    assert rows[0].why == ("not comparable: dataset: images of a jacquard-format dataset, the claim is about "
+                           "cornell-format images") and rows[0].mismatches == ("dataset",)
 
 
 def test_timing_mismatches_lists_every_reason(tmp_path):
     t = load_timing([rf.write_timing(tmp_path, "grcnn", 1.0, 2.0, 3.0, images=None, device="cpu", trained=False)])
     reasons = timing_mismatches(timing_claim(model="grcnn", kernels=()), t.to_dict("records")[0])
-    assert len(reasons) == 3 and reasons[1:] == ["untrained weights", "synthetic data (images or training set)"]
+    assert [m.condition for m in reasons] == ["data_source", "weights", "device_class"]
+    assert reasons[1].words == "weights: untrained, the claim: trained_here or released"
 
 
 def test_no_timing_of_the_claimed_model(tmp_path, real):
@@ -525,36 +568,42 @@ def with_simulation(results, tmp_path, policies):
     return replace(results, simulation=load_simulation(rf.write_simulation(tmp_path, policies)))
 
 
-def test_simulation_of_a_grattnet_policy_trained_on_real_data(real, by_id):
+def test_simulation_rates_stand_beside_the_papers_as_a_different_simulator(real, by_id):
     (one,) = audit_simulation(by_id["t5.sim.1obj.success"], real, by_id)
-    assert one.verdict == CONSISTENT and one.reproduced == pytest.approx(100 * 51 / 64)  # 79.7 in [68.3, 87.7]
-    assert one.interval == pytest.approx(wilson_pct(51, 64)) and "cornell[download, 885 images]" in one.data
+    assert one.verdict == NOT_COMPARABLE and one.mismatches == ("simulator",)  # every other condition matches
+    assert one.reproduced == pytest.approx(100 * 51 / 64) and one.interval == pytest.approx(wilson_pct(51, 64))
+    assert one.why.startswith("not comparable: a different simulator: the harness's PyBullet world")
+    assert "comparable only on the paper's simulator" in one.why  # what would make them comparable
+    assert one.verdict_text == "not comparable (simulator)" and "cornell[download, 885 images]" in one.data
     over_50 = audit_simulation(by_id["abstract.sim.success_over_50"], real, by_id)
-    assert [r.verdict for r in over_50] == [CONSISTENT, CONSISTENT, CONSISTENT, INCONSISTENT]  # 640/1500 = 42.7%
+    assert len(over_50) == 4 and {r.verdict for r in over_50} == {NOT_COMPARABLE}
     (trials,) = audit_simulation(by_id["t5.sim.trials"], real, by_id)
     assert trials.verdict == NOT_CHECKABLE and trials.reproduced == 50 and "protocol setting" in trials.why
 
 
-def test_a_heuristic_policy_never_gets_a_verdict(tmp_path, real, by_id):
+def test_a_heuristic_policy_differs_in_architecture_weights_and_data(tmp_path, real, by_id):
     results = with_simulation(real, tmp_path, {"heuristic": rf.policy_record("heuristic", None)})
     for claim_id in ("t5.sim.1obj.success", "abstract.sim.success_over_50"):
         rows = audit_simulation(by_id[claim_id], results, by_id)
-        assert rows and {r.verdict for r in rows} == {NOT_CHECKABLE}
-        assert "the policy 'heuristic' is a heuristic, not a GR-AttNet model" in rows[0].why
+        assert rows and {r.verdict for r in rows} == {NOT_COMPARABLE}
+        assert rows[0].mismatches == ("architecture", "data_source", "weights", "simulator")
+        assert "architecture: heuristic, the claim: grattnet" in rows[0].why and "weights: none" in rows[0].why
         assert "trained on nothing" in rows[0].data
 
 
 def test_a_policy_of_another_architecture_gets_no_verdict(tmp_path, real, by_id):
     results = with_simulation(real, tmp_path, {"grcnn": rf.policy_record("grcnn", rf.CORNELL, "grcnn")})
     (row,) = audit_simulation(by_id["t5.sim.1obj.success"], results, by_id)
-    assert row.verdict == NOT_CHECKABLE and "is a grcnn, not a GR-AttNet model" in row.why
+    assert row.verdict == NOT_COMPARABLE and row.mismatches == ("architecture", "simulator")
+    assert "architecture: grcnn, the claim: grattnet" in row.why
 
 
-def test_a_policy_trained_on_synthetic_data_is_not_checkable(tmp_path, real, by_id):
+def test_a_policy_trained_on_synthetic_data_is_not_comparable(tmp_path, real, by_id):
     results = with_simulation(real, tmp_path,
                               {"grattnet-3-7": rf.policy_record("grattnet", rf.CORNELL_SYN, "grattnet-3-7")})
     rows = audit_simulation(by_id["abstract.sim.success_over_50"], results, by_id)
-    assert len(rows) == 4 and all(r.verdict == NOT_CHECKABLE and r.why == SYNTHETIC_WHY and r.synthetic for r in rows)
+    assert len(rows) == 4 and all(r.verdict == NOT_COMPARABLE and r.mismatches == ("data_source", "simulator")
+                                  and r.synthetic for r in rows)
     assert "cornell-synth[synthetic, 40 images]" in rows[0].data
 
 
@@ -586,17 +635,25 @@ def test_paired_on_per_image_results_per_fold_and_pooled(real, by_id):
 
 
 def test_paired_on_per_image_results_can_show_an_improvement(real, by_id):
-    rows = paired_rows(real, by_id, "t4.grattnet_vs_grcnn.jacquard.paired")
+    claim_id = "t4.grattnet_vs_grcnn.jacquard.paired"
+    apart = paired_rows(real, by_id, claim_id)  # the fixture's Jacquard runs use split mode 'image', the claims 'ordered'
+    assert {r.verdict for r in apart.values()} == {NOT_COMPARABLE}
+    assert {r.mismatches for r in apart.values()} == {("split_mode",)}
+    assert "grattnet-5-7: split mode: image" in next(iter(apart.values())).why
+    frame = real.protocols.copy()
+    frame.loc[frame["train_dataset"] == rf.JACQUARD.name, "split_mode"] = "ordered"
+    rows = paired_rows(rf.with_protocols(real, frame), by_id, claim_id)
     val = rows["grattnet-5-7 vs grcnn, fold 0 seed 0, val part"]  # b = 6, c = 0: p = 2 / 64
     assert val.reproduced == 6 and val.verdict == CONSISTENT and "p = 0.0312 (a significant improvement" in val.why
     assert not any("pooled" in quantity for quantity in rows)  # one fold: nothing to pool
     assert rows["grattnet-5-7 vs grcnn, fold 0 seed 0, test part"].verdict == INCONSISTENT  # b = 1, c = 0
 
 
-def test_paired_on_synthetic_results_is_not_checkable(synthetic, by_id):
+def test_paired_on_synthetic_results_is_not_comparable(synthetic, by_id):
     rows = audit_paired_results(by_id["t3.grattnet_vs_grcnn.cornell.paired"], synthetic, by_id)
-    assert len(rows) == 5 and all(r.verdict == NOT_CHECKABLE and r.synthetic for r in rows)
-    assert "b = 5, c = 1 discordant images, p = 0.219" in rows[-1].why and SYNTHETIC_WHY in rows[-1].why
+    assert len(rows) == 5 and all(r.verdict == NOT_COMPARABLE and r.synthetic for r in rows)
+    assert {r.mismatches for r in rows} == {("data_source",)}
+    assert "b = 5, c = 1 discordant images, p = 0.219" in rows[-1].why and "data source: synthetic" in rows[-1].why
 
 
 def test_paired_without_per_image_results(real, by_id):
@@ -619,21 +676,29 @@ def test_every_data_backed_claim_gets_rows_and_merge_keeps_order(real, claims, r
     assert {r.claim_id for r in merged} == set(order)
     assert not any(r.data == "none" and "data-free audit" in r.why for r in merged)
     paired = rows_of(merged, "t3.grattnet_vs_grcnn.cornell.paired")
-    assert paired[0].data == "arithmetic" and len(paired) == 6  # the data-free row stays beside the data rows
+    assert paired[0].data == "arithmetic" and len(paired) == 9  # the 4 data-free rows stay beside the 5 data rows
     with pytest.raises(GraspReproError, match="unknown claim id"):
         merge_audit_rows(claims, rows, [AuditRow("nope", "-", 1.0, None, None, NOT_CHECKABLE, "-", "none")])
 
 
 def test_write_audit_files(tmp_path, rows):
     synthetic = check_value(make_claim(), 63.2, (60.0, 66.0), "cornell-synth (synthetic, 40 images)", synthetic=True)
-    apart = AuditRow("test.claim", "time", 148.0, 310.0, None, NOT_COMPARABLE, "not comparable: measured on cpu", "timing")
+    apart = AuditRow("test.claim", "time", 148.0, 310.0, None, NOT_COMPARABLE, "not comparable: device class: cpu", "timing",
+                     mismatches=("device_class", "width"), rests_on=("reconstructed architecture",))
     csv_path, md_path = write_audit(rows + [synthetic, apart], tmp_path / "out")
     table = pd.read_csv(csv_path)
     assert len(table) == len(rows) + 2
     assert list(table.columns)[:3] == ["claim_id", "quantity", "claimed"] and "synthetic" in table.columns
     assert table["synthetic"].tolist() == [False] * len(rows) + [True, False]
-    assert set(table["verdict"]) == {CONSISTENT, INCONSISTENT, NOT_CHECKABLE, NOT_COMPARABLE}
+    assert set(table["verdict"]) == {CONSISTENT, INCONSISTENT, NOT_CHECKABLE, NOT_COMPARABLE, NOT_CLAIMED}
+    assert table["mismatches"].tolist()[-1] == "device_class; width"
+    assert table["verdict_text"].tolist()[-1] == "not comparable (device class, width)"
+    params = table[table["claim_id"] == "t3.grattnet.params"]
+    assert set(params["rests_on"]) == {"reconstructed architecture"}
+    assert set(params["verdict_text"]) == {"inconsistent (reconstructed architecture)"}
+    assert set(table.loc[table["claim_id"] == "t3.grcnn.params", "verdict_text"]) == {"consistent"}
     markdown = md_path.read_text()
+    assert "| not comparable (device class, width) |" in markdown and "**not claimed**" in markdown
     assert markdown.startswith("# Audit") and "How to read this" in markdown and "**not comparable**" in markdown
     assert "63.2 (synthetic)" in markdown and "310 (synthetic)" not in markdown
     assert markdown.count("\n| ") == len(rows) + 3  # header + rows (+ the two extra rows)
@@ -652,7 +717,11 @@ def test_cli_writes_the_audit(tmp_path, monkeypatch, capsys):
     assert "rows for" in capsys.readouterr().out
     table = pd.read_csv(tmp_path / "a" / "audit.csv")
     assert set(table["claim_id"]) == {c.id for c in load_claims(CLAIMS)}
-    assert set(table.loc[table["claim_id"].str.endswith(".paired"), "verdict"]) == {CONSISTENT, INCONSISTENT}
+    paired = table[table["claim_id"].str.endswith(".paired")]
+    assert set(paired["verdict"]) == {NOT_CLAIMED}  # the paper claims no significance
+    assert set(paired["verdict_text"]) == {
+        "cannot be significant if each image is scored once; can be if 5 runs are pooled",
+        "can be significant if each image is scored once; can be if 5 runs are pooled"}
 
 
 def test_cli_reports_a_bad_claims_file(tmp_path, capsys):
