@@ -37,9 +37,9 @@
 #             device_class take their value from the claim's model, kernels, dataset and
 #             device_class keys. A result gets a verdict only when every condition its check
 #             compares matches (accuracy: architecture, variant, kernels, width, input_size,
-#             dataset, data_source, split_mode, protocol, weights, runs; timing: the same less
-#             split_mode, protocol and runs, plus device_class, device_model and the FLOPs at the
-#             measured size; simulation: architecture, weights, data_source, simulator);
+#             dataset, dataset_images (at least), data_source, split_mode, protocol, weights,
+#             runs; timing: the same less split_mode, protocol and runs, plus device_class,
+#             device_model and the FLOPs at the measured size; simulation: architecture, weights, data_source, simulator);
 #             otherwise it is "not comparable" and the row names each difference.
 # Optional keys:
 #   interval    [lo, hi] the claimed interval (same unit)
@@ -109,6 +109,22 @@ shared:
   dataset_table4: &dataset_table4
     basis: derived
     reason: "Table 4 is the Jacquard table; the sentence's times are set beside it."
+  images_cornell: &images_cornell
+    value: 885
+    basis: derived
+    reason: "the whole labelled Cornell set: the public code's file list holds 885 labelled images (the paper states 1,035 images in all); a subset is another dataset"
+  images_jacquard: &images_jacquard
+    value: 53500
+    basis: derived
+    reason: "the whole Jacquard set: the paper states 54,000 images, read as rounded to the nearest thousand; a subset is another dataset"
+  images_multi: &images_multi
+    value: 96
+    basis: derived
+    reason: "the whole multi-object Cornell set: its 96 annotated scenes; a subset is another dataset"
+  images_open: &images_open
+    value: null
+    basis: stated
+    reason: "the paper does not say on which dataset's images this was measured"
   real_data: &real_data
     value: real
     basis: stated
@@ -228,6 +244,7 @@ claims:
       <<: *accuracy_grattnet
       kernels: *kernels_named
       dataset: *dataset_named
+      dataset_images: *images_cornell
       split_mode: *split_cornell
       runs: *runs_five
 
@@ -264,6 +281,7 @@ claims:
       <<: *accuracy_grattnet
       kernels: *kernels_named
       dataset: *dataset_named
+      dataset_images: *images_jacquard
       split_mode: *split_jacquard
       runs: *runs_five
 
@@ -301,6 +319,7 @@ claims:
       <<: *accuracy_grattnet
       kernels: *kernels_table3
       dataset: *dataset_named
+      dataset_images: *images_cornell
       split_mode: *split_cornell
       runs: *runs_five
 
@@ -318,6 +337,7 @@ claims:
     conditions:
       <<: *accuracy_grcnn
       dataset: *dataset_named
+      dataset_images: *images_cornell
       split_mode: *split_cornell
       runs: *runs_open
 
@@ -337,6 +357,7 @@ claims:
       width: *width_full
       input_size: *input_300_ggcnn
       dataset: *dataset_named
+      dataset_images: *images_cornell
       data_source: *real_data
       split_mode: *split_open
       protocol: *protocol_public
@@ -395,6 +416,7 @@ claims:
       <<: *timing_grattnet
       kernels: *kernels_table3
       dataset: *dataset_named
+      dataset_images: *images_cornell
       device_class: *device_gpu
 
   # --- Table 4: Jacquard --------------------------------------------------------
@@ -413,6 +435,7 @@ claims:
       <<: *accuracy_grattnet
       kernels: *kernels_open
       dataset: *dataset_named
+      dataset_images: *images_jacquard
       split_mode: *split_jacquard
       runs: *runs_open
 
@@ -430,6 +453,7 @@ claims:
     conditions:
       <<: *accuracy_grcnn
       dataset: *dataset_named
+      dataset_images: *images_jacquard
       split_mode: *split_jacquard
       runs: *runs_open
 
@@ -451,6 +475,7 @@ claims:
       <<: *timing_grattnet
       kernels: *kernels_open
       dataset: *dataset_table4
+      dataset_images: *images_jacquard
       device_class: *device_gpu
 
   - id: t4.grcnn.time.reported
@@ -470,6 +495,7 @@ claims:
     conditions:
       <<: *timing_grcnn
       dataset: *dataset_table4
+      dataset_images: *images_jacquard
       device_class: *device_gpu_kumra
 
   - id: t4.grcnn.time.measured
@@ -489,6 +515,7 @@ claims:
     conditions:
       <<: *timing_grcnn
       dataset: *dataset_table4
+      dataset_images: *images_jacquard
       device_class: *device_gpu
 
   - id: t4.latency_bound
@@ -510,6 +537,7 @@ claims:
       <<: *timing_grattnet
       kernels: *kernels_open
       dataset: *dataset_named
+      dataset_images: *images_open
       device_class: *device_gpu
 
   # --- Paired comparisons: is a claimed improvement distinguishable at the paper's sample size? ---
@@ -576,6 +604,7 @@ claims:
       <<: *accuracy_grattnet
       kernels: *kernels_open
       dataset: *dataset_named
+      dataset_images: *images_multi
       split_mode: *split_open
       runs: *runs_open
 

@@ -532,7 +532,8 @@ def test_untrained_and_synthetic_timings_are_not_comparable(tmp_path, real):
     bench_images = with_timing(real, rf.write_timing(tmp_path / "s", "grattnet-3-7", 12.0, 148.0, 210.0, images=None))
     rows = audit_timing(timing_claim(), bench_images)
     assert {r.verdict for r in rows} == {NOT_COMPARABLE} and rows[0].synthetic
-    assert "data source: synthetic" in rows[0].why and rows[0].mismatches == ("data_source",)
+    assert "data source: synthetic" in rows[0].why and rows[0].mismatches == ("dataset_images", "data_source")
+    assert "dataset size: 20 images, the claim's dataset has at least 885" in rows[0].why  # 20 files the bench wrote
     synthetic_trained = with_timing(real, rf.write_timing(tmp_path / "t", "grattnet-3-7", 12.0, 148.0, 210.0,
                                                           images=rf.CORNELL, train=rf.CORNELL_SYN))
     rows = audit_timing(timing_claim(), synthetic_trained)
@@ -551,7 +552,7 @@ def test_timing_on_another_dataset_format_is_not_comparable(tmp_path, real):
 def test_timing_mismatches_lists_every_reason(tmp_path):
     t = load_timing([rf.write_timing(tmp_path, "grcnn", 1.0, 2.0, 3.0, images=None, device="cpu", trained=False)])
     reasons = timing_mismatches(timing_claim(model="grcnn", kernels=()), t.to_dict("records")[0])
-    assert [m.condition for m in reasons] == ["data_source", "weights", "device_class"]
+    assert [m.condition for m in reasons] == ["dataset_images", "data_source", "weights", "device_class"]
     assert reasons[1].words == "weights: untrained, the claim: trained_here or released"
 
 

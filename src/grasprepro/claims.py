@@ -43,8 +43,10 @@ OPTIONAL_KEYS = (
 #: How a number of claims.yaml was obtained: printed in its `source` sentence, or derived (the entry says how).
 NUMBER_BASES = ("stated", "derived")
 #: The conditions a claim can imply, in the order rows list them (one owner: claims.yaml and the comparability rule).
-CONDITIONS = ("architecture", "variant", "kernels", "width", "input_size", "dataset", "data_source", "split_mode",
-              "protocol", "weights", "device_class", "device_model", "runs", "simulator")
+CONDITIONS = ("architecture", "variant", "kernels", "width", "input_size", "dataset", "dataset_images", "data_source",
+              "split_mode", "protocol", "weights", "device_class", "device_model", "runs", "simulator")
+#: Conditions a result meets with a value at least the claim's (the others: one of the claim's values).
+AT_LEAST_CONDITIONS = ("dataset_images",)
 #: Conditions whose value is a field of the claim itself: claims.yaml gives their basis and reason only.
 CLAIM_FIELD_CONDITIONS = {"architecture": "model", "kernels": "kernels", "dataset": "dataset", "device_class": "device_class"}
 #: Where a condition's value comes from: the paper states it, it is derived from what the paper states, it is an
@@ -54,10 +56,10 @@ CONDITION_BASES = ("stated", "derived", "assumed", "reconstructed")
 GRATTNET_CONDITIONS = ("variant", "kernels")
 #: The conditions each data-backed check compares (a claim with the check must state each of them).
 CHECK_CONDITIONS = {
-    "accuracy": ("architecture", "variant", "kernels", "width", "input_size", "dataset", "data_source", "split_mode",
-                 "protocol", "weights", "runs"),
-    "timing": ("architecture", "variant", "kernels", "width", "input_size", "dataset", "data_source", "weights",
-               "device_class", "device_model"),
+    "accuracy": ("architecture", "variant", "kernels", "width", "input_size", "dataset", "dataset_images", "data_source",
+                 "split_mode", "protocol", "weights", "runs"),
+    "timing": ("architecture", "variant", "kernels", "width", "input_size", "dataset", "dataset_images", "data_source",
+               "weights", "device_class", "device_model"),
     "simulation": ("architecture", "weights", "data_source", "simulator"),
     "params": ("architecture", "kernels", "width"),
     "paired": ("runs",),
@@ -93,6 +95,8 @@ class Condition:
         """The accepted values in words ("1.0", "image or object", "not stated")."""
         if self.values is None:
             return "not stated"
+        if self.name in AT_LEAST_CONDITIONS:
+            return f"at least {min(self.values):,}"
         return " or ".join(_value_text(v) for v in self.values)
 
 
@@ -243,7 +247,7 @@ def _condition_value(name: str, value: Any, where: _Where) -> Any:
         if number <= 0:
             raise where.error(key, f"must be positive, got {value!r}")
         return number
-    if name in ("input_size", "runs"):
+    if name in ("input_size", "runs", "dataset_images"):
         return _positive_int(value, where, key)
     return _text(value, where, key)  # architecture, device_model
 

@@ -18,13 +18,13 @@ import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from grasprepro.claims import CLAIM_FORMATS, Claim, Condition
+from grasprepro.claims import AT_LEAST_CONDITIONS, CLAIM_FORMATS, Claim, Condition
 from grasprepro.models.spec import ModelSpec
 
 #: A condition in words, as rows name it.
 CONDITION_WORDS = {
     "architecture": "architecture", "variant": "variant", "kernels": "kernels", "width": "width",
-    "input_size": "input size", "dataset": "dataset", "data_source": "data source", "split_mode": "split mode",
+    "input_size": "input size", "dataset": "dataset", "dataset_images": "dataset size", "data_source": "data source", "split_mode": "split mode",
     "protocol": "protocol", "weights": "weights", "device_class": "device class", "device_model": "device model",
     "runs": "runs", "simulator": "simulator", "gflop": "FLOPs", "timing_valid": "invalid timing",
 }
@@ -65,6 +65,8 @@ def _accepts(condition: Condition, value: Any) -> bool:
         return value is not None and any(math.isclose(float(value), v, rel_tol=1e-9) for v in condition.values)
     if condition.name == "dataset":
         return value in {CLAIM_FORMATS.get(v, v) for v in condition.values}
+    if condition.name in AT_LEAST_CONDITIONS:
+        return value >= min(condition.values)
     return value in condition.values
 
 
@@ -81,6 +83,8 @@ def _words(condition: Condition, measured: Any, detail: str) -> str:
     if condition.name == "dataset":
         wanted = " or ".join(f"{CLAIM_FORMATS.get(v, v)}-format" for v in condition.values)
         return f"dataset: images of a {measured}-format dataset, the claim is about {wanted} images"
+    if condition.name == "dataset_images":
+        return f"dataset size: {measured:,} images, the claim's dataset has {wanted} ({condition.reason})"
     shown = _shown(measured) + (f" ({detail})" if detail else "")
     return f"{name}: {shown}, the claim: {wanted} ({condition.basis}: {condition.reason})" \
         if condition.name in ("device_class", "runs") else f"{name}: {shown}, the claim: {wanted}"
@@ -152,6 +156,7 @@ def accuracy_measured(group: Mapping[str, Any], protocol: str) -> dict:
         **_spec_fields(_spec(group.get("model_spec", ""))),
         "input_size": _text_or_none(group.get("input_size")),
         "dataset": group["eval_format"],
+        "dataset_images": _text_or_none(group.get("eval_images")),
         "data_source": "synthetic" if group["synthetic"] else "real",
         "split_mode": _text_or_none(group.get("split_mode")),
         "protocol": _text_or_none(group.get("protocol")),
@@ -166,6 +171,7 @@ def timing_measured(t: Mapping[str, Any]) -> dict:
         **_spec_fields(_spec(t["model_spec"])),
         "input_size": _text_or_none(t.get("input_size")),
         "dataset": t["images_format"] or None,
+        "dataset_images": _text_or_none(t.get("images_count")) or None,
         "data_source": "synthetic" if t["synthetic"] else "real",
         "weights": _text_or_none(t.get("weights_origin")),
         "device_class": t["device_class"],

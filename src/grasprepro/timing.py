@@ -530,6 +530,8 @@ class TimedModel:
     weights: str
     train_datasets: tuple[DatasetRef, ...] = ()
     trained_on: str = ""
+    weights_origin: str = ""  # the checkpoint's (trained_here | released); empty: derived from `weights`
+    weights_source: str = ""
 
 
 def _check_settings(settings: BenchSettings) -> None:
@@ -550,7 +552,8 @@ def _timed_model(settings: BenchSettings, record, image_shape: tuple[int, int]) 
         crop = record.crop_size if record is not None else trained.view.crop_size
         view = ViewSettings(crop, trained.view.input_size, trained.view.crop_metres)
         return TimedModel(model, trained.spec, view, trained.post, trained.weights,
-                          trained.provenance.datasets_of("train"), trained.identity.dataset if trained.identity else "")
+                          trained.provenance.datasets_of("train"), trained.identity.dataset if trained.identity else "",
+                          trained.provenance.weights_origin, trained.provenance.weights_source)
     size = settings.size or 224
     crop = settings.crop_size or (record.crop_size if record is not None else
                                   (min(image_shape) if settings.format == "jacquard" else size))
@@ -607,7 +610,8 @@ def bench(settings: BenchSettings) -> dict:
         with CpuShare() as share:
             result = _bench_rows(settings, device, timed, pairs, source)
     provenance = Provenance.here(timed.train_datasets + (images_ref,), weights=timed.weights, device=str(device),
-                                 dtype=settings.dtype)
+                                 dtype=settings.dtype, weights_origin=timed.weights_origin,
+                                 weights_source=timed.weights_source)
     result["provenance"] = provenance.as_dict()
     result["dataset"] = record.name if record is not None else None
     result["other_processes_cpu_percent"] = share.other_percent

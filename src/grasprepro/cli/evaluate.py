@@ -74,7 +74,9 @@ def run(args: argparse.Namespace) -> int:
             results[checkpoint][part] = accuracy_summary(per_image)
             frames.append(per_image.assign(checkpoint=checkpoint, split=part))
         train_prov = trained.provenance
-        provenance[checkpoint] = Provenance.here(train_prov.datasets_of("train") + (eval_ref,), weights=trained.weights).as_dict()
+        provenance[checkpoint] = Provenance.here(train_prov.datasets_of("train") + (eval_ref,), weights=trained.weights,
+                                                 weights_origin=train_prov.weights_origin,
+                                                 weights_source=train_prov.weights_source).as_dict()
     summary = {
         "run": trained.identity.as_dict(), "eval_dataset": record.name,
         "model_spec": trained.spec.as_dict(), "description": trained.spec.label,
