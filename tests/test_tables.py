@@ -470,7 +470,8 @@ def test_synthetic_is_labelled_in_every_table(synthetic, claims, free_rows):
         assert "SYNTHETIC DATA" in latex, t.name
         if t.name == "paired_tests":  # the data-free rows rest on the paper's own numbers
             assert set(run["data"]) == {"synthetic", "arithmetic"}
-            assert set(run.loc[run["data"] == "synthetic", "verdict"]) == {"not checkable on this data"}
+            verdicts = set(run.loc[run["data"] == "synthetic", "verdict"])
+            assert verdicts and all(v.startswith("not comparable (") and "data source" in v for v in verdicts)
             continue
         assert (run["data"] == "synthetic").all(), t.name
         reproduced = [c.header for c in t.columns if c.reproduced]
@@ -502,10 +503,14 @@ def test_write_table_writes_csv_tex_and_notes(tmp_path, real, claims, free_rows)
 def test_paired_table_rows_come_from_the_audit(real, claims, free_rows):
     t = tables_of(real, claims, free_rows)["paired_tests"]
     frame = t.frame
-    arithmetic = frame[frame["data"] == "arithmetic"].set_index("claim_id")
-    assert arithmetic["difference_images"].to_dict() == {"t3.grattnet_vs_grcnn.cornell.paired": 3,
-                                                         "t4.grattnet_vs_grcnn.jacquard.paired": 21}
-    assert arithmetic["verdict"].tolist() == ["inconsistent", "consistent"]
+    arithmetic = frame[frame["data"] == "arithmetic"]
+    # Cornell: 1,035 (stated) and 885 (derived) images, each scored once and five runs pooled; Jacquard: 5,400 (assumed)
+    assert list(zip(arithmetic["claim_id"], arithmetic["difference_images"])) == [
+        ("t3.grattnet_vs_grcnn.cornell.paired", 4), ("t3.grattnet_vs_grcnn.cornell.paired", 25),
+        ("t3.grattnet_vs_grcnn.cornell.paired", 3), ("t3.grattnet_vs_grcnn.cornell.paired", 21),
+        ("t4.grattnet_vs_grcnn.jacquard.paired", 21), ("t4.grattnet_vs_grcnn.jacquard.paired", 107)]
+    assert set(arithmetic["verdict"]) == {"cannot be significant if each image is scored once; can be if 5 runs are pooled",
+                                          "can be significant if each image is scored once; can be if 5 runs are pooled"}
     measured = frame[frame["data"] == "real"]
     assert len(measured) == 7 and set(measured["status"]) == {"run"}  # Jacquard's one fold: no pooled row
     pooled = measured[measured["quantity"].str.contains("val folds pooled")].set_index("claim_id")
@@ -532,7 +537,7 @@ def test_table5_note_counts_the_intervals_consistent_with_the_stated_trials(tmp_
     own = load_claims(write_claims(tmp_path / "claims.yaml", [{
         "id": "t5.sim.1obj.success", "table": "Table 5", "quantity": "success rate (1 object)", "model": "grattnet",
         "dataset": "simulation", "claimed": 80.0, "interval": [67.0, 88.8], "unit": "percent", "resolution": 0.1,
-        "trials": 50, "objects": 1, "checks": ["wilson", "simulation"], "source": "80.0% [67.0%, 88.8%]"}]))
+        "trials": 50, "objects": 1, "checks": ["wilson"], "number": "stated", "source": "80.0% [67.0%, 88.8%]"}]))
     rows = audit_data_free(own, known_counter, n_max=200)
     note = table5(real, own, rows).notes[0]
     assert "1 of its 1 printed intervals are consistent with its stated number of trials (t5.sim.1obj.success)" in note

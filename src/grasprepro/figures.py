@@ -48,7 +48,7 @@ PROTOCOL_STYLE = {
 TIMING_STYLE = {
     "forward_ms_median": ("forward pass (kernel time)", "tab:blue"),
     "pipeline_ms_median": ("harness pipeline", "tab:orange"),
-    "reference_pipeline_ms_median": ("public-code loop", "tab:red"),
+    "reference_pipeline_ms_median": ("re-implemented public loop", "tab:red"),
     "fast_pipeline_ms_median": ("bf16 pipeline", "tab:green"),
 }
 

@@ -252,8 +252,8 @@ def timing_note(results: LoadedResults, claims: Sequence[Claim], audit: Sequence
     timing_rows = [r for r in audit if r.claim_id in timing_ids and r.basis == MEASURED]
     measured = f"measured on {', '.join(devices)}" if devices else "no timing in this preset"
     return (f"Time per image, median over repeats, {measured}, of the best-on-validation checkpoint on its dataset's own "
-            "images: forward = the network alone (kernel time); pipeline = files to rectangles; public-code loop = the "
-            f"public evaluation loop timed the way it times itself. Audit of this table's timing claims "
+            "images: forward = the network alone (kernel time); pipeline = files to rectangles; re-implemented public loop = "
+            f"a re-implementation of the public evaluation loop, timed the way that loop times itself. Audit of this table's timing claims "
             f"({', '.join(sorted(timing_ids)) or 'none'}): {_verdict_summary(timing_rows)}.")
 
 
@@ -429,7 +429,7 @@ def comparison_table(results: LoadedResults, claims: Sequence[Claim], audit: Seq
         Column("claimed, %", lambda r: fmt_number(r.get("claimed_accuracy_pct"))),
         Column("forward ms", timing_cell("forward_ms", say_not_run=True)),
         Column("pipeline ms", timing_cell("pipeline_ms")),
-        Column("public-code loop ms", timing_cell("reference_pipeline_ms")),
+        Column("re-implemented public loop ms", timing_cell("reference_pipeline_ms")),
         Column("claimed kernel / pipeline ms", claimed_times),
     ]
     titles = {"table3": "Table 3: the Cornell comparison.", "table4": "Table 4: the Jacquard comparison."}
@@ -542,7 +542,7 @@ def paired_table(audit: Sequence[AuditRow]) -> PaperTable:
         kind = {NO_BASIS: "", ARITHMETIC: "arithmetic", MEASURED: REAL}[r.basis]  # none: not run, no data
         rows.append({"data": SYNTHETIC if r.synthetic else kind,
                      "status": RUN if r.reproduced is not None else NOT_RUN, "claim_id": r.claim_id, "quantity": r.quantity,
-                     "difference_images": r.reproduced, "verdict": r.verdict, "why": r.why, "source": r.data})
+                     "difference_images": r.reproduced, "verdict": r.verdict_text, "why": r.why, "source": r.data})
     if not rows:
         rows.append(_not_run_row(claim_id="", quantity="no paired claim"))
     columns = [
