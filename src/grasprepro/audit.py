@@ -849,9 +849,10 @@ variant, the stated or the back-solved number of trials).
 
 - **consistent**: the reproduced value agrees with the claim under the rule in *why*.
 - **inconsistent**: it does not.
-- **not checkable on this data**: no verdict; either the data needed were not used, or
-  the value comes from synthetic data (the result's provenance says so). *Synthetic numbers
-  show that the pipeline runs; they are never a reproduction of the paper's number.*
+- **not checkable on this data**: no verdict: the preset did not run what the claim needs, or
+  the number is a protocol setting. (A value from synthetic data is "not comparable", its data
+  source named: *synthetic numbers show that the pipeline runs; they are never a reproduction of
+  the paper's number.*)
 - **not comparable**: measured, but under other conditions than the claim's (each claim states its
   conditions in `paper_tables/claims.yaml`: architecture, width, input size, dataset, split mode,
   protocol, weights, device, runs, simulator); the number is shown beside the claim, the verdict
