@@ -553,7 +553,7 @@ def test_timing_mismatches_lists_every_reason(tmp_path):
     t = load_timing([rf.write_timing(tmp_path, "grcnn", 1.0, 2.0, 3.0, images=None, device="cpu", trained=False)])
     reasons = timing_mismatches(timing_claim(model="grcnn", kernels=()), t.to_dict("records")[0])
     assert [m.condition for m in reasons] == ["dataset_images", "data_source", "weights", "device_class"]
-    assert reasons[1].words == "weights: untrained, the claim: trained_here or released"
+    assert reasons[2].words == "weights: untrained, the claim: trained_here or released"
 
 
 def test_no_timing_of_the_claimed_model(tmp_path, real):
@@ -653,7 +653,7 @@ def test_paired_on_per_image_results_can_show_an_improvement(real, by_id):
 def test_paired_on_synthetic_results_is_not_comparable(synthetic, by_id):
     rows = audit_paired_results(by_id["t3.grattnet_vs_grcnn.cornell.paired"], synthetic, by_id)
     assert len(rows) == 5 and all(r.verdict == NOT_COMPARABLE and r.synthetic for r in rows)
-    assert {r.mismatches for r in rows} == {("data_source",)}
+    assert {r.mismatches for r in rows} == {("dataset_images", "data_source")}  # 40 synthetic images
     assert "b = 5, c = 1 discordant images, p = 0.219" in rows[-1].why and "data source: synthetic" in rows[-1].why
 
 
