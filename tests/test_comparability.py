@@ -236,7 +236,7 @@ def _released_checkpoint(run: Path, record_path: Path) -> Path:
 
 @pytest.fixture(scope="module")
 def full_size(tmp_path_factory):
-    """Scored (every image of the fixture) and timed (1 repeat, no optional rows) on 3 real-format Cornell images."""
+    """Scored (every image of the fixture) and timed (3 repeats, no optional rows) on 3 real-format Cornell images."""
     from grasprepro.cli import main
     from grasprepro.timing import BenchSettings, bench, write_json
 
@@ -249,7 +249,7 @@ def full_size(tmp_path_factory):
     assert main(["evaluate", "--run", str(run), "--dataset", str(record), "--all-images", "--metric-json", metric,
                  "--per-image", str(run / "eval-cornell.csv"), "--summary", str(run / "eval-cornell.json")]) == 0
     rf.write_accuracy(results, [json.loads((run / "eval-cornell.json").read_text())], protocol=None)
-    timing = bench(BenchSettings(checkpoint=str(checkpoint), dataset=str(record), repeats=1, warmup=0, profile=False,
+    timing = bench(BenchSettings(checkpoint=str(checkpoint), dataset=str(record), repeats=3, warmup=1, profile=False,
                                  fast=False, reference=False, ceiling_size=64, label="grattnet-3-7"))
     write_json(timing, results / "timing" / "cornell" / "grattnet-3-7.json")
     return load_results(discover_inputs(results))
@@ -259,9 +259,11 @@ def test_full_size_released_weights_get_exactly_the_remaining_mismatches(full_si
     from grasprepro.audit_results import audit_accuracy
 
     (timed,) = [r for r in audit_timing(CLAIMS["t3.grattnet.cornell.time"], full_size)]
-    # a CPU, not the paper's dataset (3 fixture images); never the width, input size or FLOPs
-    assert timed.verdict == NOT_COMPARABLE and timed.mismatches == ("dataset_images", "device_class")
     t = full_size.timing.to_dict("records")[0]
+    # a CPU, not the paper's dataset (3 fixture images); never the width, input size or FLOPs (and the timing's own
+    # self-check, where three repeats on a busy machine contradict each other)
+    invalid = () if t["valid"] else ("timing_valid",)
+    assert timed.verdict == NOT_COMPARABLE and timed.mismatches == ("dataset_images", "device_class") + invalid
     assert t["weights_origin"] == "released" and t["gflop"] == pytest.approx(28.0, abs=0.05) and t["input_size"] == 224
     rows = audit_accuracy(CLAIMS["t3.grattnet.cornell.acc"], full_size)
     assert [r.quantity.split("; ")[1] for r in rows] == ["best-on-val checkpoint on the held-out test split"]

@@ -228,6 +228,6 @@ def timing_mismatches(claim: Claim, t: Mapping[str, Any]) -> list[Mismatch]:
                                   f"FLOPs: {got:.1f} GFLOP per forward pass at {size} px, the claim's network "
                                   f"{wanted:.1f} GFLOP at {wanted_size} px"))
     if t.get("valid") is False:
-        reasons = "; ".join(t.get("invalid_reasons") or ()) or "no reason given"
+        reasons = t.get("invalid_reasons") or "no reason given"  # the loader joins them with "; "
         found.append(Mismatch(TIMING_VALID, "valid", "invalid", f"invalid timing: {reasons}"))
     return found

@@ -299,11 +299,11 @@ def load_timing(paths: Sequence[str | Path]) -> pd.DataFrame:
             "device_name": provenance.device_name, "dtype": provenance.dtype, "torch": provenance.torch_version,
             "trained": provenance.trained, "weights": provenance.weights, "synthetic": provenance.synthetic,
             "weights_origin": provenance.weights_origin,
-            "valid": _timing_valid(data, path), "invalid_reasons": tuple(data.get("invalid_reasons") or ()),
             "images_format": images[0].format if images else "", "images_source": images[0].source if images else "",
             "images_count": images[0].images if images else 0,
             "image_shape": "x".join(str(v) for v in data["images"].get("shape", [])),
             "crop_size": data.get("crop_size"), "input_size": data.get("input_size"),
+            "valid": _timing_valid(data, path), "invalid_reasons": "; ".join(data.get("invalid_reasons", [])),
         }
         for key in ("forward_ms_median", "pipeline_ms_median", "gflop"):
             row[key] = _finite_number(data[key], path, key)

@@ -3,6 +3,10 @@
 Adam (lr from config), smooth-L1 on each of the four maps summed, ``epochs`` ×
 ``batches_per_epoch`` batches of ``batch_size`` training crops with the rotation and
 zoom augmentation; the width target is encoded as the config's ``width_target`` says.
+The learning rate is constant (``lr_schedule: constant``, the public recipe) or follows
+torch's one-cycle schedule over all steps (``onecycle``: warm-up over the first 10% of steps
+from lr/25 to lr, then cosine annealing to lr/25e4; Adam's betas are left alone).
+``bf16`` is resolved before training (``auto`` by :func:`grasprepro.precision.choose_bf16`).
 After each epoch the validation split is scored with the rectangle metric of the config's
 ``evaluation`` block on un-augmented crops, through the same predictor and decoder as every
 later evaluation (the public code augments its validation set at random; we do not).
@@ -24,6 +28,7 @@ import shutil
 import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 import pandas as pd
@@ -43,7 +48,10 @@ OUTPUTS = ("best.pt", "last.pt", "metrics.csv")
 PROGRESS = "progress"
 #: Keys of the config's ``training`` block that are the recipe (the others: width_mult goes to the
 #: model spec, input_size to the view, peak_distance to the decoder, resources to the scheduler).
-RECIPE_KEYS = ("epochs", "batches_per_epoch", "batch_size", "lr", "augment", "bf16", "channels_last", "width_target")
+RECIPE_KEYS = ("epochs", "batches_per_epoch", "batch_size", "lr", "lr_schedule", "augment", "bf16", "channels_last",
+               "width_target")
+#: Values of the recipe's ``lr_schedule``.
+LR_SCHEDULES = ("constant", "onecycle")
 
 
 @dataclass(frozen=True)
@@ -54,6 +62,7 @@ class TrainSettings:
     batches_per_epoch: int = 1000
     batch_size: int = 8
     lr: float = 1e-3
+    lr_schedule: str = "constant"
     augment: bool = True
     bf16: bool = False
     channels_last: bool = False
@@ -64,21 +73,38 @@ class TrainSettings:
     def __post_init__(self) -> None:
         if self.width_target not in WIDTH_TARGETS:
             raise GraspReproError(f"width_target must be one of {WIDTH_TARGETS}, got {self.width_target!r}")
+        if self.lr_schedule not in LR_SCHEDULES:
+            raise GraspReproError(f"lr_schedule must be one of {LR_SCHEDULES}, got {self.lr_schedule!r}")
+        if not isinstance(self.bf16, bool):
+            raise GraspReproError(f"bf16 must be resolved to true or false before training (got {self.bf16!r}; "
+                                  "grasprepro.precision.choose_bf16 resolves 'auto')")
 
     @classmethod
     def from_recipe(cls, recipe: dict, seed: int, threads: int, where: str = "--recipe") -> "TrainSettings":
-        """Settings from the recipe keys of the config's training block (each must be given)."""
+        """Settings from the recipe keys of the config's training block (each must be given; bf16 resolved)."""
         unknown = sorted(set(recipe) - set(RECIPE_KEYS))
         missing = [k for k in RECIPE_KEYS if k not in recipe]
         if unknown or missing:
             raise GraspReproError(f"{where}: expected keys {list(RECIPE_KEYS)} (unknown {unknown}, missing {missing})")
         return cls(int(recipe["epochs"]), int(recipe["batches_per_epoch"]), int(recipe["batch_size"]), float(recipe["lr"]),
-                   bool(recipe["augment"]), bool(recipe["bf16"]), bool(recipe["channels_last"]), str(recipe["width_target"]),
-                   seed, threads)
+                   str(recipe["lr_schedule"]), bool(recipe["augment"]), recipe["bf16"], bool(recipe["channels_last"]),
+                   str(recipe["width_target"]), seed, threads)
+
+    @property
+    def total_steps(self) -> int:
+        return self.epochs * self.batches_per_epoch
 
     @property
     def memory_format(self) -> torch.memory_format:
         return torch.channels_last if self.channels_last else torch.contiguous_format
+
+
+def make_scheduler(optimizer: torch.optim.Optimizer, settings: TrainSettings) -> torch.optim.lr_scheduler.LRScheduler | None:
+    """The recipe's learning-rate schedule, stepped once per batch (None: constant)."""
+    if settings.lr_schedule == "constant":
+        return None
+    return torch.optim.lr_scheduler.OneCycleLR(optimizer, max_lr=settings.lr, total_steps=settings.total_steps,
+                                               pct_start=0.1, cycle_momentum=False)
 
 
 def pick_device() -> str:
@@ -122,7 +148,7 @@ def validate(model: torch.nn.Module, trained: TrainedModel, examples: list[Examp
 
 
 def train_step(model: torch.nn.Module, optimizer: torch.optim.Optimizer, x: torch.Tensor, y: torch.Tensor,
-               settings: TrainSettings, device: str) -> float:
+               settings: TrainSettings, device: str, scheduler: torch.optim.lr_scheduler.LRScheduler | None = None) -> float:
     """One optimisation step on a batch (bf16 autocast and channels-last as the settings say); returns the loss."""
     x = x.to(device).contiguous(memory_format=settings.memory_format)
     y = y.to(device)
@@ -131,6 +157,8 @@ def train_step(model: torch.nn.Module, optimizer: torch.optim.Optimizer, x: torc
     optimizer.zero_grad()
     loss.backward()
     optimizer.step()
+    if scheduler is not None:
+        scheduler.step()
     return float(loss.item())
 
 
@@ -148,8 +176,8 @@ def _resume_source(out: Path) -> Path | None:
 
 
 def _resume(out: Path, model: torch.nn.Module, optimizer: torch.optim.Optimizer, trained: TrainedModel,
-            settings: TrainSettings) -> tuple[int, list[dict], float]:
-    """Restore model, optimizer, RNG and metrics; returns (next epoch, metric rows so far, best accuracy)."""
+            settings: TrainSettings, scheduler: torch.optim.lr_scheduler.LRScheduler | None) -> tuple[int, list[dict], float]:
+    """Restore model, optimizer, schedule, RNG and metrics; returns (next epoch, metric rows so far, best accuracy)."""
     source = _resume_source(out)
     if source is None:
         return 1, [], -math.inf
@@ -163,6 +191,8 @@ def _resume(out: Path, model: torch.nn.Module, optimizer: torch.optim.Optimizer,
         raise GraspReproError(f"{last}: checkpoint was trained with other settings {data.get('settings')}; remove it to start over")
     model.load_state_dict(data["model"])
     optimizer.load_state_dict(data["optimizer"])
+    if scheduler is not None:
+        scheduler.load_state_dict(data["scheduler"])
     torch.set_rng_state(data["torch_rng"])
     if torch.cuda.is_available() and data.get("cuda_rng") is not None:
         torch.cuda.set_rng_state_all(data["cuda_rng"])
@@ -178,9 +208,11 @@ def _resume(out: Path, model: torch.nn.Module, optimizer: torch.optim.Optimizer,
 
 
 def _resumable_settings(settings: TrainSettings) -> dict:
-    """The settings a resumed run must share with the checkpoint (all but the number of epochs and threads)."""
+    """The settings a resumed run must share with the checkpoint: all but the threads, and the number of epochs
+    unless the schedule spans them (a finished constant-rate run can be extended; a one-cycle run cannot)."""
     values = asdict(settings)
-    values.pop("epochs")
+    if settings.lr_schedule == "constant":
+        values.pop("epochs")
     values.pop("threads")
     return values
 
@@ -213,7 +245,8 @@ def train(trained: TrainedModel, train_samples: list[GraspSample], val_samples: 
     device = pick_device()
     model = trained.spec.build().to(device).to(memory_format=settings.memory_format)
     optimizer = torch.optim.Adam(model.parameters(), lr=settings.lr)
-    start, rows, best = _resume(out, model, optimizer, trained, settings)
+    scheduler = make_scheduler(optimizer, settings)
+    start, rows, best = _resume(out, model, optimizer, trained, settings, scheduler)
     work = out / PROGRESS
     work.mkdir(exist_ok=True)
     val_examples = validation_examples(val_samples, trained)
@@ -231,7 +264,7 @@ def train(trained: TrainedModel, train_samples: list[GraspSample], val_samples: 
             batches = tqdm(batches, desc=f"epoch {epoch}/{settings.epochs}", leave=False)
         for b in batches:
             x, y = make_batch(train_samples, order[b * settings.batch_size : (b + 1) * settings.batch_size], trained, rng, settings.augment)
-            losses.append(train_step(model, optimizer, x, y, settings, device))
+            losses.append(train_step(model, optimizer, x, y, settings, device, scheduler))
         per_image, val_loss = validate(model, trained, val_examples, metric, settings, device)
         accuracy = float(per_image["correct"].mean())
         rows.append({
@@ -242,6 +275,7 @@ def train(trained: TrainedModel, train_samples: list[GraspSample], val_samples: 
             best = accuracy
             save_checkpoint(work / "best.pt", trained, model, epoch=epoch)
         save_checkpoint(work / "last.pt", trained, model, epoch=epoch, optimizer=optimizer.state_dict(),
+                        scheduler=scheduler.state_dict() if scheduler is not None else None,
                         torch_rng=torch.get_rng_state(), settings=_resumable_settings(settings),
                         cuda_rng=torch.cuda.get_rng_state_all() if device == "cuda" else None)
         _write_metrics(rows, work / "metrics.csv")
@@ -252,33 +286,45 @@ def train(trained: TrainedModel, train_samples: list[GraspSample], val_samples: 
     return pd.DataFrame(rows, columns=METRIC_COLUMNS)
 
 
-def training_throughput(trained: TrainedModel, samples: list[GraspSample], settings: TrainSettings, steps: int = 20,
-                        warmup: int = 3) -> dict:
-    """Samples per second of the training loop under `settings` (one run; a benchmark, never a test assertion).
+def training_throughput(trained: TrainedModel, samples: list[GraspSample], settings: Sequence[TrainSettings],
+                        steps: int = 20, warmup: int = 3) -> list[dict]:
+    """Samples per second of the training loop under each of `settings`, timed round-robin (a benchmark, never a test
+    assertion): step 1 of every setting, then step 2 of every setting, ..., so that load drift hits all alike.
 
-    ``samples_per_s``: batches made (crop, augment, targets) and optimisation steps, as in :func:`train`;
-    ``step_samples_per_s``: the optimisation steps alone, on batches made beforehand.
+    Per setting: ``step_samples_per_s``, the optimisation steps alone on batches made beforehand;
+    ``batch_s_per_step``, the time to make one batch (crop, augment, targets, as in :func:`train`);
+    ``samples_per_s``, the whole loop (a batch made, then a step).
     """
     import time
 
-    torch.set_num_threads(settings.threads)
-    torch.manual_seed(settings.seed)
     device = pick_device()
-    model = trained.spec.build().to(device).to(memory_format=settings.memory_format).train()
-    optimizer = torch.optim.Adam(model.parameters(), lr=settings.lr)
-    rng = np.random.default_rng(settings.seed)
-    picks = [rng.integers(len(samples), size=settings.batch_size) for _ in range(warmup + steps)]
-    batches = [make_batch(samples, p, trained, rng, settings.augment) for p in picks]
-    for x, y in batches[:warmup]:
-        train_step(model, optimizer, x, y, settings, device)
-    began = time.perf_counter()
-    for x, y in batches[warmup:]:
-        train_step(model, optimizer, x, y, settings, device)
-    step_seconds = time.perf_counter() - began
-    began = time.perf_counter()
+    torch.set_num_threads(settings[0].threads)
+    rng = np.random.default_rng(settings[0].seed)
+    picks = [rng.integers(len(samples), size=settings[0].batch_size) for _ in range(warmup + steps)]
+    batches = [make_batch(samples, p, trained, rng, settings[0].augment) for p in picks]
+    runs = []
+    for one in settings:
+        torch.manual_seed(one.seed)
+        model = trained.spec.build().to(device).to(memory_format=one.memory_format).train()
+        runs.append((one, model, torch.optim.Adam(model.parameters(), lr=one.lr), []))
+    for i, (x, y) in enumerate(batches):
+        for one, model, optimizer, times in runs:
+            began = time.perf_counter()
+            train_step(model, optimizer, x, y, one, device)
+            if i >= warmup:
+                times.append(time.perf_counter() - began)
+    batch_seconds = []
     for p in picks[warmup:]:
-        train_step(model, optimizer, *make_batch(samples, p, trained, rng, settings.augment), settings, device)
-    loop_seconds = time.perf_counter() - began
-    n = steps * settings.batch_size
-    return {"steps": steps, "batch_size": settings.batch_size, "bf16": settings.bf16, "channels_last": settings.channels_last,
-            "threads": settings.threads, "device": device, "samples_per_s": n / loop_seconds, "step_samples_per_s": n / step_seconds}
+        began = time.perf_counter()
+        make_batch(samples, p, trained, rng, settings[0].augment)
+        batch_seconds.append(time.perf_counter() - began)
+    batch_s = float(np.median(batch_seconds))
+    out = []
+    for one, _, _, times in runs:
+        step_s = float(np.median(times))
+        out.append({"steps": steps, "batch_size": one.batch_size, "bf16": one.bf16, "channels_last": one.channels_last,
+                    "threads": one.threads, "device": device, "step_s_median": step_s,
+                    "step_s_p10": float(np.percentile(times, 10)), "step_s_p90": float(np.percentile(times, 90)),
+                    "batch_s_per_step": batch_s, "step_samples_per_s": one.batch_size / step_s,
+                    "samples_per_s": one.batch_size / (step_s + batch_s)})
+    return out

@@ -6,6 +6,7 @@ import os
 
 from grasprepro.download import load_manifest
 from grasprepro.models.spec import ModelSpec
+from grasprepro.training import RECIPE_KEYS
 from grasprepro.workflow import ConfigReader, json_arg
 
 C = ConfigReader(config)
@@ -16,6 +17,9 @@ BENCH = f"benchmarks/{PRESET}"
 MANIFEST = load_manifest("config/datasets.yaml")
 CLAIMS = "paper_tables/claims.yaml"
 BASELINE = "centre-baseline"
+# Data and training are the long chain every evaluation, timing and CNN-policy trial waits for: the scheduler starts
+# them before jobs that could wait (the heuristic's simulation chunks), which then fill the cores training leaves idle.
+CRITICAL_PATH = 10
 
 
 # ---------------------------------------------------------------- datasets
@@ -108,8 +112,7 @@ def model_spec(key):
 
 
 def recipe_json():
-    return json_arg({k: C.get("training", k) for k in ("epochs", "batches_per_epoch", "batch_size", "lr", "augment",
-                                                        "bf16", "channels_last", "width_target")})
+    return json_arg({k: C.get("training", k) for k in RECIPE_KEYS})
 
 
 def metric_json():
