@@ -122,7 +122,7 @@ TIMING_CHANGES = {
     "data_source": {"synthetic": True},
     "weights": {"weights_origin": "untrained"},
     "device_class": {"device_class": "cpu"},
-    "timing_valid": {"valid": False, "invalid_reasons": ("pipeline faster than its forward pass",)},
+    "timing_valid": {"valid": False, "invalid_reasons": "pipeline faster than its forward pass"},
 }
 
 
