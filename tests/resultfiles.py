@@ -217,8 +217,8 @@ def write_evaluation(results: Path, model: str, train: Dataset, evaluated: Datas
 
 
 def write_accuracy(results: Path, summaries: Sequence[dict], protocol: str | None = PROTOCOL) -> Path:
-    """``evaluate/accuracy.csv`` from the summaries, as ``grasprepro collect-accuracy`` writes it, with the evaluation
-    ``protocol`` column (public | exact) where `protocol` is given (None: a table without it)."""
+    """``evaluate/accuracy.csv`` from the summaries, as ``grasprepro collect-accuracy`` writes it, every row labelled
+    with the evaluation ``protocol`` (public | exact; None: each summary's own, as a real evaluation wrote it)."""
     rows = []
     for summary in summaries:
         rows += accuracy_rows(summary, "fixture summary")

@@ -9,7 +9,10 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
+import pandas as pd
 import pytest
+
+from grasprepro import GraspReproError
 
 import resultfiles as rf
 from grasprepro.audit import CONSISTENT, INCONSISTENT, NOT_COMPARABLE
@@ -87,12 +90,14 @@ def test_a_missing_protocol_column_is_not_comparable(real):
     assert row.mismatches == ("protocol",) and "protocol not recorded (the claim: public)" in row.why
 
 
-def test_the_table_without_a_protocol_column_reads_as_not_recorded(tmp_path):
+def test_an_accuracy_table_without_the_protocol_column_is_refused(tmp_path):
+    """Every evaluation writes its protocol: a table without the column is an error naming it, never a guess."""
     results = rf.write_preset(tmp_path, jacquard=False, multi=False, timing=False, simulation=False)
-    rf.write_accuracy(results, [json.loads(p.read_text()) for p in sorted(results.glob("train/*/*/*/fold*/seed*/eval-*.json"))],
-                      protocol=None)
-    loaded = load_results(discover_inputs(results))
-    assert loaded.protocols["protocol"].isna().all()
+    path = results / "evaluate" / "accuracy.csv"
+    frame = pd.read_csv(path)
+    frame.drop(columns=["protocol"]).to_csv(path, index=False)
+    with pytest.raises(GraspReproError, match="protocol"):
+        load_results(discover_inputs(results))
 
 
 def test_every_difference_is_listed_at_once(real):
@@ -229,7 +234,7 @@ def _released_checkpoint(run: Path, record_path: Path) -> Path:
                            RunIdentity("cornell", "image-2fold", "image", 0, 0, "grattnet-3-7"), epoch=1)
     run.mkdir(parents=True)
     for name in ("best.pt", "last.pt"):
-        save_checkpoint(run / name, trained, model)
+        save_checkpoint(run / name, trained, model, epoch=1)  # one epoch, as a run folder records it
     (run / "metrics.csv").write_text("epoch,train_loss,val_loss,val_accuracy,val_correct,val_n\n1,1.0,1.0,0.5,1,2\n")
     return run / "best.pt"
 
@@ -245,7 +250,7 @@ def full_size(tmp_path_factory):
     results = tmp / "results" / "full"
     run = results / "train" / "cornell" / "image-2fold" / "grattnet-3-7" / "fold0" / "seed0"
     checkpoint = _released_checkpoint(run, record)
-    metric = json.dumps(rf.METRIC)
+    metric = json.dumps({**rf.METRIC, "protocol": "public"})  # the claim's protocol: the public loaders'
     assert main(["evaluate", "--run", str(run), "--dataset", str(record), "--all-images", "--metric-json", metric,
                  "--per-image", str(run / "eval-cornell.csv"), "--summary", str(run / "eval-cornell.json")]) == 0
     rf.write_accuracy(results, [json.loads((run / "eval-cornell.json").read_text())], protocol=None)
@@ -267,6 +272,6 @@ def test_full_size_released_weights_get_exactly_the_remaining_mismatches(full_si
     assert t["weights_origin"] == "released" and t["gflop"] == pytest.approx(28.0, abs=0.05) and t["input_size"] == 224
     rows = audit_accuracy(CLAIMS["t3.grattnet.cornell.acc"], full_size)
     assert [r.quantity.split("; ")[1] for r in rows] == ["best-on-val checkpoint on the held-out test split"]
-    # the 3 fixture images, the protocol column this branch does not write yet, one seed: nothing else
-    assert rows[0].mismatches == ("dataset_images", "protocol", "runs")
+    # the 3 fixture images and one seed: nothing else (the evaluation ran under the claim's public protocol)
+    assert rows[0].mismatches == ("dataset_images", "runs")
     assert full_size.protocols["weights_origins"].tolist() == ["released"]
