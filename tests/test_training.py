@@ -30,6 +30,14 @@ def data(jacquard_dir):
     return samples[:45], samples[45:54], samples[54:]  # train, val, held-out test (distinct objects)
 
 
+def assert_same_run(a, b) -> None:
+    """Two run folders hold byte-identical metrics and equal final weights."""
+    assert (a / "metrics.csv").read_bytes() == (b / "metrics.csv").read_bytes()
+    wa = torch.load(a / "last.pt", weights_only=True)["model"]
+    wb = torch.load(b / "last.pt", weights_only=True)["model"]
+    assert all(torch.equal(wa[k], wb[k]) for k in wa)
+
+
 def test_short_run_lowers_the_loss_and_is_reproducible(data, tmp_path):
     train_s, val_s, _ = data
     settings = TrainSettings(epochs=3, batches_per_epoch=6, batch_size=4, seed=1)
@@ -66,10 +74,7 @@ def test_crashed_run_resumes_from_its_progress_folder(data, tmp_path):
         (crashed / name).rename(crashed / "progress" / name)
     train(SPEC, train_s, val_s, settings, crashed, METRIC, progress=False)
     assert not (crashed / "progress").exists()
-    assert (tmp_path / "full" / "metrics.csv").read_bytes() == (crashed / "metrics.csv").read_bytes()
-    wa = torch.load(tmp_path / "full" / "last.pt", weights_only=True)["model"]
-    wb = torch.load(crashed / "last.pt", weights_only=True)["model"]
-    assert all(torch.equal(wa[k], wb[k]) for k in wa)
+    assert_same_run(tmp_path / "full", crashed)
 
 
 def test_resume_refuses_other_settings(data, tmp_path):
@@ -165,10 +170,7 @@ def test_onecycle_schedule_warms_up_then_anneals_and_resumes_exactly(data, tmp_p
     saved = load_checkpoint(crashed / "progress" / "last.pt")
     assert saved["epoch"] == 1 and saved["scheduler"] is not None and saved["settings"]["lr_schedule"] == "onecycle"
     train(SPEC, train_s, val_s, settings, crashed, METRIC, progress=False)  # resumes mid-schedule
-    assert (tmp_path / "full" / "metrics.csv").read_bytes() == (crashed / "metrics.csv").read_bytes()
-    wa = torch.load(tmp_path / "full" / "last.pt", weights_only=True)["model"]
-    wb = torch.load(crashed / "last.pt", weights_only=True)["model"]
-    assert all(torch.equal(wa[k], wb[k]) for k in wa)
+    assert_same_run(tmp_path / "full", crashed)
 
 
 def test_a_onecycle_run_cannot_be_extended_with_more_epochs(data, tmp_path):
