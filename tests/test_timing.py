@@ -218,6 +218,7 @@ def test_bench_times_the_bf16_path_only_where_bf16_is_native(monkeypatch, native
     result = bench(BenchSettings(**{**TINY, "repeats": 1, "warmup": 0}, profile=False, reference=False))
     assert result["bf16_support"]["native"] is native
     assert ("fast_pipeline_ms_median" in result) is native
+    assert set(result["matmul_ceiling_gflops"]) == ({"float32", "bfloat16"} if native else {"float32"})
     if native:
         assert "fast_skipped" not in result and "fast path bfloat16" in result["provenance"]["precision"]
     else:

@@ -694,7 +694,7 @@ def _bench_rows(settings: BenchSettings, device: torch.device, timed: TimedModel
     stages = {name: summarize(values) for name, values in stage_samples(stage_results).items()}
     result["stages_ms_median"] = {name: row["median_ms"] for name, row in stages.items()}
     result["stats"]["stages"] = stages
-    ceiling_dtypes = ["float32"] + (["bfloat16"] if settings.fast or settings.dtype == "bfloat16" else [])
+    ceiling_dtypes = ["float32"] + (["bfloat16"] if fast is not None or settings.dtype == "bfloat16" else [])  # never an emulated one unasked
     ceilings = {name: matmul_ceiling_gflops(device, DTYPES[name], settings.ceiling_size) for name in ceiling_dtypes}
     result["matmul_ceiling_gflops"] = ceilings
     result["forward_fraction_of_ceiling"] = result["forward_gflops"] / ceilings[settings.dtype]
