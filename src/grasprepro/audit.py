@@ -27,7 +27,7 @@ from scipy.stats import norm
 from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path, write_text_atomic
 from grasprepro.claims import DATA_FREE_CHECKS, Claim
-from grasprepro.metrics import wilson_interval
+from grasprepro.metrics import exact_mcnemar_p, wilson_interval
 
 CONSISTENT = "consistent"
 INCONSISTENT = "inconsistent"
@@ -550,15 +550,6 @@ def _bound_rows(claim: Claim, refs: Sequence[Claim]) -> list[AuditRow]:
 def counts_printed_as(rate_pct: float, n: int, decimals: int) -> list[int]:
     """Every k whose k/n, in percent, rounds to the printed rate at `decimals` places."""
     return [k for k in range(n + 1) if rounds_to(100.0 * k / n, rate_pct, decimals)]
-
-
-def exact_mcnemar_p(b: int, c: int) -> float:
-    """The exact McNemar test's two-sided p-value: the binomial test of b of the b + c discordant pairs at 1/2 (scipy)."""
-    from scipy.stats import binomtest
-
-    if b + c == 0:
-        return 1.0
-    return float(binomtest(int(b), int(b + c), 0.5, alternative="two-sided").pvalue)
 
 
 def largest_other_way(difference: int, alpha: float = PAIRED_ALPHA) -> int | None:

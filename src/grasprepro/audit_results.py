@@ -35,7 +35,6 @@ from grasprepro.audit import (
     PAIRED_ALPHA,
     AuditRow,
     check_value,
-    exact_mcnemar_p,
 )
 from grasprepro.claims import CLAIM_FORMATS, Claim
 from grasprepro.comparability import (
@@ -46,6 +45,7 @@ from grasprepro.comparability import (
     simulation_measured,
     timing_mismatches,
 )
+from grasprepro.metrics import exact_mcnemar_p
 from grasprepro.models.spec import FAMILY_LABELS, ModelSpec
 from grasprepro.results import PROTOCOL_LABELS, LoadedResults
 

@@ -8,7 +8,9 @@ Inputs, one loader each (every error names the file and the line, column or key)
 - the per-image CSVs beside each evaluation summary (paired tests);
 - the per-run ``metrics.csv`` files (training curves);
 - ``timing/<dataset>/<model>.json``: ``grasprepro bench`` results with their provenance block;
-- ``simulation/summary.csv``: grasp trials per policy and number of objects, with the policy's provenance.
+- ``simulation/summary.csv``: grasp trials per policy and number of objects, with the policy's provenance;
+- ``simulation/paired.csv``: paired tests of two CNN policies on the same scenes
+  (:mod:`grasprepro.simulation.paired` writes it).
 
 Nothing here reads the workflow config: "synthetic", "trained", "which device" and "which
 dataset" come from the provenance fields of each file. Accuracies are aggregated per group
@@ -374,6 +376,37 @@ def load_simulation(path: str | Path) -> pd.DataFrame:
     return out.sort_values(["policy", "objects"]).reset_index(drop=True)
 
 
+def load_simulation_paired(path: str | Path) -> pd.DataFrame:
+    """Read the paired simulation tests strictly (``PAIRED_COLUMNS``): rows of status 'run', or one 'not run' row."""
+    from grasprepro.simulation.paired import PAIRED_COLUMNS, PAIRED_COUNTS, PAIRED_TEXTS, RUN
+
+    path = Path(path)
+    frame = _read_csv(path, PAIRED_COLUMNS, "paired simulation tests")
+    if frame.empty:
+        raise GraspReproError(f"{path}: paired simulation tests have a header but no rows")
+    out = _texts(frame, PAIRED_TEXTS)
+    if (out["status"] != RUN).any():
+        if len(out) != 1:
+            i = (out["status"] != RUN).idxmax()
+            raise GraspReproError(f"{path}: line {_line(i)}: a row of status {out['status'][i]!r} among other rows "
+                                  f"(a 'not run' file has that one row)")
+        return out
+    for column in PAIRED_COUNTS:
+        out[column] = _numbers(frame, path, column, integer=True, lo=0)
+    for column in ("mcnemar_p", "cmh_p"):
+        values = pd.to_numeric(frame[column], errors="coerce")
+        bad = (values.isna() & frame[column].notna()) | ~(values.isna() | values.between(0.0, 1.0))
+        if bad.any():
+            i = bad.idxmax()
+            raise GraspReproError(f"{path}: line {_line(i)}: column '{column}': expected a p-value in [0, 1] or blank, "
+                                  f"got {_shown(frame[column][i])}")
+        out[column] = values.astype(float)
+    for column in ("cmh_odds_ratio", "cmh_statistic"):
+        out[column] = pd.to_numeric(frame[column], errors="coerce").astype(float)
+    out["prov_synthetic"] = _booleans(frame, path, "prov_synthetic")
+    return out
+
+
 # --------------------------------------------------------------------------- aggregation
 
 
@@ -495,6 +528,7 @@ class TableInputs:
     timing: tuple[Path, ...] = ()
     simulation: Path | None = None
     per_image: tuple[Path, ...] = ()
+    simulation_paired: Path | None = None
 
 
 @dataclass(frozen=True)
@@ -507,6 +541,7 @@ class LoadedResults:
     simulation: pd.DataFrame | None
     per_image: pd.DataFrame
     sensitivity: pd.DataFrame | None = None  # the rows of protocols reported beside the headline one
+    simulation_paired: pd.DataFrame | None = None  # simulation/paired.csv (None: not given)
     protocols: pd.DataFrame = field(init=False)
     sensitivity_protocols: pd.DataFrame = field(init=False)
 
@@ -529,6 +564,7 @@ def discover_inputs(results: str | Path) -> TableInputs:
     the simulation summary and the per-image CSVs (each optional)."""
     results = Path(results)
     simulation = results / "simulation" / "summary.csv"
+    paired = results / "simulation" / "paired.csv"
     per_image = sorted(results.glob("train/*/*/*/fold*/seed*/eval-*.csv")) + sorted(results.glob("baseline/*/*/fold*/eval-*.csv"))
     return TableInputs(
         accuracy=results / "evaluate" / "accuracy.csv",
@@ -536,6 +572,7 @@ def discover_inputs(results: str | Path) -> TableInputs:
         timing=tuple(sorted((results / "timing").glob("*/*.json"))),
         simulation=simulation if simulation.exists() else None,
         per_image=tuple(per_image),
+        simulation_paired=paired if paired.exists() else None,
     )
 
 
@@ -550,4 +587,6 @@ def load_results(inputs: TableInputs) -> LoadedResults:
         timing=load_timing(inputs.timing),
         simulation=load_simulation(inputs.simulation) if inputs.simulation is not None else None,
         per_image=load_per_image(inputs.per_image),
+        simulation_paired=(load_simulation_paired(inputs.simulation_paired)
+                           if inputs.simulation_paired is not None else None),
     )

@@ -46,7 +46,7 @@ INVALID = "invalid timing"  # the bench's figures contradicted each other (timin
 SYNTHETIC = "synthetic"
 REAL = "real"
 NO_DATA = "none"  # a row that no dataset fed: the geometric heuristic's simulation trials
-TABLE_NAMES = ("table2", "table3", "table3_multi", "table4", "table5", "selection_bias", "paired_tests",
+TABLE_NAMES = ("table2", "table3", "table3_multi", "table4", "table5", "table5_paired", "selection_bias", "paired_tests",
                "protocol_sensitivity")
 SYNTHETIC_NOTE = (
     "SYNTHETIC DATA: rows marked 'synthetic' (their provenance names a synthetic dataset) show that the pipeline "
@@ -520,6 +520,63 @@ def table5(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[Audi
                       tuple(columns), (simulation_note(audit),))
 
 
+def _fmt_p(value: Any) -> str:
+    return "" if _missing(value) else f"{float(value):.3g}"
+
+
+def _comparison_claims(claims: Sequence[Claim]) -> list[Claim]:
+    """Simulation claims about GR-CNN (a GR-AttNet-beats-GR-CNN claim would name it); claims.yaml holds none today."""
+    return [c for c in claims if "simulation" in c.checks and c.model == "grcnn"]
+
+
+def table5_paired(results: LoadedResults, claims: Sequence[Claim]) -> PaperTable:
+    """Every two CNN policies on the same scenes per number of objects: McNemar on trials, CMH on attempts."""
+    from grasprepro.comparability import SIMULATOR_WORDS
+    from grasprepro.simulation.paired import RUN as PAIRED_RUN
+
+    linked = _comparison_claims(claims)
+    verdict = f"{NOT_COMPARABLE}: {SIMULATOR_WORDS}" if linked else ""
+    paired = results.simulation_paired
+    if paired is None:
+        rows = [_not_run_row(n_objects=math.nan)]
+    else:
+        rows = [{**r, "data": data_label(r["prov_synthetic"]) if r["status"] == PAIRED_RUN else "",
+                 "status": RUN if r["status"] == PAIRED_RUN else r["status"],
+                 "claim_ids": _ids(linked), "verdict": verdict} for r in paired.to_dict("records")]
+    columns = [
+        Column("data", lambda r: r["data"]),
+        Column("objects", _status_or(lambda r: r["status"] if r["status"] != RUN else fmt_count(r["n_objects"]))),
+        Column("policy A", lambda r: r.get("policy_a", "") if r["status"] == RUN else ""),
+        Column("policy B", lambda r: r.get("policy_b", "") if r["status"] == RUN else ""),
+        Column("trials", lambda r: fmt_count(r.get("trials"))),
+        Column("both cleared", lambda r: fmt_count(r.get("both_cleared"))),
+        Column("only A", lambda r: fmt_count(r.get("only_a")), reproduced=True),
+        Column("only B", lambda r: fmt_count(r.get("only_b")), reproduced=True),
+        Column("neither", lambda r: fmt_count(r.get("neither"))),
+        Column("McNemar p", lambda r: _fmt_p(r.get("mcnemar_p")), reproduced=True),
+        Column("attempts A / B", lambda r: f"{fmt_count(r['attempts_a'])} / {fmt_count(r['attempts_b'])}"
+               if r["status"] == RUN else ""),
+        Column("successes A / B", lambda r: f"{fmt_count(r['successes_a'])} / {fmt_count(r['successes_b'])}"
+               if r["status"] == RUN else ""),
+        Column("CMH odds ratio", lambda r: fmt_number(r.get("cmh_odds_ratio"), 2), reproduced=True),
+        Column("CMH p", lambda r: _fmt_p(r.get("cmh_p")), reproduced=True),
+        Column("strata used / skipped", lambda r: f"{fmt_count(r['strata_used'])} / {fmt_count(r['strata_skipped'])}"
+               if r["status"] == RUN else ""),
+    ]
+    claim_words = (f"Linked claims ({_ids(linked)}): {verdict}." if linked else
+                   "The paper states no simulated comparison of GR-AttNet with GR-CNN (claims.yaml has no simulation "
+                   "claim about GR-CNN), so no row carries a verdict.")
+    note = ("Paired by scene: trial i of every policy starts from the same objects in the same poses (the scene depends "
+            "only on the seed, the number of objects and the trial index). Trials: 'cleared' = the table was cleared "
+            "before five successive failures; exact McNemar test (scipy's binomial test of 'only A' against 'only B' at "
+            "1/2). Attempts: one 2x2 stratum per scene (policy x attempt succeeded or failed), Cochran-Mantel-Haenszel "
+            "test, odds ratio of A's attempt success over B's (Mantel-Haenszel), continuity-corrected chi-square p; a "
+            "stratum where a policy made no attempt, or where every attempt of both succeeded (or failed), has no "
+            f"variance and is skipped (counted). {claim_words}")
+    return PaperTable("table5_paired", "Table 5, paired: two CNN policies on the same simulated scenes.", _frame(rows),
+                      tuple(columns), (note,))
+
+
 def selection_bias_table(results: LoadedResults) -> PaperTable:
     """Every group: best-on-val and last epoch, each on val and on the held-out test split."""
     rows = [dict(_accuracy_row(g), last_vs_best_val_pct=g["last_vs_best_val_pct"]) for g in results.protocols.to_dict("records")]
@@ -613,6 +670,7 @@ def paper_tables(results: LoadedResults, claims: Sequence[Claim], audit: Sequenc
         multi_table(results, claims),
         comparison_table(results, claims, audit, "jacquard", "table4", "Table 4"),
         table5(results, claims, audit),
+        table5_paired(results, claims),
         selection_bias_table(results),
         paired_table(audit),
         protocol_sensitivity_table(results),

@@ -57,3 +57,25 @@ rule simulate_summary:
     shell:
         "grasprepro simulate-summary --inputs {input.trials} --attempts {input.attempts} --setups {input.setups}"
         " --out {output.summary} --figure-dir {output.figures} > {log} 2>&1"
+
+
+rule simulate_paired:
+    input:
+        trials=simulation_chunks("csv"),
+        attempts=simulation_chunks("attempts.csv"),
+        setups=simulation_chunks("setup.json"),
+    output:
+        paired=f"{RESULTS}/simulation/paired.csv",
+    log:
+        f"{LOGS}/simulation/paired.log",
+    benchmark:
+        f"{BENCH}/simulation/paired.tsv"
+    conda:
+        "../../envs/grasprepro.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "grasprepro simulate-paired --inputs {input.trials} --attempts {input.attempts} --setups {input.setups}"
+        " --out {output.paired} > {log} 2>&1"

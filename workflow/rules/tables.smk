@@ -14,6 +14,7 @@ rule paper_tables:
         timing=timing_files(),
         per_image=per_image_files(),
         simulation=f"{RESULTS}/simulation/summary.csv",
+        simulation_paired=f"{RESULTS}/simulation/paired.csv",
         claims=CLAIMS,
     output:
         table2=report(f"{RESULTS}/paper_tables/table2.csv", caption="../report/table2.rst", category="Paper tables"),
@@ -28,6 +29,10 @@ rule paper_tables:
         table4_tex=f"{RESULTS}/paper_tables/table4.tex",
         table5=report(f"{RESULTS}/paper_tables/table5.csv", caption="../report/table5.rst", category="Paper tables"),
         table5_tex=f"{RESULTS}/paper_tables/table5.tex",
+        table5_paired=report(
+            f"{RESULTS}/paper_tables/table5_paired.csv", caption="../report/table5_paired.rst", category="Paper tables"
+        ),
+        table5_paired_tex=f"{RESULTS}/paper_tables/table5_paired.tex",
         selection_bias=report(
             f"{RESULTS}/paper_tables/selection_bias.csv", caption="../report/selection_bias.rst", category="Paper tables"
         ),
@@ -40,7 +45,7 @@ rule paper_tables:
         ),
         sensitivity_tex=f"{RESULTS}/paper_tables/protocol_sensitivity.tex",
         notes=expand(f"{RESULTS}/paper_tables/{{name}}.notes.txt",
-                     name=["table2", "table3", "table3_multi", "table4", "table5", "selection_bias", "paired_tests",
+                     name=["table2", "table3", "table3_multi", "table4", "table5", "table5_paired", "selection_bias", "paired_tests",
                            "protocol_sensitivity"]),
         accuracy_kernels=report(
             f"{RESULTS}/figures/accuracy_kernels.png", caption="../report/fig_accuracy_kernels.rst", category="Figures"
@@ -71,4 +76,5 @@ rule paper_tables:
     shell:
         "grasprepro tables --claims {input.claims} --accuracy {input.accuracy} --per-image {input.per_image}"
         " --metrics {input.metrics} --timing {input.timing} --simulation {input.simulation}"
+        " --simulation-paired {input.simulation_paired}"
         " --out {params.out} > {log} 2>&1"

@@ -21,6 +21,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--metrics", type=Path, nargs="*", help="every run's metrics.csv (training curves)")
     p.add_argument("--timing", type=Path, nargs="*", help="timing/<dataset>/<model>.json files")
     p.add_argument("--simulation", type=Path, help="simulation/summary.csv")
+    p.add_argument("--simulation-paired", type=Path, help="simulation/paired.csv (paired tests of two CNN policies)")
     p.add_argument("--out", type=Path, required=True,
                    help="output folder: paper_tables/, figures/, audit.csv and audit.md go under it")
     p.add_argument("--param-rounding", choices=("nearest", "truncate"), default="nearest",
@@ -42,6 +43,7 @@ def _inputs(args: argparse.Namespace):
         timing=tuple(args.timing) if args.timing is not None else found.timing,
         simulation=args.simulation or found.simulation,
         per_image=tuple(args.per_image) if args.per_image is not None else found.per_image,
+        simulation_paired=args.simulation_paired or found.simulation_paired,
     )
 
 
