@@ -331,6 +331,29 @@ def write_simulation(results: Path, policies: Mapping[str, dict], rows: Sequence
     return path
 
 
+#: Paired trials per policy: (cleared, attempt successes) of trials 0-3 with 5 objects, the same scenes for each.
+PAIRED_TRIALS = {"grattnet-3-7": [(True, [True] * 5), (True, [False, True, True, True, True, True]),
+                                  (False, [True] + [False] * 5), (True, [True] * 5)],
+                 "grcnn": [(True, [True] * 5), (False, [True, True] + [False] * 5),
+                           (False, [False] * 5), (True, [True, False, True, True, True, True])]}
+
+
+def write_simulation_paired(results: Path, policies: Mapping[str, dict]) -> Path:
+    """``simulation/paired.csv`` through ``paired_results``: PAIRED_TRIALS of the two named policies."""
+    from grasprepro.simulation.paired import paired_results
+
+    trials, attempts = [], []
+    for policy, outcomes in zip(policies, PAIRED_TRIALS.values()):
+        for trial, (cleared, tries) in enumerate(outcomes):
+            key = {"n_objects": 5, "seed": 0, "trial": trial, "policy": policy}
+            trials.append({**key, "success": cleared})
+            attempts += [{**key, "attempt": i + 1, "success": ok} for i, ok in enumerate(tries)]
+    path = results / "simulation" / "paired.csv"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    paired_results(pd.DataFrame(trials), pd.DataFrame(attempts), dict(policies)).to_csv(path, index=False)
+    return path
+
+
 # --------------------------------------------------------------------------- a whole preset
 
 
@@ -380,6 +403,8 @@ def write_preset(root: Path, *, synthetic: bool = False, jacquard: bool = True, 
             write_timing(results, "grattnet-5-7", 15.0, 170.0, 260.0, images=jacq, train=jacq, device=device)
     if simulation:
         write_simulation(results, {"grattnet-3-7": policy_record("grattnet", cornell, "grattnet-3-7")})
+        write_simulation_paired(results, {"grattnet-3-7": policy_record("grattnet", cornell, "grattnet-3-7"),
+                                          "grcnn": policy_record("grcnn", cornell, "grcnn")})
     return results
 
 
