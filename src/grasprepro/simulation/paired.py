@@ -78,13 +78,17 @@ def scene_tables(attempts_a: pd.DataFrame, attempts_b: pd.DataFrame, scenes: pd.
     return tables
 
 
+def _rows_of(frame: pd.DataFrame, policy: str, n_objects: int) -> pd.DataFrame:
+    """The rows of `policy` with `n_objects` objects."""
+    return frame[(frame["policy"] == policy) & (frame["n_objects"] == n_objects)]
+
+
 def _pair_row(trials: pd.DataFrame, attempts: pd.DataFrame, records: dict[str, dict], pair: tuple[str, str],
               n_objects: int) -> dict:
     """One paired row: policies `pair` at `n_objects`."""
     first, second = pair
-    at_n = lambda frame, policy: frame[(frame["policy"] == policy) & (frame["n_objects"] == n_objects)]  # noqa: E731
-    trials_a, trials_b = at_n(trials, first), at_n(trials, second)
-    attempts_a, attempts_b = at_n(attempts, first), at_n(attempts, second)
+    trials_a, trials_b = _rows_of(trials, first, n_objects), _rows_of(trials, second, n_objects)
+    attempts_a, attempts_b = _rows_of(attempts, first, n_objects), _rows_of(attempts, second, n_objects)
     scenes = trials_a[SCENE_KEY].merge(trials_b[SCENE_KEY], on=SCENE_KEY)
     cmh = cochran_mantel_haenszel(scene_tables(attempts_a, attempts_b, scenes))
     provenance = [records[p]["provenance"] for p in pair]
