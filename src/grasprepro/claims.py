@@ -66,8 +66,9 @@ CHECK_CONDITIONS = {
 }
 DATA_SOURCES = ("real", "synthetic")
 #: The evaluation protocol an accuracy was computed under: ``public`` reproduces the public loaders, ``exact``
-#: is float geometry with the exact polygon IoU (the accuracy table's ``protocol`` column).
-EVALUATION_PROTOCOLS = ("public", "exact")
+#: is float geometry with the exact polygon IoU, ``foreground`` is ``exact`` with a label-free crop (the accuracy
+#: table's ``protocol`` column). grasprepro.evaluation.PROTOCOLS owns them (a test keeps this torch-free copy equal).
+EVALUATION_PROTOCOLS = ("public", "exact", "foreground")
 #: Whose simulator a success rate comes from: the paper's (not published) or the harness's PyBullet world.
 SIMULATORS = ("paper", "harness")
 ID_PATTERN = re.compile(r"^[a-z0-9][a-z0-9_.\-]*$")

@@ -15,7 +15,14 @@ become inputs, what the ground truth is and which IoU decides an image's verdict
   bilinear affine warp, float ground-truth corners) judged with the exact polygon IoU;
 - ``public``: the public loaders (:func:`~grasprepro.transforms.prepare_public_example`: an integer
   crop, scikit-image's anti-aliased resize, depth normalised before resizing, ground-truth corners
-  cast to int as their ``get_gtbb`` does) judged with their rasterised IoU.
+  cast to int as their ``get_gtbb`` does) judged with their rasterised IoU;
+- ``foreground``: ``exact``'s geometry and IoU, but a crop that knows nothing of the labels
+  (:func:`~grasprepro.transforms.prepare_foreground_example`: centred on the centroid of the depth
+  foreground, or the image centre when none). ``exact`` and ``public`` centre the crop on the ground
+  truth, which leaks the labels' position into the input.
+
+:func:`protocol_preparer` is the one place that says how each protocol prepares an example; every
+per-image row records what its crop was centred on (``crop_centre``: truth | foreground | image).
 
 ``evaluation.also_protocols`` lists protocols reported beside the headline one (a "protocol
 sensitivity"); each row of every result says which protocol it was judged under.
@@ -25,7 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
@@ -35,14 +42,19 @@ import torch.nn.functional as F
 from grasprepro import GraspReproError
 from grasprepro.grasp import GraspRectangle
 from grasprepro.metrics import grasp_correct, rectangle_iou, rectangle_iou_raster, wilson_interval
-from grasprepro.transforms import Example
+from grasprepro.datasets.sample import GraspSample
+from grasprepro.transforms import (CROP_CENTRES, Example, ViewSettings, prepare_example, prepare_foreground_example,
+                                   prepare_public_example)
 
 MAP_NAMES = ("quality", "cos", "sin", "width")
 METRIC_KEYS = ("num_grasps", "iou_threshold", "max_angle_deg")
 #: The evaluation protocols, by name (one owner; the config schema is tested against it).
-PROTOCOLS = ("public", "exact")
+PROTOCOLS = ("public", "exact", "foreground")
 #: Which IoU decides an image's verdict under each protocol (keys of :func:`accuracy_summary`).
-PROTOCOL_IOU = {"public": "raster", "exact": "exact"}
+PROTOCOL_IOU = {"public": "raster", "exact": "exact", "foreground": "exact"}
+#: How each protocol prepares an un-augmented example: (sample, view, channels, width_encoding) -> Example.
+PREPARERS: dict[str, Callable[..., Example]] = {"public": prepare_public_example, "exact": prepare_example,
+                                                 "foreground": prepare_foreground_example}
 #: Keys of the config's ``evaluation`` block beyond the metric's: the headline protocol and those reported beside it.
 PROTOCOL_KEYS = ("protocol", "also_protocols")
 
@@ -52,6 +64,19 @@ def check_protocol(protocol: str, where: str = "protocol") -> str:
     if protocol not in PROTOCOLS:
         raise GraspReproError(f"{where}: unknown evaluation protocol {protocol!r}; choose one of {', '.join(PROTOCOLS)}")
     return protocol
+
+
+def protocol_preparer(protocol: str) -> Callable[..., Example]:
+    """The function that prepares an un-augmented example under `protocol`:
+    ``prepare(sample, view, channels, width_encoding=...)``."""
+    return PREPARERS[check_protocol(protocol)]
+
+
+def prepare_examples(samples: Sequence[GraspSample], view: ViewSettings, protocol: str, channels: str = "rgbd",
+                     width_encoding: str = "scale150") -> list[Example]:
+    """Un-augmented examples of `samples` at `view`, prepared under `protocol` (:func:`protocol_preparer`)."""
+    prepare = protocol_preparer(protocol)
+    return [prepare(s, view, channels, width_encoding=width_encoding) for s in samples]
 
 
 @dataclass(frozen=True)
@@ -142,6 +167,7 @@ def judge_example(example: Example, grasps: list[GraspRectangle], metric: Metric
     return {
         "image_id": example.image_id,
         "protocol": metric.protocol,
+        "crop_centre": example.crop_centre,
         "n_truths": len(truths),
         "n_predicted": len(grasps),
         "pred_x": top.x if top else math.nan,
@@ -178,9 +204,13 @@ def score_examples(predictor, examples: Sequence[Example], metric: MetricSetting
 
 def accuracy_summary(per_image: pd.DataFrame) -> dict:
     """Accuracy with its Wilson 95% interval under both IoU rules against the examples' ground truth:
-    ``exact`` (polygon IoU) and ``raster`` (the public code's); a protocol's verdict is ``PROTOCOL_IOU[protocol]``."""
+    ``exact`` (polygon IoU) and ``raster`` (the public code's); a protocol's verdict is ``PROTOCOL_IOU[protocol]``.
+    ``crop_centres`` counts the images by what their crop was centred on (:data:`CROP_CENTRES`)."""
     n = int(len(per_image))
     summary: dict = {"n": n}
+    if "crop_centre" in per_image:
+        counts = per_image["crop_centre"].value_counts()
+        summary["crop_centres"] = {c: int(counts.get(c, 0)) for c in CROP_CENTRES if counts.get(c, 0)}
     for column, key in (("correct_polygon", "exact"), ("correct_raster", "raster")):
         k = int(per_image[column].sum()) if n else 0
         lo, hi = wilson_interval(k, n) if n else (math.nan, math.nan)

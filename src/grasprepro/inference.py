@@ -35,6 +35,7 @@ from torch import nn
 from grasprepro import GraspReproError
 from grasprepro.checkpoints import TrainedModel, load_model
 from grasprepro.datasets import images
+from grasprepro.foreground import objects_center, region_centers, table_depth  # noqa: F401 (the policy's; re-exported)
 from grasprepro.grasp import GraspRectangle
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings, decode_maps
@@ -332,32 +333,7 @@ def copy_module(model: nn.Module) -> nn.Module:
 # ---------------------------------------------------------------------------- simulation policy
 
 
-def objects_center(depth: np.ndarray, min_height: float = 0.01) -> tuple[float, float] | None:
-    """Centroid (x, y) of the pixels at least `min_height` metres nearer than the table, or None if there are none."""
-    table = table_depth(depth)
-    rows, cols = np.nonzero(depth < table - min_height)
-    if len(rows) == 0:
-        return None
-    return float(cols.mean()), float(rows.mean())
-
-
-def region_centers(depth: np.ndarray, min_height: float = 0.01, min_pixels: int = 50) -> list[tuple[float, float]]:
-    """Centroids (x, y) of the connected regions standing at least `min_height` above the table (at least
-    `min_pixels` each), largest first; none when nothing stands above the table."""
-    import cv2
-
-    above = (depth < table_depth(depth) - min_height).astype(np.uint8)
-    count, _, stats, centroids = cv2.connectedComponentsWithStats(above, connectivity=8)
-    regions = [(int(stats[i, cv2.CC_STAT_AREA]), i) for i in range(1, count) if stats[i, cv2.CC_STAT_AREA] >= min_pixels]
-    return [(float(centroids[i][0]), float(centroids[i][1])) for _, i in sorted(regions, key=lambda r: (-r[0], r[1]))]
-
-
 POLICY_SCALES = ("metric", "pixels")
-
-
-def table_depth(depth: np.ndarray) -> float:
-    """The z-depth of the table: the farthest surface the overhead camera sees (95th depth percentile)."""
-    return float(np.percentile(depth, 95))
 
 
 class GraspPolicy:

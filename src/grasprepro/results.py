@@ -30,7 +30,7 @@ import pandas as pd
 
 from grasprepro import GraspReproError
 from grasprepro.evaluation import PROTOCOL_IOU
-from grasprepro.evaluation import PROTOCOLS as EVAL_PROTOCOLS  # public | exact (this module's PROTOCOLS: checkpoint × part)
+from grasprepro.evaluation import PROTOCOLS as EVAL_PROTOCOLS  # public | exact | foreground (this module's PROTOCOLS: checkpoint × part)
 from grasprepro.metrics import wilson_interval
 from grasprepro.provenance import Provenance, derived_weights_origin
 

@@ -38,10 +38,10 @@ from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path
 from grasprepro.checkpoints import TrainedModel, load_checkpoint, save_checkpoint
 from grasprepro.datasets.sample import GraspSample
-from grasprepro.evaluation import MAP_NAMES, MetricSettings, check_protocol, grasp_loss, score_examples
+from grasprepro.evaluation import MAP_NAMES, MetricSettings, grasp_loss, prepare_examples, score_examples
 from grasprepro.grasp import WIDTH_TARGETS
 from grasprepro.inference import GraspPredictor
-from grasprepro.transforms import Example, prepare_example, prepare_public_example, random_augmentation
+from grasprepro.transforms import Example, prepare_example, random_augmentation
 
 METRIC_COLUMNS = ["epoch", "train_loss", "val_loss", "val_accuracy", "val_correct", "val_n"]
 OUTPUTS = ("best.pt", "last.pt", "metrics.csv")
@@ -134,11 +134,8 @@ def make_batch(samples: list[GraspSample], picks: np.ndarray, trained: TrainedMo
 
 def validation_examples(samples: list[GraspSample], trained: TrainedModel, view=None, protocol: str = "exact") -> list[Example]:
     """Un-augmented crops at `view` (default: the training view) prepared under the evaluation `protocol`
-    (``exact``: :func:`prepare_example`; ``public``: :func:`prepare_public_example`), targets encoded as in training."""
-    view = view or trained.view
-    check_protocol(protocol)
-    prepare = prepare_public_example if protocol == "public" else prepare_example
-    return [prepare(s, view, trained.spec.channels, width_encoding=trained.width_target) for s in samples]
+    (:func:`grasprepro.evaluation.protocol_preparer`), targets encoded as in training."""
+    return prepare_examples(samples, view or trained.view, protocol, trained.spec.channels, trained.width_target)
 
 
 def validate(model: torch.nn.Module, trained: TrainedModel, examples: list[Example], metric: MetricSettings,

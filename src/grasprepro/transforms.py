@@ -17,6 +17,11 @@ depth is normalised on the crop, then both images are resized with ``skimage.tra
 (bilinear, anti-aliased when shrinking; RGB cast back to uint8 by truncation, as they do); the
 ground-truth corners are offset, scaled by input/crop and cast to int (truncation, after the
 ``(p - c) + c`` of their ``rotate``/``zoom`` about c = input // 2).
+
+:func:`prepare_foreground_example` is the evaluation protocol ``foreground``: the float geometry of
+:func:`prepare_example`, but a crop that knows nothing of the labels, centred on the centroid of the depth
+foreground (:mod:`grasprepro.foreground`), or on the image centre when nothing stands above the table.
+Every example records what its crop is centred on (``crop_centre``, :data:`CROP_CENTRES`).
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ import numpy as np
 
 from grasprepro import GraspReproError
 from grasprepro.datasets.sample import GraspSample
+from grasprepro.foreground import objects_center
 from grasprepro.grasp import GraspRectangle, grasp_target_maps, transform_corners
 
 CHANNELS = ("rgbd", "depth")
@@ -87,15 +93,34 @@ class View:
         return cv2.invertAffineTransform(self.matrix())
 
 
+#: Where an example's crop is centred (the per-image ``crop_centre`` column): on the ground truth, on the
+#: depth foreground's centroid, or on the image centre (no foreground; or a public crop covering the image).
+CROP_CENTRES = ("truth", "foreground", "image")
+
+
+def keep_inside(center: tuple[float, float], shape: tuple[int, int], crop_size: float) -> tuple[float, float]:
+    """`center` moved so a square crop of `crop_size` pixels around it stays inside an image of `shape`."""
+    height, width = shape[:2]
+    half = (crop_size - 1) / 2.0  # pixel centres: the crop spans [c - half, c + half]
+    cx = float(np.clip(center[0], half, max(half, width - 1 - half)))
+    cy = float(np.clip(center[1], half, max(half, height - 1 - half)))
+    return cx, cy
+
+
 def crop_center(sample: GraspSample, crop_size: float) -> tuple[float, float]:
     """Centre of the crop: the mean of all ground-truth corners, moved so the crop stays inside the image."""
     corners = np.concatenate([g.corners() for g in sample.grasps])
     cx, cy = corners.mean(axis=0)
+    return keep_inside((float(cx), float(cy)), sample.shape, crop_size)
+
+
+def foreground_center(sample: GraspSample, crop_size: float) -> tuple[tuple[float, float], str]:
+    """A label-free crop centre and what it came from (:data:`CROP_CENTRES`): the centroid of the depth
+    foreground (:func:`grasprepro.foreground.objects_center`), else the image centre; kept inside the image."""
+    found = objects_center(sample.depth)
     height, width = sample.shape
-    half = (crop_size - 1) / 2.0  # pixel centres: the crop spans [c - half, c + half]
-    cx = float(np.clip(cx, half, max(half, width - 1 - half)))
-    cy = float(np.clip(cy, half, max(half, height - 1 - half)))
-    return cx, cy
+    center, source = (found, "foreground") if found is not None else (((width - 1) / 2.0, (height - 1) / 2.0), "image")
+    return keep_inside(center, sample.shape, crop_size), source
 
 
 def warp(image: np.ndarray, view: View) -> np.ndarray:
@@ -139,6 +164,7 @@ class Example:
     view: View
     image_id: str
     truths: np.ndarray | None = None  # (N, 4, 2) ground-truth corners to judge against, when not the grasps' own
+    crop_centre: str = "truth"  # what the crop is centred on (CROP_CENTRES)
 
 
 def prepare_example(
@@ -149,12 +175,29 @@ def prepare_example(
     zoom: float = 1.0,
     width_encoding: str = "scale150",
 ) -> Example:
-    """Crop, augment and normalise one sample and paint its training targets (width under `width_encoding`)."""
+    """Crop (centred on the ground truth), augment and normalise one sample and paint its training targets
+    (width under `width_encoding`)."""
     crop_size = min(settings.crop_size, *sample.shape)
     view = View(crop_center(sample, crop_size), crop_size, settings.input_size, rotation_k, zoom)
+    return example_in_view(sample, view, channels, width_encoding)
+
+
+def prepare_foreground_example(sample: GraspSample, settings: ViewSettings, channels: str = "rgbd",
+                               width_encoding: str = "scale150") -> Example:
+    """An un-augmented example under the ``foreground`` protocol: :func:`prepare_example`'s geometry with the crop
+    centred without the labels (:func:`foreground_center`); its ``crop_centre`` says on what."""
+    crop_size = min(settings.crop_size, *sample.shape)
+    center, source = foreground_center(sample, crop_size)
+    example = example_in_view(sample, View(center, crop_size, settings.input_size), channels, width_encoding)
+    example.crop_centre = source
+    return example
+
+
+def example_in_view(sample: GraspSample, view: View, channels: str = "rgbd", width_encoding: str = "scale150") -> Example:
+    """`sample` warped into `view` (bilinear), normalised, its rectangles mapped and its targets painted."""
     rgb, depth = warp(sample.rgb, view), warp(sample.depth, view)
     grasps = transform_grasps(sample.grasps, view.matrix())
-    targets = grasp_target_maps(grasps, (settings.input_size, settings.input_size), width_encoding)
+    targets = grasp_target_maps(grasps, (view.input_size, view.input_size), width_encoding)
     return Example(network_input(rgb, depth, channels), targets, grasps, view, sample.image_id)
 
 
@@ -220,4 +263,5 @@ def prepare_public_example(sample: GraspSample, settings: ViewSettings, channels
     # input pixel i is native left + (i + 0.5) * side / size - 0.5 (skimage's pixel centres): a plain similarity
     view = View((left + (side - 1) / 2.0, top + (side - 1) / 2.0), side, size)
     targets = grasp_target_maps(grasps, (size, size), width_encoding)
-    return Example(x.astype(np.float32), targets, grasps, view, sample.image_id, truths)
+    centre = "image" if side == min(sample.shape) else "truth"  # public_crop: the whole image, or on the truth
+    return Example(x.astype(np.float32), targets, grasps, view, sample.image_id, truths, centre)

@@ -135,8 +135,8 @@ properties:
       num_grasps: {type: integer, minimum: 1}
       iou_threshold: {type: number, minimum: 0, maximum: 1}
       max_angle_deg: {type: number, exclusiveMinimum: 0, maximum: 90}
-      protocol: {enum: [public, exact]}              # grasprepro.evaluation.PROTOCOLS
-      also_protocols: {type: array, items: {enum: [public, exact]}, uniqueItems: true}
+      protocol: {enum: [public, exact, foreground]}  # grasprepro.evaluation.PROTOCOLS
+      also_protocols: {type: array, items: {enum: [public, exact, foreground]}, uniqueItems: true}
   timing:
     type: object
     additionalProperties: false

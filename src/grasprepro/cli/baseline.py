@@ -1,8 +1,8 @@
 """`grasprepro baseline`: the centre-grasp baseline beside every trained model.
 
-A horizontal grasp at the centre of the crop (which is centred on the ground truth, as in the
-public protocol), its opening the median ground-truth opening of the fold's training images,
-scored with the same metric on the same images as the models. A model must beat this to show
+A horizontal grasp at the centre of the crop (centred on the ground truth under the ``public`` and
+``exact`` protocols, on the depth foreground under ``foreground``), its opening the median
+ground-truth opening of the fold's training images, scored with the same metric on the same images as the models. A model must beat this to show
 it learned more than where the crop is.
 """
 
@@ -34,11 +34,12 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.atomic import atomic_path, write_text_atomic
     from grasprepro.cli._options import json_block
     from grasprepro.dataset_record import load_record
-    from grasprepro.evaluation import PROTOCOL_IOU, MetricSettings, accuracy_summary, centre_baseline, median_opening
+    from grasprepro.evaluation import (PROTOCOL_IOU, MetricSettings, accuracy_summary, centre_baseline, median_opening,
+                                       prepare_examples)
     from grasprepro.provenance import Provenance
     from grasprepro.splits import ids_of, load_fold
     from grasprepro.training import load_samples
-    from grasprepro.transforms import ViewSettings, prepare_example, prepare_public_example
+    from grasprepro.transforms import ViewSettings, prepare_example
 
     train_record = load_record(args.train_dataset)
     split, manifest_path, manifest = load_fold(args.splits, args.fold)
@@ -61,8 +62,8 @@ def run(args: argparse.Namespace) -> int:
     for part, ids in parts.items():
         samples = load_samples(index, ids)
         for protocol in metric.protocols:
-            prepare = prepare_public_example if protocol == "public" else prepare_example
-            per_image = centre_baseline([prepare(s, view, "depth") for s in samples], opening, metric.under(protocol))
+            examples = prepare_examples(samples, view, protocol, "depth")
+            per_image = centre_baseline(examples, opening, metric.under(protocol))
             by_protocol[protocol]["none"][part] = accuracy_summary(per_image)
             frames.append(per_image.assign(checkpoint="none", split=part))
     results = by_protocol[metric.protocol]

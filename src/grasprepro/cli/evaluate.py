@@ -46,7 +46,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _metric(args: argparse.Namespace):
     from grasprepro import GraspReproError
     from grasprepro.cli._options import json_block
-    from grasprepro.evaluation import MetricSettings
+    from grasprepro.evaluation import PROTOCOLS, MetricSettings
 
     if args.metric_json is not None:
         if args.protocol or args.also_protocol:
@@ -55,7 +55,7 @@ def _metric(args: argparse.Namespace):
     if args.run is not None:
         raise GraspReproError("--run needs --metric-json (the config's evaluation block)")
     if args.protocol is None:
-        raise GraspReproError("--checkpoint needs --protocol public|exact (or --metric-json)")
+        raise GraspReproError(f"--checkpoint needs --protocol {'|'.join(PROTOCOLS)} (or --metric-json)")
     return MetricSettings.from_config({**STANDALONE_METRIC, "protocol": args.protocol, "also_protocols": args.also_protocol})
 
 
