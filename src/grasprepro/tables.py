@@ -407,7 +407,7 @@ def comparison_table(results: LoadedResults, claims: Sequence[Claim], audit: Seq
         kernel = [c for c in timing if c.measures == "kernel"]
         pipeline = [c for c in timing if c.measures == "pipeline" and c.bound is None]
         rows.append({**_accuracy_row(group), **_timing_fields(results, group["eval_dataset"], group["model"]),
-                     "claimed_accuracy_pct": _first_claimed(acc), "claimed_parameters": _first_claimed(params),
+                     **_label_free_fields(results, group), "claimed_accuracy_pct": _first_claimed(acc), "claimed_parameters": _first_claimed(params),
                      "claimed_kernel_ms": _first_claimed(kernel), "claimed_pipeline_ms": _first_claimed(pipeline),
                      "claim_ids": _ids(acc + params + timing)})
 
@@ -433,6 +433,7 @@ def comparison_table(results: LoadedResults, claims: Sequence[Claim], audit: Seq
         Column("params", lambda r: fmt_params(r.get("parameters_full_width"))),
         Column("claimed params", lambda r: fmt_params(r.get("claimed_parameters"))),
         *_accuracy_columns(["val_best", "test_best"]),
+        _label_free_column(),
         Column("claimed, %", lambda r: fmt_number(r.get("claimed_accuracy_pct"))),
         Column("forward ms", timing_cell("forward_ms", say_not_run=True)),
         Column("pipeline ms", timing_cell("pipeline_ms")),
@@ -440,7 +441,7 @@ def comparison_table(results: LoadedResults, claims: Sequence[Claim], audit: Seq
         Column("claimed kernel / pipeline ms", claimed_times),
     ]
     titles = {"table3": "Table 3: the Cornell comparison.", "table4": "Table 4: the Jacquard comparison."}
-    notes = (accuracy_note(results), params_note(audit, name), timing_note(results, claims, audit, table))
+    notes = (accuracy_note(results), params_note(audit, name), timing_note(results, claims, audit, table), LABEL_FREE_NOTE)
     return PaperTable(name, titles[name], _frame(rows), tuple(columns), notes)
 
 
@@ -452,7 +453,8 @@ def multi_table(results: LoadedResults, claims: Sequence[Claim]) -> PaperTable:
         rows.append(_not_run_row(format="multi", architecture="any model"))
     for group in part.to_dict("records"):
         acc = _claims_for(claims, group, "accuracy", None, "multi-cornell")
-        rows.append({**_accuracy_row(group), "claimed_accuracy_pct": _first_claimed(acc), "claim_ids": _ids(acc)})
+        rows.append({**_accuracy_row(group), **_label_free_fields(results, group), "claimed_accuracy_pct": _first_claimed(acc),
+                     "claim_ids": _ids(acc)})
     columns = [
         Column("data", lambda r: r["data"]),
         Column("trained on", _status_or(lambda r: f"{r['train_dataset']} ({r['split']}, {fmt_count(r['train_images'])} images)")),
@@ -461,13 +463,14 @@ def multi_table(results: LoadedResults, claims: Sequence[Claim]) -> PaperTable:
         Column("model", lambda r: r.get("architecture", "")),
         Column("runs", lambda r: fmt_count(r.get("runs"))),
         *_accuracy_columns(["test_best", "test_last"]),
+        _label_free_column(),
         Column("claimed, %", lambda r: fmt_number(r.get("claimed_accuracy_pct"))),
     ]
     note = ("Every image of the multi-object set is scored ('test') at that set's own crop (column 'view'), resized to the "
             "network's input; the checkpoint is the best on the training set's own validation fold, so no selection "
             "looks at these images. " + accuracy_note(results))
     return PaperTable("table3_multi", "Multi-object Cornell: models trained on a Cornell-format set, scored on a "
-                      "multi-object set.", _frame(rows), tuple(columns), (note,))
+                      "multi-object set.", _frame(rows), tuple(columns), (note, LABEL_FREE_NOTE))
 
 
 def _simulation_claims(claims: Sequence[Claim], objects: int) -> list[Claim]:
@@ -568,6 +571,37 @@ def paired_table(audit: Sequence[AuditRow]) -> PaperTable:
 
 
 SENSITIVITY_KEYS = ["train_dataset", "eval_dataset", "split", "model"]
+#: The evaluation protocol whose crop knows nothing of the labels, and how tables name each protocol.
+LABEL_FREE = "foreground"
+PROTOCOL_WORDS = {"public": "public (crop on the ground truth)", "exact": "exact (crop on the ground truth)",
+                  LABEL_FREE: "foreground (label-free crop)"}
+LABEL_FREE_STATS = ("mean_pct", "std_pct", "runs", "n", "ci95_lo_pct", "ci95_hi_pct")
+
+
+def _label_free_fields(results: LoadedResults, group: dict) -> dict:
+    """``label_free_test_best_*``: the group's best-on-val checkpoint on test under the label-free crop (the headline
+    row when that is its protocol, else its ``foreground`` sensitivity row); NaN when the preset did not report it."""
+    found = group if group.get("protocol") == LABEL_FREE else None
+    extra = results.sensitivity_protocols
+    if found is None and not extra.empty:
+        same = (extra[SENSITIVITY_KEYS] == pd.Series({k: group[k] for k in SENSITIVITY_KEYS})).all(axis=1)
+        matched = extra[same & (extra["protocol"] == LABEL_FREE)]
+        found = matched.iloc[0].to_dict() if len(matched) else None
+    return {f"label_free_test_best_{s}": found[f"test_best_{s}"] if found is not None else math.nan for s in LABEL_FREE_STATS}
+
+
+def _label_free_column() -> Column:
+    """Best-on-val on test under the label-free crop; "not run" on a run row whose preset did not report it."""
+    def render(r: dict) -> str:
+        if r.get("status") == NOT_RUN:
+            return ""
+        return fmt_accuracy(r, "label_free_test_best") or NOT_RUN
+    return Column("best-on-val, test, label-free crop, %", render, reproduced=True)
+
+
+LABEL_FREE_NOTE = ("'label-free crop': the protocol 'foreground' (evaluation.also_protocols), exact float geometry "
+                   "with the crop centred on the depth foreground's centroid, or the image centre when none; every "
+                   "other accuracy column crops around the ground truth, which tells the network where the grasps are.")
 
 
 def protocol_sensitivity_table(results: LoadedResults) -> PaperTable:
@@ -587,13 +621,14 @@ def protocol_sensitivity_table(results: LoadedResults) -> PaperTable:
         Column("scored on", _status_or(_dataset_cell)),
         Column("split", lambda r: r.get("split", "")),
         Column("model", lambda r: r.get("architecture", "")),
-        Column("protocol", lambda r: r["protocol"]),
+        Column("protocol", lambda r: PROTOCOL_WORDS.get(r["protocol"], r["protocol"])),
         Column("role", lambda r: r["role"]),
         *[Column(c.header, _status_or(c.render), c.reproduced) for c in _accuracy_columns(["val_best", "test_best"])],
     ]
     note = ("Evaluation protocols: 'public' reproduces the public loaders (scikit-image's anti-aliased resize, ground-truth "
-            "corners cast to int, the raster IoU); 'exact' is float geometry with the exact polygon IoU. The headline "
-            "protocol is the one every other table shows."
+            "corners cast to int, the raster IoU); 'exact' is float geometry with the exact polygon IoU; both centre "
+            "the crop on the ground truth. 'foreground' is 'exact' with a label-free crop: centred on the depth "
+            "foreground's centroid, or the image centre when none. The headline protocol is the one every other table shows."
             + ("" if not extra.empty else " This preset evaluates one protocol only (evaluation.also_protocols is empty)."))
     return PaperTable("protocol_sensitivity", "Protocol sensitivity: the same checkpoints under each evaluation protocol.",
                       _frame(rows), tuple(columns), (note,))
