@@ -36,9 +36,10 @@ models:
 training:
   width_mult: 0.25
   input_size: 96
-  # 6 x 16 batches of 8 with a one-cycle rate: the default run holds 15 minutes on a 2 GHz AVX2-only EPYC too
+  # 6 x 8 batches of 8 with a one-cycle rate. At 6 x 16 the default run took 18 min 23 s on a 2 GHz AVX2-only EPYC,
+  # 16 trainings being 60% of its job time (docs/cpu-avx2/default-run_*.csv); half the batches is meant to hold 15 min
   epochs: 6
-  batches_per_epoch: 16
+  batches_per_epoch: 8
   batch_size: 8
   lr: 0.001
   lr_schedule: onecycle
@@ -81,6 +82,7 @@ evaluation:
   iou_threshold: 0.25
   max_angle_deg: 30.0
   protocol: exact           # float geometry, exact polygon IoU (public: the public loaders; see README)
+  also_protocols: [foreground]  # the same, cropped where the depth shows objects: a crop that knows no labels
 
 # Each case times the best-on-validation checkpoint of the model's first run on that dataset, on the
 # dataset's own images at its own preprocessing.

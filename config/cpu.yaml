@@ -1,8 +1,10 @@
 # Preset "cpu": a run on 2 CPU cores (at most 90 minutes from a fresh clone) whose numbers decide something:
 # SYNTHETIC data at scale in the native formats (Cornell format: 640 images of 160 distinct objects; 100
 # multi-object scenes), an object-wise held-out test split of 40 objects no training or validation image shows,
-# GR-CNN, GR-AttNet 3x3+7x7 (paper variant) and GG-CNN, the centre-grasp baseline, a paired test, timing of the
-# trained checkpoints, and Table 5 with the trained GR-AttNet policy beside the heuristic.
+# GR-CNN and GR-AttNet 3x3+7x7 (paper variant) with 3 seeds each and GG-CNN with one, the centre-grasp baseline,
+# every evaluation under the ground-truth-centred crop and a label-free one, paired tests pooled over seeds,
+# timing of the trained checkpoints, and Table 5 with the GR-AttNet and GR-CNN policies beside the heuristic on
+# the same scenes.
 # Every number is synthetic and labelled so. Run: snakemake --cores 2 --configfile config/cpu.yaml
 preset: cpu
 
@@ -32,10 +34,10 @@ models:
 training:
   width_mult: 0.5
   input_size: 128
-  # 20 x 40 batches of 8 = 6,400 samples with a one-cycle rate (7898bd1's recipe: 20,000 at a constant rate): on a
-  # 2 GHz AVX2-only EPYC the float32 trainings take most of the 90 minutes (README, "What the CPU preset shows")
-  epochs: 20
-  batches_per_epoch: 40
+  # 16 x 30 batches of 8 = 3,840 samples with a one-cycle rate (7898bd1's recipe: 20,000 at a constant rate), so
+  # that 7 trainings fit the 90 minutes on a 2 GHz AVX2-only EPYC in float32 (README, "What the CPU preset shows")
+  epochs: 16
+  batches_per_epoch: 30
   batch_size: 8
   lr: 0.001
   lr_schedule: onecycle
@@ -47,9 +49,15 @@ training:
   resources: {threads: 1, gpu: 0, mem_mb: 4000, runtime: 120}
 
 experiments:
+  # seeds are a factor: 3 per compared architecture (the paired tests pool them); GG-CNN keeps one
   - dataset: cpu-cornell
     splits: [object]
-    models: [grcnn, grattnet-3-7, ggcnn]
+    models: [grcnn, grattnet-3-7]
+    folds: [0]
+    seeds: [0, 1, 2]
+  - dataset: cpu-cornell
+    splits: [object]
+    models: [ggcnn]
     folds: [0]
     seeds: [0]
 
@@ -59,13 +67,14 @@ transfer:
     evaluate_dataset: cpu-multi
     models: [grcnn, grattnet-3-7]
     folds: [0]
-    seeds: [0]
+    seeds: [0, 1, 2]
 
 evaluation:
   num_grasps: 1
   iou_threshold: 0.25
   max_angle_deg: 30.0
   protocol: exact           # float geometry, exact polygon IoU (public: the public loaders; see README)
+  also_protocols: [foreground]  # the same, cropped where the depth shows objects: a crop that knows no labels
 
 timing:
   cases:
@@ -80,5 +89,5 @@ simulation:
   trials: 20
   chunk: 5
   seed: 500
-  policies: [heuristic, grattnet-3-7]
+  policies: [heuristic, grattnet-3-7, grcnn]  # the same scenes for each (seed + trial index)
   policy_scale: metric

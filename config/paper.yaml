@@ -89,7 +89,7 @@ evaluation:
   iou_threshold: 0.25
   max_angle_deg: 30.0
   protocol: public          # the public loaders (skimage resize, int-cast ground truth, raster IoU): the paper's numbers come from that code
-  also_protocols: [exact]   # reported beside it (the protocol_sensitivity table)
+  also_protocols: [exact, foreground]  # reported beside it (protocol_sensitivity; foreground: a label-free crop)
 
 timing:
   cases:

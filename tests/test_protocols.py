@@ -116,10 +116,13 @@ def test_presets_protocols_and_per_model_settings():
     presets = {p.stem: yaml.safe_load(p.read_text()) for p in (ROOT / "config").glob("*.yaml") if p.stem != "datasets"}
     for name, preset in presets.items():
         metric = MetricSettings.from_config(preset["evaluation"], name)
+        # every preset but the test fixtures' reports the label-free crop beside its headline (issue 19)
         if name.startswith("paper"):
-            assert metric.protocol == "public" and metric.also_protocols == ("exact",), name
-        else:
+            assert metric.protocol == "public" and metric.also_protocols == ("exact", "foreground"), name
+        elif name == "tiny":
             assert metric.protocol == "exact" and metric.also_protocols == (), name
+        else:
+            assert metric.protocol == "exact" and metric.also_protocols == ("foreground",), name
     ggcnn = presets["paper"]["models"]["ggcnn"]
     assert ggcnn["input_size"] == 300 and ggcnn["width_target"] == "scale150"
     assert ModelSpec.from_config(ggcnn) == ModelSpec("ggcnn")  # settings beside the spec, not part of it
