@@ -76,6 +76,7 @@ class AuditRow:
     mismatches: tuple[str, ...] = ()  # not comparable: the conditions that differ (grasprepro.comparability names)
     rests_on: tuple[str, ...] = ()  # what the row rests on beyond the paper: reconstructions, assumptions, open conditions
     finding: str = ""  # not claimed: what the arithmetic shows
+    detectable_pct: float | None = None  # paired rows pooled over seeds: minimum detectable difference (grasprepro.seeds)
 
     @property
     def verdict_text(self) -> str:
@@ -836,7 +837,7 @@ def _flat(row: AuditRow) -> dict:
 CSV_COLUMNS = [
     "claim_id", "quantity", "claimed", "claimed_interval_lo", "claimed_interval_hi", "reproduced",
     "interval_lo", "interval_hi", "verdict", "verdict_text", "why", "data", "synthetic", "basis", "hypothesis",
-    "mismatches", "rests_on", "finding",
+    "mismatches", "rests_on", "finding", "detectable_pct",
 ]
 
 MARKDOWN_PREFACE = """\

@@ -15,7 +15,9 @@ differs (the ``mismatches`` field, and in words in *why*). A verdict carries wha
 - simulation: the harness's simulator is not the paper's, so every rate is "not comparable: a
   different simulator" (the data-free Wilson checks stay in :mod:`grasprepro.audit`);
 - paired: the exact McNemar test on per-image results of the two models of a paired claim,
-  per fold and pooled over the disjoint validation folds, when both groups match their claims.
+  per fold and pooled over the disjoint validation folds, when both groups match their claims;
+  with several seeds, per part also pooled over seeds by the stratified exact test
+  (:func:`grasprepro.seeds.stratified_exact_test`), with the minimum detectable difference.
 """
 
 from __future__ import annotations
@@ -48,6 +50,7 @@ from grasprepro.comparability import (
 )
 from grasprepro.models.spec import FAMILY_LABELS, ModelSpec
 from grasprepro.results import PROTOCOL_LABELS, LoadedResults
+from grasprepro.seeds import detectable_words, minimum_detectable_difference, stratified_exact_test
 
 NOT_RUN = "not run in this preset"
 #: The dataset format a claim's dataset is in.
@@ -236,11 +239,13 @@ def audit_paired_results(claim: Claim, results: LoadedResults, by_id: dict[str, 
         chosen = per_image[(per_image["train_dataset"] == group["train_dataset"]) & (per_image["split"] == group["split"])
                            & (per_image["eval_dataset"] == group["eval_dataset"]) & (per_image["checkpoint"] == "best")]
         pooled: dict[int, dict] = {}
+        strata: dict[str, list[tuple[int, int, int, int]]] = {}  # part -> (fold, seed, b, c, n) per run pair
         for (fold, seed, part), images in chosen.groupby(["fold", "seed", "part"], sort=True):
             one, other = images[images["model"] == first], images[images["model"] == second]
             if one.empty or other.empty:
                 continue
             b, c, n = discordant(one, other)
+            strata.setdefault(str(part), []).append((int(fold), int(seed), b, c, n))
             if part == "val":
                 total = pooled.setdefault(int(seed), {"b": 0, "c": 0, "n": 0, "folds": 0})
                 total.update(b=total["b"] + b, c=total["c"] + c, n=total["n"] + n, folds=total["folds"] + 1)
@@ -249,23 +254,46 @@ def audit_paired_results(claim: Claim, results: LoadedResults, by_id: dict[str, 
             if total["folds"] > 1:
                 rows.append(_paired_row(claim, group, f"{first} vs {second}, seed {seed}, its {total['folds']} val folds "
                                         "pooled (disjoint images)", total["b"], total["c"], total["n"]))
+        for part, runs in sorted(strata.items()):
+            if len({seed for _, seed, _, _, _ in runs}) > 1:
+                rows.append(_seeds_pooled_row(claim, group, f"{first} vs {second}", part, runs))
     if not rows:
         rows.append(_not_run(claim, "no per-image results of both models on the same images"))
     return rows
 
 
-def _paired_row(claim: Claim, group: dict, where: str, b: int, c: int, n: int) -> AuditRow:
-    p = exact_mcnemar_p(b, c)
+def _seeds_pooled_row(claim: Claim, group: dict, pair: str, part: str, runs: list[tuple[int, int, int, int, int]]) -> AuditRow:
+    """One part's paired comparison pooled over seeds: the stratified exact test of the per-run (b_s, c_s).
+
+    Seeds are paired by index (the first model's seed s against the second's seed s, same fold, same
+    images). The same images recur in every seed, so the pooled unit is an (image, seed) pair and the
+    test is about the seed-averaged performance on these images, not about new images."""
+    test = stratified_exact_test([(b, c) for _, _, b, c, _ in runs])
+    pairs = sum(n for *_, n in runs)
+    seeds = sorted({seed for _, seed, _, _, _ in runs})
+    folds = sorted({fold for fold, *_ in runs})
+    detectable = minimum_detectable_difference(pairs, test.discordant)
+    strata = ", ".join(f"seed {seed}{'' if len(folds) == 1 else f' fold {fold}'}: ({b}, {c})" for fold, seed, b, c, _ in runs)
+    where = (f"{pair}, {part} part, {len(seeds)} seeds pooled (stratified exact test, seeds paired by index)")
+    row = _paired_row(claim, group, where, test.b, test.c, pairs, unit="(image, seed) pairs", p=test.p)
+    extra = (f"; per seed (b, c): {strata}; the same images recur in every seed, so the test is about seed-averaged "
+             f"performance on these images, not on new images; {detectable_words(pairs, test.discordant, detectable)}")
+    return replace(row, why=row.why + extra, detectable_pct=None if math.isnan(detectable) else detectable)
+
+
+def _paired_row(claim: Claim, group: dict, where: str, b: int, c: int, n: int, unit: str = "images",
+                p: float | None = None) -> AuditRow:
+    p = exact_mcnemar_p(b, c) if p is None else p
     data = _dataset_label(group)
-    quantity = f"{claim.quantity}: {where}, best-on-val checkpoints, exact McNemar on the same {n} images"
+    quantity = f"{claim.quantity}: {where}, best-on-val checkpoints, exact McNemar on the same {n} {unit}"
     found = group["mismatches"]
     if found:
         names = tuple(dict.fromkeys(m.condition for m in found))
         return AuditRow(claim.id, quantity, claim.claimed, float(b - c), None, NOT_COMPARABLE,
-                        f"b = {b}, c = {c} discordant images, p = {p:.3g}; not comparable: " + "; ".join(m.words for m in found),
+                        f"b = {b}, c = {c} discordant {unit}, p = {p:.3g}; not comparable: " + "; ".join(m.words for m in found),
                         data, synthetic=bool(group["synthetic"]), mismatches=names)
     better = b > c and p < PAIRED_ALPHA
-    why = (f"{b} images only the first model gets right, {c} only the second: exact McNemar p = {p:.3g} "
+    why = (f"{b} {unit} only the first model gets right, {c} only the second: exact McNemar p = {p:.3g} "
            f"({'a significant improvement' if better else 'no significant improvement'} at {PAIRED_ALPHA:g})")
     return AuditRow(claim.id, quantity, claim.claimed, float(b - c), None, CONSISTENT if better else INCONSISTENT, why, data)
 

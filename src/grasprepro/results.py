@@ -13,7 +13,9 @@ Inputs, one loader each (every error names the file and the line, column or key)
 Nothing here reads the workflow config: "synthetic", "trained", "which device" and "which
 dataset" come from the provenance fields of each file. Accuracies are aggregated per group
 (dataset pair × split × model) as mean ± std of the per-run accuracy and a pooled Wilson 95%
-interval (:func:`pooled_accuracy`).
+interval (:func:`pooled_accuracy`); across seeds, each seed's accuracy (its folds pooled) with its
+Wilson interval, and the seeds' mean, sd, range and spread flag (:func:`accuracy_by_seed`,
+:mod:`grasprepro.seeds`).
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from grasprepro.evaluation import PROTOCOL_IOU
 from grasprepro.evaluation import PROTOCOLS as EVAL_PROTOCOLS  # public | exact (this module's PROTOCOLS: checkpoint × part)
 from grasprepro.metrics import wilson_interval
 from grasprepro.provenance import Provenance, derived_weights_origin
+from grasprepro.seeds import SeedAccuracy, SeedSummary, seed_summary
 
 BASELINE = "centre-baseline"
 BASELINE_ARCHITECTURE = "baseline"
@@ -444,6 +447,53 @@ def _single(values: pd.Series) -> str | None:
     return found.pop() if len(found) == 1 else None
 
 
+#: Across-seed columns of each protocol in :func:`accuracy_by_protocol` (``<protocol>_<field>``) and of each row of
+#: :func:`accuracy_by_seed` (``<field>``): the summary of :func:`grasprepro.seeds.seed_summary`.
+SEED_SUMMARY_FIELDS = ("seed_mean_pct", "seed_sd_pct", "seed_min_pct", "seed_max_pct", "seed_range_pct",
+                       "seed_widest_wilson_pct", "seed_spread_exceeds")
+#: One row per group (GROUP_KEYS) x scoring (a key of PROTOCOLS) x seed.
+SEED_COLUMNS = (*GROUP_KEYS, "scoring", "seed", "runs", "correct", "n", "accuracy_pct", "ci95_lo_pct", "ci95_hi_pct",
+                "seeds", *SEED_SUMMARY_FIELDS)
+
+
+def seed_accuracies(rows: pd.DataFrame) -> list[SeedAccuracy]:
+    """Each seed's accuracy over the rows of one (checkpoint, part): its folds pooled (:func:`pooled_accuracy`)."""
+    found = []
+    for seed, runs in rows.groupby("seed", sort=True):
+        pooled = pooled_accuracy(runs)
+        found.append(SeedAccuracy(int(seed), int(round(pooled.correct)), pooled.n))
+    return found
+
+
+def _summary_fields(summary: SeedSummary | None, prefix: str = "") -> dict:
+    """The SEED_SUMMARY_FIELDS of a summary (NaN, and no flag, where there is none)."""
+    if summary is None:
+        return {f"{prefix}{name}": (False if name == "seed_spread_exceeds" else math.nan) for name in SEED_SUMMARY_FIELDS}
+    values = (summary.mean_pct, summary.sd_pct, summary.min_pct, summary.max_pct, summary.range_pct,
+              summary.widest_wilson_pct, summary.spread_exceeds)
+    return {f"{prefix}{name}": value for name, value in zip(SEED_SUMMARY_FIELDS, values)}
+
+
+def accuracy_by_seed(accuracy: pd.DataFrame) -> pd.DataFrame:
+    """One row per group x scoring x seed: the seed's accuracy and Wilson 95% interval (percent), with the
+    group's across-seed summary beside (the same in every seed's row)."""
+    rows = []
+    for keys, group in accuracy.groupby(GROUP_KEYS, sort=True):
+        for scoring, (checkpoint, part) in PROTOCOLS.items():
+            selected = _protocol_rows(group, checkpoint, part)
+            if selected.empty:
+                continue
+            per_seed = seed_accuracies(selected)
+            summary = _summary_fields(seed_summary(per_seed))
+            for s in per_seed:
+                lo, hi = s.wilson_pct
+                rows.append({**dict(zip(GROUP_KEYS, keys)), "scoring": scoring, "seed": s.seed,
+                             "runs": int((selected["seed"] == s.seed).sum()), "correct": s.correct, "n": s.n,
+                             "accuracy_pct": s.pct, "ci95_lo_pct": lo, "ci95_hi_pct": hi, "seeds": len(per_seed),
+                             **summary})
+    return pd.DataFrame(rows, columns=list(SEED_COLUMNS))
+
+
 def accuracy_by_protocol(accuracy: pd.DataFrame) -> pd.DataFrame:
     """One row per dataset pair × split × model with the four protocols side by side (percent), and its provenance."""
     rows = []
@@ -472,6 +522,8 @@ def accuracy_by_protocol(accuracy: pd.DataFrame) -> pd.DataFrame:
             for name in ("runs", "mean_pct", "std_pct", "pooled_pct", "ci95_lo_pct", "ci95_hi_pct", "n"):
                 record[f"{protocol}_{name}"] = getattr(pooled, name) if pooled else math.nan
             record[f"{protocol}_seeds"] = int(selected["seed"].nunique()) if len(selected) else math.nan
+            summary = seed_summary(seed_accuracies(selected)) if len(selected) else None
+            record.update(_summary_fields(summary, f"{protocol}_"))
         record["selection_gap_pct"] = record["val_best_mean_pct"] - record["test_best_mean_pct"]
         record["last_vs_best_val_pct"] = record["val_best_mean_pct"] - record["val_last_mean_pct"]
         rows.append(record)
@@ -509,9 +561,11 @@ class LoadedResults:
     sensitivity: pd.DataFrame | None = None  # the rows of protocols reported beside the headline one
     protocols: pd.DataFrame = field(init=False)
     sensitivity_protocols: pd.DataFrame = field(init=False)
+    seeds: pd.DataFrame = field(init=False)  # the headline protocol's accuracy per seed (accuracy_by_seed)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "protocols", accuracy_by_protocol(self.accuracy))
+        object.__setattr__(self, "seeds", accuracy_by_seed(self.accuracy))
         extra = self.sensitivity if self.sensitivity is not None else self.accuracy.iloc[0:0]
         object.__setattr__(self, "sensitivity_protocols", accuracy_by_protocol(extra))
 

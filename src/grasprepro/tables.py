@@ -39,7 +39,8 @@ from grasprepro.audit import (
 from grasprepro.audit_results import CLAIM_FORMATS, NOT_RUN, claim_matches, rows_of, spec_of
 from grasprepro.claims import Claim
 from grasprepro.models.spec import FAMILY_LABELS
-from grasprepro.results import BASELINE_ARCHITECTURE, PROTOCOLS, LoadedResults
+from grasprepro.results import BASELINE_ARCHITECTURE, GROUP_KEYS, PROTOCOLS, SEED_SUMMARY_FIELDS, LoadedResults
+from grasprepro.seeds import DETECT_ALPHA, DETECT_POWER, SPREAD_FLAG, SPREAD_RULE
 
 RUN = "run"
 INVALID = "invalid timing"  # the bench's figures contradicted each other (timing.timing_problems)
@@ -47,7 +48,7 @@ SYNTHETIC = "synthetic"
 REAL = "real"
 NO_DATA = "none"  # a row that no dataset fed: the geometric heuristic's simulation trials
 TABLE_NAMES = ("table2", "table3", "table3_multi", "table4", "table5", "selection_bias", "paired_tests",
-               "protocol_sensitivity")
+               "protocol_sensitivity", "seeds")
 SYNTHETIC_NOTE = (
     "SYNTHETIC DATA: rows marked 'synthetic' (their provenance names a synthetic dataset) show that the pipeline "
     "runs; they are not a reproduction of any number in the paper."
@@ -103,6 +104,18 @@ def fmt_accuracy(record: dict, protocol: str) -> str:
     main = fmt_mean_std(record.get(f"{protocol}_mean_pct"), record.get(f"{protocol}_std_pct"), record.get(f"{protocol}_runs"))
     ci = fmt_interval(record.get(f"{protocol}_ci95_lo_pct"), record.get(f"{protocol}_ci95_hi_pct"))
     return f"{main} {ci}".strip()
+
+
+def fmt_seed_spread(record: dict, prefix: str = "") -> str:
+    """'3 seeds: mean 97.1, sd 1.2, range 95.8-98.3' (+ the flag) from the SEED_SUMMARY_FIELDS under `prefix`."""
+    seeds = record.get(f"{prefix}seeds")
+    if _missing(seeds) or _missing(record.get(f"{prefix}seed_mean_pct")):
+        return ""
+    if int(seeds) < 2:
+        return "1 seed"
+    text = (f"{int(seeds)} seeds: mean {record[f'{prefix}seed_mean_pct']:.1f}, sd {record[f'{prefix}seed_sd_pct']:.1f}, "
+            f"range {record[f'{prefix}seed_min_pct']:.1f}-{record[f'{prefix}seed_max_pct']:.1f}")
+    return text + (f" ({SPREAD_FLAG})" if bool(record.get(f"{prefix}seed_spread_exceeds")) else "")
 
 
 def data_label(synthetic: Any, datasets: Any = None) -> str:
@@ -217,6 +230,18 @@ def accuracy_note(results: LoadedResults) -> str:
             f"ground truth), its opening the median of the fold's training rectangles. {width_target_note(results)}")
 
 
+SEED_NOTE = ("Across seeds (column 'across seeds'): each seed's accuracy is its folds pooled; mean and sd (ddof = 1) "
+             "and range (min-max) of those per-seed accuracies, percent; the per-seed values and their Wilson 95% "
+             f"intervals are in the table 'seeds'. Flag '{SPREAD_FLAG}': {SPREAD_RULE}.")
+
+
+def seed_note(results: LoadedResults) -> str:
+    """The across-seed definition, and which groups' spread exceeds the binomial interval (read from the results)."""
+    flagged = results.seeds[results.seeds["seed_spread_exceeds"].astype(bool)] if not results.seeds.empty else results.seeds
+    found = sorted({f"{r['model']} on {r['eval_dataset']} ({r['scoring']})" for r in flagged.to_dict("records")})
+    return SEED_NOTE + (f" Flagged here: {'; '.join(found)}." if found else " No group is flagged here.")
+
+
 WIDTH_TARGET_MEANINGS = {
     "public": "clip(length, 0, size/2) / (size/2), as GR-ConvNet's data code trains it",
     "scale150": "length / 150 (not the public code's: its post-processing's x150 then gives the opening in pixels)",
@@ -300,6 +325,25 @@ def _accuracy_row(group: dict) -> dict:
     row.update({key: group[key] for key in ACCURACY_CSV_FIELDS})
     row["selection_gap_pct"] = group["selection_gap_pct"]
     return row
+
+
+def _seed_fields(group: dict, protocols: Sequence[str]) -> dict:
+    """The across-seed columns of `protocols` (``<protocol>_seeds``, ``<protocol>_<SEED_SUMMARY_FIELDS>``) and
+    ``seed_note``: the flag of every protocol whose spread exceeds the binomial interval."""
+    fields = {f"{p}_{name}": group[f"{p}_{name}"] for p in protocols for name in ("seeds", *SEED_SUMMARY_FIELDS)}
+    flagged = [p for p in protocols if bool(group[f"{p}_seed_spread_exceeds"])]
+    fields["seed_note"] = "; ".join(f"{p}: {SPREAD_FLAG}" for p in flagged)
+    return fields
+
+
+def _seed_column(protocols: Sequence[str]) -> Column:
+    """The displayed across-seed summary of `protocols`, one part per protocol."""
+    short = {"val_best": "val", "val_last": "val, last", "test_best": "test", "test_last": "test, last"}
+
+    def render(r: dict) -> str:
+        parts = [(short[p], fmt_seed_spread(r, f"{p}_")) for p in protocols]
+        return "; ".join(f"{name}: {text}" for name, text in parts if text)
+    return Column("across seeds, %", render, reproduced=True)
 
 
 def _not_run_row(**fields: Any) -> dict:
@@ -406,7 +450,8 @@ def comparison_table(results: LoadedResults, claims: Sequence[Claim], audit: Seq
         timing = _claims_for(claims, group, "timing", table, dataset)
         kernel = [c for c in timing if c.measures == "kernel"]
         pipeline = [c for c in timing if c.measures == "pipeline" and c.bound is None]
-        rows.append({**_accuracy_row(group), **_timing_fields(results, group["eval_dataset"], group["model"]),
+        rows.append({**_accuracy_row(group), **_seed_fields(group, ("val_best", "test_best")),
+                     **_timing_fields(results, group["eval_dataset"], group["model"]),
                      "claimed_accuracy_pct": _first_claimed(acc), "claimed_parameters": _first_claimed(params),
                      "claimed_kernel_ms": _first_claimed(kernel), "claimed_pipeline_ms": _first_claimed(pipeline),
                      "claim_ids": _ids(acc + params + timing)})
@@ -433,6 +478,7 @@ def comparison_table(results: LoadedResults, claims: Sequence[Claim], audit: Seq
         Column("params", lambda r: fmt_params(r.get("parameters_full_width"))),
         Column("claimed params", lambda r: fmt_params(r.get("claimed_parameters"))),
         *_accuracy_columns(["val_best", "test_best"]),
+        _seed_column(("val_best", "test_best")),
         Column("claimed, %", lambda r: fmt_number(r.get("claimed_accuracy_pct"))),
         Column("forward ms", timing_cell("forward_ms", say_not_run=True)),
         Column("pipeline ms", timing_cell("pipeline_ms")),
@@ -440,7 +486,7 @@ def comparison_table(results: LoadedResults, claims: Sequence[Claim], audit: Seq
         Column("claimed kernel / pipeline ms", claimed_times),
     ]
     titles = {"table3": "Table 3: the Cornell comparison.", "table4": "Table 4: the Jacquard comparison."}
-    notes = (accuracy_note(results), params_note(audit, name), timing_note(results, claims, audit, table))
+    notes = (accuracy_note(results), seed_note(results), params_note(audit, name), timing_note(results, claims, audit, table))
     return PaperTable(name, titles[name], _frame(rows), tuple(columns), notes)
 
 
@@ -452,7 +498,8 @@ def multi_table(results: LoadedResults, claims: Sequence[Claim]) -> PaperTable:
         rows.append(_not_run_row(format="multi", architecture="any model"))
     for group in part.to_dict("records"):
         acc = _claims_for(claims, group, "accuracy", None, "multi-cornell")
-        rows.append({**_accuracy_row(group), "claimed_accuracy_pct": _first_claimed(acc), "claim_ids": _ids(acc)})
+        rows.append({**_accuracy_row(group), **_seed_fields(group, ("test_best", "test_last")),
+                     "claimed_accuracy_pct": _first_claimed(acc), "claim_ids": _ids(acc)})
     columns = [
         Column("data", lambda r: r["data"]),
         Column("trained on", _status_or(lambda r: f"{r['train_dataset']} ({r['split']}, {fmt_count(r['train_images'])} images)")),
@@ -461,13 +508,14 @@ def multi_table(results: LoadedResults, claims: Sequence[Claim]) -> PaperTable:
         Column("model", lambda r: r.get("architecture", "")),
         Column("runs", lambda r: fmt_count(r.get("runs"))),
         *_accuracy_columns(["test_best", "test_last"]),
+        _seed_column(("test_best", "test_last")),
         Column("claimed, %", lambda r: fmt_number(r.get("claimed_accuracy_pct"))),
     ]
     note = ("Every image of the multi-object set is scored ('test') at that set's own crop (column 'view'), resized to the "
             "network's input; the checkpoint is the best on the training set's own validation fold, so no selection "
             "looks at these images. " + accuracy_note(results))
     return PaperTable("table3_multi", "Multi-object Cornell: models trained on a Cornell-format set, scored on a "
-                      "multi-object set.", _frame(rows), tuple(columns), (note,))
+                      "multi-object set.", _frame(rows), tuple(columns), (note, seed_note(results)))
 
 
 def _simulation_claims(claims: Sequence[Claim], objects: int) -> list[Claim]:
@@ -540,6 +588,18 @@ def selection_bias_table(results: LoadedResults) -> PaperTable:
                       _frame(rows), tuple(columns), (note,))
 
 
+POOLED_SEEDS_NOTE = (
+    "Rows 'seeds pooled': GR-AttNet seed s against GR-CNN seed s on the same images, the per-seed (b_s, c_s) combined "
+    "by the conditional binomial test: under H0 each discordant pair favours either model with probability 1/2, so "
+    "sum b_s ~ Binomial(sum (b_s + c_s), 1/2) (scipy's binomtest). It is exact and keeps its level at small counts; the "
+    "Mantel-Haenszel test for matched pairs stratified by seed is its normal approximation. The same images recur in "
+    "every seed, so the pooled unit is an (image, seed) pair and the test is about seed-averaged performance on these "
+    "images, not on new images. 'detectable difference': the smallest true difference in accuracy (p_b - p_c, "
+    f"percentage points) the test detects at alpha = {DETECT_ALPHA:g} (two-sided) with power {DETECT_POWER:g}, computed "
+    "exactly from the binomial distribution of b with the discordant total held at the observed one (N = images x "
+    "seeds pairs); blank where no count could reach significance.")
+
+
 def paired_table(audit: Sequence[AuditRow]) -> PaperTable:
     """The paired comparisons (GR-AttNet against GR-CNN on the same images): data-free and on this run's results."""
     rows = []
@@ -549,7 +609,8 @@ def paired_table(audit: Sequence[AuditRow]) -> PaperTable:
         kind = {NO_BASIS: "", ARITHMETIC: "arithmetic", MEASURED: REAL}[r.basis]  # none: not run, no data
         rows.append({"data": SYNTHETIC if r.synthetic else kind,
                      "status": RUN if r.reproduced is not None else NOT_RUN, "claim_id": r.claim_id, "quantity": r.quantity,
-                     "difference_images": r.reproduced, "verdict": r.verdict_text, "why": r.why, "source": r.data})
+                     "difference_images": r.reproduced, "detectable_pct": r.detectable_pct, "verdict": r.verdict_text,
+                     "why": r.why, "source": r.data})
     if not rows:
         rows.append(_not_run_row(claim_id="", quantity="no paired claim"))
     columns = [
@@ -557,12 +618,13 @@ def paired_table(audit: Sequence[AuditRow]) -> PaperTable:
         Column("claim", lambda r: r["claim_id"]),
         Column("comparison", lambda r: r["quantity"]),
         Column("images (b - c)", lambda r: fmt_number(r.get("difference_images"), 0), reproduced=True),
+        Column("detectable difference, pp", lambda r: fmt_number(r.get("detectable_pct")), reproduced=True),
         Column("verdict", lambda r: r.get("verdict", "")),
         Column("why", lambda r: r.get("why", "")),
     ]
     note = ("Exact McNemar test (scipy's binomial test of the discordant images at 1/2): b = images only GR-AttNet gets "
             "right, c = images only GR-CNN gets right. Data-free rows ask whether the paper's own numbers could show "
-            "the improvement at its sample size; the other rows test this run's per-image results.")
+            "the improvement at its sample size; the other rows test this run's per-image results. " + POOLED_SEEDS_NOTE)
     return PaperTable("paired_tests", "Paired comparisons: is GR-AttNet's improvement over GR-CNN distinguishable?",
                       _frame(rows), tuple(columns), (note,))
 
@@ -599,6 +661,43 @@ def protocol_sensitivity_table(results: LoadedResults) -> PaperTable:
                       _frame(rows), tuple(columns), (note,))
 
 
+SCORING_LABELS = {"val_best": "best-on-val, val", "val_last": "last epoch, val", "test_best": "best-on-val, test",
+                  "test_last": "last epoch, test"}
+
+
+def seeds_table(results: LoadedResults) -> PaperTable:
+    """One row per dataset pair x split x model x evaluation protocol x scoring (a PROTOCOLS key) x seed: that
+    seed's accuracy and Wilson 95% interval, with the group's across-seed summary beside."""
+    rows = []
+    seeds = results.seeds
+    for group in results.protocols.to_dict("records"):
+        same = (seeds[GROUP_KEYS] == pd.Series({k: group[k] for k in GROUP_KEYS})).all(axis=1) if not seeds.empty else []
+        for s in (seeds[same].to_dict("records") if len(seeds) else []):
+            rows.append({**_provenance_fields(group), "status": RUN, **s, "architecture": _accuracy_row(group)["architecture"],
+                         "split_mode": group["split_mode"],
+                         "seed_note": SPREAD_FLAG if bool(s["seed_spread_exceeds"]) else ""})
+    if not rows:
+        rows.append(_not_run_row(model="any model", scoring="", seed=math.nan))
+    columns = [
+        Column("data", lambda r: r["data"]),
+        Column("trained on", _status_or(lambda r: r["train_dataset"])),
+        Column("scored on", lambda r: _dataset_cell(r) if r.get("eval_dataset") else ""),
+        Column("split", lambda r: r.get("split", "")),
+        Column("model", lambda r: r.get("architecture", "")),
+        Column("scoring", lambda r: SCORING_LABELS.get(r.get("scoring"), "")),
+        Column("seed", lambda r: fmt_count(r.get("seed"))),
+        Column("correct / n", lambda r: "" if _missing(r.get("n")) else f"{int(r['correct'])} / {int(r['n'])}",
+               reproduced=True),
+        Column("accuracy, % [Wilson 95%]", lambda r: f"{fmt_number(r.get('accuracy_pct'))} "
+               f"{fmt_interval(r.get('ci95_lo_pct'), r.get('ci95_hi_pct'))}".strip(), reproduced=True),
+        Column("across seeds, %", fmt_seed_spread, reproduced=True),
+    ]
+    note = ("Seeds as a factor: each seed's accuracy is its runs (folds) pooled as in the other tables (val folds added, "
+            "repeated scores of the same test images averaged), with the Wilson 95% interval of that count. "
+            + seed_note(results))
+    return PaperTable("seeds", "Accuracy per seed, with the spread across seeds.", _frame(rows), tuple(columns), (note,))
+
+
 def _frame(rows: list[dict]) -> pd.DataFrame:
     frame = pd.DataFrame(rows)
     first = [c for c in ("data", "status") if c in frame.columns]
@@ -616,6 +715,7 @@ def paper_tables(results: LoadedResults, claims: Sequence[Claim], audit: Sequenc
         selection_bias_table(results),
         paired_table(audit),
         protocol_sensitivity_table(results),
+        seeds_table(results),
     ]
     assert tuple(t.name for t in tables) == TABLE_NAMES
     return tables
