@@ -606,7 +606,7 @@ def test_cli_writes_every_output(tmp_path, capsys):
     assert set(synthetic_rows["verdict"]) <= {"not checkable on this data", "not comparable"}
     assert set(audit["claim_id"]) == {c.id for c in load_claims(CLAIMS)}
     assert "(synthetic)" in (out / "audit.md").read_text()
-    assert "tables: 16 files, figures: 8 files" in capsys.readouterr().out  # 8 tables, CSV + LaTeX
+    assert "tables: 18 files, figures: 8 files" in capsys.readouterr().out  # 9 tables, CSV + LaTeX
 
 
 def test_cli_with_explicit_inputs_and_without_any(tmp_path, capsys):

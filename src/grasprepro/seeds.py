@@ -122,6 +122,8 @@ def rejection_counts(discordant: int, alpha: float = DETECT_ALPHA) -> list[int]:
     """The counts b of `discordant` for which scipy's two-sided binomial test at 1/2 gives p < alpha."""
     from scipy.stats import binomtest
 
+    if discordant == 0:
+        return []  # no discordant pair: the test cannot reject
     return [b for b in range(discordant + 1) if binomtest(b, discordant, 0.5).pvalue < alpha]
 
 
