@@ -486,7 +486,7 @@ def comparison_table(results: LoadedResults, claims: Sequence[Claim], audit: Seq
         Column("claimed kernel / pipeline ms", claimed_times),
     ]
     titles = {"table3": "Table 3: the Cornell comparison.", "table4": "Table 4: the Jacquard comparison."}
-    notes = (accuracy_note(results), seed_note(results), params_note(audit, name), timing_note(results, claims, audit, table))
+    notes = (accuracy_note(results), params_note(audit, name), timing_note(results, claims, audit, table), seed_note(results))
     return PaperTable(name, titles[name], _frame(rows), tuple(columns), notes)
 
 
