@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from grasprepro import GraspReproError
+from grasprepro.models.spec import ARCHITECTURES
 from grasprepro.provenance import WEIGHTS_ORIGINS
 from grasprepro.splits import SPLIT_MODES
 from grasprepro.yamlfile import read_yaml
@@ -26,7 +27,7 @@ from grasprepro.yamlfile import read_yaml
 CHECKS = frozenset({"params", "wilson", "halfwidth", "bound", "paired", "accuracy", "timing", "simulation"})
 DATA_FREE_CHECKS = frozenset({"params", "wilson", "halfwidth", "bound", "paired"})
 #: Claims name models by the architecture names of grasprepro.models.spec ("-" for none).
-MODELS = frozenset({"grattnet", "grcnn", "ggcnn"})
+MODELS = frozenset(ARCHITECTURES)
 DATASETS = frozenset({"cornell", "jacquard", "multi-cornell", "simulation", "-"})
 #: What a timing claim measures: the whole Python pipeline, or the network's kernel (forward) time.
 MEASURES = frozenset({"pipeline", "kernel"})

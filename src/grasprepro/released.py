@@ -9,8 +9,8 @@ names (``os.system``, ``builtins.eval``, ...) is refused with an error naming it
 is called.
 
 :func:`import_release` maps the names one to one onto a grasprepro architecture (``--from
-grconvnet``: our ``grcnn``, its width from the first convolution's channels; ``--from ggcnn``:
-our ``ggcnn``), loads them strictly, and writes a checkpoint whose provenance says
+grconvnet``: our ``grcnn``; ``--from ggcnn``: our ``ggcnn``; ``--from ggcnn2``: our ``ggcnn2``;
+each at the width multiplier its first convolution's channels give), loads them strictly, and writes a checkpoint whose provenance says
 ``weights_origin="released"`` with the file, its sha256 and where it came from.
 """
 
@@ -244,6 +244,13 @@ _GGCNN_LAYERS = {
     "conv1": "convs.0", "conv2": "convs.1", "conv3": "convs.2", "convt1": "deconvs.0", "convt2": "deconvs.1",
     "convt3": "deconvs.2", "pos_output": "quality", "cos_output": "cos", "sin_output": "sin", "width_output": "width",
 }
+#: dougsm/ggcnn's GG-CNN2 keeps its trunk in one nn.Sequential, ``features``: its convs sit at these indices
+#: (the others are ReLUs, max pools and upsamplings, which hold no tensors).
+_GGCNN2_LAYERS = {
+    "features.0": "stage1.0", "features.2": "stage1.1", "features.5": "stage2.0", "features.7": "stage2.1",
+    "features.10": "dilated.0", "features.12": "dilated.1", "features.15": "upsampled.0", "features.18": "upsampled.1",
+    "pos_output": "quality", "cos_output": "cos", "sin_output": "sin", "width_output": "width",
+}
 
 
 @dataclass(frozen=True)
@@ -257,6 +264,7 @@ class Release:
     input_channels: int
     input_size: int  # what its public code trains and evaluates at
     width_target: str  # how its public data code encodes the opening (grasprepro.grasp.WIDTH_TARGETS)
+    first_layer: str = "conv1"  # the public name of its first convolution (whose shape gives the width)
 
 
 RELEASES = {
@@ -264,13 +272,17 @@ RELEASES = {
     "grconvnet": Release("grconvnet", "grcnn", _GRCONVNET_LAYERS, 32, 4, 224, "public"),
     # GG-CNN (dougsm/ggcnn): 300 px, depth only, width target clip(0, 150)/150 ("scale150")
     "ggcnn": Release("ggcnn", "ggcnn", _GGCNN_LAYERS, 32, 1, 300, "scale150"),
+    # GG-CNN2 (dougsm/ggcnn, models/ggcnn2.py): trained by the same train_ggcnn.py and data code as GG-CNN
+    "ggcnn2": Release("ggcnn2", "ggcnn2", _GGCNN2_LAYERS, 16, 1, 300, "scale150", first_layer="features.0"),
 }
 
 
 def our_name(release: Release, name: str, where: str) -> str:
-    """Our state-dict name of a public tensor name; an unknown layer is an error naming the tensor."""
-    layer, _, rest = name.partition(".")
-    if layer not in release.layers or not rest:
+    """Our state-dict name of a public tensor name (its longest known layer prefix mapped); an unknown
+    layer is an error naming the tensor."""
+    layer = max((p for p in release.layers if name.startswith(p + ".")), key=len, default=None)
+    rest = name[len(layer) + 1:] if layer is not None else ""
+    if layer is None or not rest:
         raise GraspReproError(f"{where}: tensor {name!r} has no counterpart in {release.name}'s network "
                               f"(is this a {release.name} release?)")
     return f"{release.layers[layer]}.{rest}"
@@ -278,16 +290,17 @@ def our_name(release: Release, name: str, where: str) -> str:
 
 def release_spec(release: Release, tensors: dict, where: str) -> ModelSpec:
     """Our spec for the tensors: the width multiplier from the first convolution's shape."""
-    first = tensors.get("conv1.weight")
+    key = f"{release.first_layer}.weight"
+    first = tensors.get(key)
     if first is None or first.dim() != 4:
-        raise GraspReproError(f"{where}: no 4-D tensor 'conv1.weight': not a {release.name} release")
+        raise GraspReproError(f"{where}: no 4-D tensor {key!r}: not a {release.name} release")
     channels, inputs = int(first.shape[0]), int(first.shape[1])
     if inputs != release.input_channels:
-        raise GraspReproError(f"{where}: tensor 'conv1.weight' takes {inputs} input channel(s); grasprepro's "
+        raise GraspReproError(f"{where}: tensor {key!r} takes {inputs} input channel(s); grasprepro's "
                               f"{release.architecture} takes {release.input_channels}")
     width_mult = channels / release.base_channels
     if scaled_channels(release.base_channels, width_mult) != channels:
-        raise GraspReproError(f"{where}: tensor 'conv1.weight' has {channels} channels: no width multiplier gives it")
+        raise GraspReproError(f"{where}: tensor {key!r} has {channels} channels: no width multiplier gives it")
     return ModelSpec(release.architecture, width_mult=width_mult)
 
 

@@ -456,7 +456,7 @@ PROTOCOL_LABELS = {
     "test_best": "best-on-val checkpoint on the held-out test split",
     "test_last": "last-epoch checkpoint on the held-out test split",
 }
-ARCHITECTURE_ORDER = {"grattnet": 0, "grcnn": 1, "ggcnn": 2, BASELINE_ARCHITECTURE: 3}
+ARCHITECTURE_ORDER = {"grattnet": 0, "grcnn": 1, "ggcnn": 2, "ggcnn2": 3, BASELINE_ARCHITECTURE: 4}
 
 
 def _protocol_rows(group: pd.DataFrame, checkpoint: str, part: str) -> pd.DataFrame:

@@ -67,7 +67,7 @@ properties:
       additionalProperties: false
       required: [name]
       properties:
-        name: {enum: [grcnn, grattnet, ggcnn]}
+        name: {enum: [grcnn, grattnet, ggcnn, ggcnn2]}    # grasprepro.models.spec.ARCHITECTURES
         kernels: {type: array, items: {type: integer}, minItems: 2}
         variant: {enum: [paper, released]}
         gate: {enum: [softmax, sigmoid]}

@@ -7,13 +7,14 @@ import json
 from typing import Any
 
 from grasprepro import GraspReproError
+from grasprepro.models.spec import ARCHITECTURES
 
 
 def add_model_options(parser: argparse.ArgumentParser, required: bool = True) -> None:
     """``--model-spec JSON`` (what the workflow passes) or ``--model NAME`` with its options (by hand)."""
     group = parser.add_argument_group("model (give --model-spec, or --model with its options)")
     group.add_argument("--model-spec", default=None, help="the architecture as JSON, e.g. the config entry's spec")
-    group.add_argument("--model", default=None, help="architecture by name: grcnn, grattnet or ggcnn")
+    group.add_argument("--model", default=None, help=f"architecture by name: {', '.join(ARCHITECTURES)}")
     group.add_argument("--kernels", default=None, help="GR-AttNet attention kernels, e.g. 3,7 (default 3,7)")
     group.add_argument("--variant", default=None, help="GR-AttNet: paper (default) or released")
     group.add_argument("--gate", default=None, help="GR-AttNet: softmax (default) or sigmoid")
@@ -50,7 +51,7 @@ def model_spec_from_args(args: argparse.Namespace):
         if by_hand:
             raise GraspReproError("--kernels/--variant/--gate/--width-mult need --model")
         if args._model_required:
-            raise GraspReproError("give --model-spec JSON or --model grcnn|grattnet|ggcnn")
+            raise GraspReproError(f"give --model-spec JSON or --model {'|'.join(ARCHITECTURES)}")
         return None
     return ModelSpec(args.model, None if args.kernels is None else parse_kernels(args.kernels), args.variant, args.gate,
                      1.0 if args.width_mult is None else parse_width_mult(args.width_mult))

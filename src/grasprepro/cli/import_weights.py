@@ -9,7 +9,7 @@ import json
 def register(subparsers: argparse._SubParsersAction) -> None:
     from grasprepro.released import RELEASES
 
-    p = subparsers.add_parser("import-weights", help="turn released GR-ConvNet / GG-CNN weights into a checkpoint")
+    p = subparsers.add_parser("import-weights", help="turn released GR-ConvNet / GG-CNN / GG-CNN2 weights into a checkpoint")
     p.add_argument("--from", dest="kind", required=True, choices=sorted(RELEASES), help="which public network the file is")
     p.add_argument("file", help="the released weight file (state dict or whole-module pickle)")
     p.add_argument("--out", required=True, help="checkpoint to write")

@@ -1,4 +1,4 @@
-"""The grasp networks: GR-CNN, GR-AttNet and GG-CNN, built by name.
+"""The grasp networks: GR-CNN, GR-AttNet, GG-CNN and GG-CNN2, built by name.
 
 Every model maps (B, C, H, W) to raw (quality, cos 2θ, sin 2θ, width) maps of shape
 (B, 1, H, W). Options:
@@ -12,7 +12,7 @@ Every model maps (B, C, H, W) to raw (quality, cos 2θ, sin 2θ, width) maps of 
 - ``width_mult`` (all): every channel count c becomes max(1, round(c * width_mult));
   GR-AttNet's squeeze width is max(round(32 * width_mult), C // 16) with C = 4 * width.
 - ``in_channels`` (all): default 4 (depth + RGB) for GR-CNN / GR-AttNet and 1 (depth
-  only) for GG-CNN.
+  only) for GG-CNN / GG-CNN2.
 
 GR-AttNet-only options passed to another model raise GraspReproError rather than being
 ignored.
@@ -27,6 +27,7 @@ from torch import nn
 from grasprepro import GraspReproError
 from grasprepro.models.blocks import scaled_channels
 from grasprepro.models.ggcnn import GGCNN, GGCNNConfig
+from grasprepro.models.ggcnn2 import GGCNN2, GGCNN2Config
 from grasprepro.models.grattnet import (
     GATES,
     VARIANT_DROPOUT,
@@ -39,12 +40,13 @@ from grasprepro.models.grattnet import (
     capture_attention,
 )
 from grasprepro.models.grcnn import GRConvNet, GRConvNetConfig
+from grasprepro.models.spec import ARCHITECTURES, DEPTH_ONLY
 
-MODEL_NAMES = ("grcnn", "grattnet", "ggcnn")
+MODEL_NAMES = ARCHITECTURES
 DEFAULT_KERNELS = (3, 7)
 DEFAULT_VARIANT = "paper"
 DEFAULT_GATE = "softmax"
-DEFAULT_IN_CHANNELS = {"grcnn": 4, "grattnet": 4, "ggcnn": 1}
+DEFAULT_IN_CHANNELS = {name: 1 if name in DEPTH_ONLY else 4 for name in MODEL_NAMES}
 GR_BASE_WIDTH = 32
 
 __all__ = [
@@ -52,6 +54,7 @@ __all__ = [
     "GATES",
     "VARIANTS",
     "GGCNN",
+    "GGCNN2",
     "GRAttNet",
     "GRConvNet",
     "build_model",
@@ -129,7 +132,7 @@ def build_model(
     width_mult: float = 1.0,
     in_channels: int | None = None,
 ) -> nn.Module:
-    """Build "grcnn", "grattnet" or "ggcnn" (see the module docstring for the options)."""
+    """Build "grcnn", "grattnet", "ggcnn" or "ggcnn2" (see the module docstring for the options)."""
     kernels, variant, gate = resolve_options(name, kernels, variant, gate)
     check_width_mult(width_mult)
     in_channels = DEFAULT_IN_CHANNELS[name] if in_channels is None else in_channels
@@ -137,6 +140,9 @@ def build_model(
     if name == "ggcnn":
         filters = tuple(scaled_channels(f, width_mult) for f in GGCNNConfig.filters)
         return GGCNN(GGCNNConfig(in_channels=in_channels, filters=filters))  # type: ignore[arg-type]
+    if name == "ggcnn2":
+        filters = tuple(scaled_channels(f, width_mult) for f in GGCNN2Config.filters)
+        return GGCNN2(GGCNN2Config(in_channels=in_channels, filters=filters))  # type: ignore[arg-type]
     width = scaled_channels(GR_BASE_WIDTH, width_mult)
     if name == "grcnn":
         return GRConvNet(GRConvNetConfig(in_channels=in_channels, width=width))

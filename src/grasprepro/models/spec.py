@@ -1,6 +1,6 @@
 """The one description of a network architecture, used from the config to the audit.
 
-A :class:`ModelSpec` names the architecture (``grcnn``, ``grattnet`` or ``ggcnn``), its
+A :class:`ModelSpec` names the architecture (``grcnn``, ``grattnet``, ``ggcnn`` or ``ggcnn2``), its
 GR-AttNet options and its width multiplier. The same frozen value is built from a
 config entry (:meth:`ModelSpec.from_config`), handed to the CLI as JSON
 (:meth:`ModelSpec.to_json` / :meth:`ModelSpec.from_json`), stored in every checkpoint,
@@ -18,9 +18,12 @@ from typing import Any, Mapping
 
 from grasprepro import GraspReproError
 
-ARCHITECTURES = ("grcnn", "grattnet", "ggcnn")
+#: The architectures grasprepro builds (grasprepro.models builds them; the config schema's enum repeats them).
+ARCHITECTURES = ("grcnn", "grattnet", "ggcnn", "ggcnn2")
 #: How the paper and the tables spell each architecture.
-FAMILY_LABELS = {"grcnn": "GR-CNN", "grattnet": "GR-AttNet", "ggcnn": "GG-CNN"}
+FAMILY_LABELS = {"grcnn": "GR-CNN", "grattnet": "GR-AttNet", "ggcnn": "GG-CNN", "ggcnn2": "GG-CNN2"}
+#: The architectures whose public code takes depth alone (the others: depth, R, G, B).
+DEPTH_ONLY = frozenset({"ggcnn", "ggcnn2"})
 SPEC_KEYS = ("name", "kernels", "variant", "gate", "width_mult")
 #: Keys a ``models.<key>`` config entry may set beside its spec: training settings of that model alone
 #: (its input size, e.g. GG-CNN at 300 as its public code; its width target), overriding the training block's.
@@ -99,12 +102,12 @@ class ModelSpec:
 
     @property
     def channels(self) -> str:
-        """The network input: ``depth`` for GG-CNN, ``rgbd`` (depth, R, G, B) for the others."""
-        return "depth" if self.name == "ggcnn" else "rgbd"
+        """The network input: ``depth`` for GG-CNN and GG-CNN2, ``rgbd`` (depth, R, G, B) for the others."""
+        return "depth" if self.name in DEPTH_ONLY else "rgbd"
 
     @property
     def family(self) -> str:
-        """GR-AttNet, GR-CNN or GG-CNN."""
+        """GR-AttNet, GR-CNN, GG-CNN or GG-CNN2."""
         return FAMILY_LABELS[self.name]
 
     @property
