@@ -42,6 +42,28 @@ def test_ggcnn_has_published_parameter_count() -> None:
     assert count_parameters(build_model("ggcnn")) == 62_420
 
 
+def test_ggcnn2_parameter_count_from_its_layer_list() -> None:
+    # dougsm/ggcnn models/ggcnn2.py, filters (16, 16, 32, 16), one depth channel; weights + biases per conv:
+    #   11x11  1->16: 1*16*121 + 16 =  1,952     5x5 16->16 (three of them): 3 * (16*16*25 + 16) = 19,248
+    #   5x5 dil 2 16->32: 16*32*25 + 32 = 12,832  5x5 dil 4 32->32: 32*32*25 + 32 = 25,632
+    #   3x3 32->16: 32*16*9 + 16 = 4,624          3x3 16->16: 16*16*9 + 16 = 2,320
+    #   four 1x1 heads 16->1: 4 * (16 + 1) = 68
+    # total 66,676.
+    expected = 1_952 + 19_248 + 12_832 + 25_632 + 4_624 + 2_320 + 68
+    assert expected == 66_676
+    assert count_parameters(build_model("ggcnn2")) == expected
+
+
+def test_ggcnn2_layers() -> None:
+    model = build_model("ggcnn2")
+    convs = [*model.stage1, *model.stage2, *model.dilated, *model.upsampled]
+    assert [c.kernel_size[0] for c in convs] == [11, 5, 5, 5, 5, 5, 3, 3]
+    assert [c.dilation[0] for c in convs] == [1, 1, 1, 1, 2, 4, 1, 1]
+    assert [c.out_channels for c in convs] == [16, 16, 16, 16, 32, 32, 16, 16]
+    assert all(c.stride == (1, 1) for c in convs)
+    assert all(h.kernel_size == (1, 1) for h in (model.quality, model.cos, model.sin, model.width))
+
+
 @pytest.mark.parametrize("gate", ["softmax", "sigmoid"])
 @pytest.mark.parametrize(("variant", "kernels", "expected"), GRATTNET_COUNTS)
 def test_grattnet_parameter_counts(variant: str, kernels: tuple[int, ...], expected: int, gate: str) -> None:
@@ -81,7 +103,7 @@ def test_full_width_models_run_and_outputs_are_raw(name: str) -> None:
     torch.manual_seed(0)
     model = build_model(name).eval()
     channels = model.config.in_channels
-    heads = model.heads if name != "ggcnn" else model
+    heads = getattr(model, "heads", model)  # GG-CNN and GG-CNN2 hold their heads themselves
     x = torch.randn(2, channels, 96, 96)
     for bias, inside in [(-50.0, lambda m: m < -1), (50.0, lambda m: m > 1)]:
         # A head bias far from 0 shows through unchanged: no sigmoid, tanh or ReLU on the heads.
@@ -97,6 +119,7 @@ def test_default_input_channels() -> None:
     assert build_model("grcnn").config.in_channels == 4
     assert build_model("grattnet").config.in_channels == 4
     assert build_model("ggcnn").config.in_channels == 1
+    assert build_model("ggcnn2").config.in_channels == 1
     rgbd_ggcnn = build_model("ggcnn", in_channels=4)
     assert rgbd_ggcnn.convs[0].in_channels == 4
     assert count_parameters(rgbd_ggcnn) == 62_420 + 3 * 32 * 81
@@ -125,6 +148,7 @@ def test_width_mult_rounding() -> None:
     assert build_model("grattnet").attention.squeeze.out_features == 32
     gg = build_model("ggcnn", width_mult=0.5)
     assert [c.out_channels for c in gg.convs] == [16, 8, 4]
+    assert build_model("ggcnn2", width_mult=0.5).config.filters == (8, 8, 16, 8)
 
 
 def test_variants_residual_blocks_and_dropout() -> None:
@@ -203,6 +227,7 @@ def test_model_spec_labels() -> None:
     assert model_description("grattnet") == "GR-AttNet-paper 3x3+7x7 (softmax)"
     assert model_description("grcnn") == "GR-CNN"
     assert model_description("ggcnn") == "GG-CNN"
+    assert model_description("ggcnn2") == "GG-CNN2"
     with pytest.raises(GraspReproError):
         model_description("grattnet", (4, 7))
 
@@ -219,6 +244,7 @@ def test_pad_and_crop_round_trip() -> None:
     [
         (["--model", "grcnn"], 1_900_900),
         (["--model", "ggcnn"], 62_420),
+        (["--model", "ggcnn2"], 66_676),
         (["--model", "grattnet"], 2_864_516),
         (["--model", "grattnet", "--kernels", "3,5", "--variant", "released"], 1_879_940),
         (["--model", "grattnet", "--kernels", "5, 7", "--gate", "sigmoid"], 3_126_660),

@@ -106,10 +106,11 @@ def test_protocols_are_the_schemas():
     assert tuple(block["protocol"]["enum"]) == PROTOCOLS
     assert tuple(block["also_protocols"]["items"]["enum"]) == PROTOCOLS
     from grasprepro.grasp import WIDTH_TARGETS
-    from grasprepro.models.spec import MODEL_SETTINGS
+    from grasprepro.models.spec import ARCHITECTURES, MODEL_SETTINGS
 
     model = schema["properties"]["models"]["additionalProperties"]["properties"]
     assert set(MODEL_SETTINGS) <= set(model) and tuple(model["width_target"]["enum"]) == WIDTH_TARGETS
+    assert tuple(model["name"]["enum"]) == ARCHITECTURES
 
 
 def test_presets_protocols_and_per_model_settings():

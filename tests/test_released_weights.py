@@ -7,6 +7,7 @@ repositories' layer names, in torch's zip and legacy formats, and pickles that w
 from __future__ import annotations
 
 import os
+import re
 import sys
 import types
 
@@ -176,3 +177,105 @@ def test_missing_file_and_non_tensor_content(tmp_path):
     path = save({"conv1.weight": torch.zeros(1), "epoch": 3}, tmp_path / "mixed.pt", legacy=False)
     with pytest.raises(GraspReproError, match="mixed.pt: entry 'epoch' is a int, not a tensor"):
         read_tensors(path)
+
+
+# --------------------------------------------------------------------------- GG-CNN2 (dougsm/ggcnn models/ggcnn2.py)
+
+#: dougsm's GG-CNN2 convs as (index in its ``features`` nn.Sequential, input, output, kernel, dilation), written from
+#: its layer list: conv11, ReLU, conv5, ReLU, pool, conv5, ReLU, conv5, ReLU, pool, dilated conv5 (2), ReLU,
+#: dilated conv5 (4), ReLU, upsample, conv3, ReLU, upsample, conv3, ReLU; filters f = (16, 16, 32, 16).
+def dougsm_ggcnn2_convs(f: tuple[int, int, int, int]) -> list[tuple[int, int, int, int, int]]:
+    return [(0, 1, f[0], 11, 1), (2, f[0], f[0], 5, 1), (5, f[0], f[1], 5, 1), (7, f[1], f[1], 5, 1),
+            (10, f[1], f[2], 5, 2), (12, f[2], f[2], 5, 4), (15, f[2], f[3], 3, 1), (18, f[3], f[3], 3, 1)]
+
+
+GGCNN2_HEADS = ("pos_output", "cos_output", "sin_output", "width_output")
+
+
+def dougsm_ggcnn2_state(f: tuple[int, int, int, int], seed: int = 0) -> dict:
+    """A random GG-CNN2 state dict under dougsm's names and shapes (no grasprepro model involved)."""
+    torch.manual_seed(seed)
+    state = {}
+    for index, c_in, c_out, kernel, _ in dougsm_ggcnn2_convs(f):
+        state[f"features.{index}.weight"] = torch.randn(c_out, c_in, kernel, kernel) * 0.2
+        state[f"features.{index}.bias"] = torch.randn(c_out) * 0.1
+    for head in GGCNN2_HEADS:
+        state[f"{head}.weight"] = torch.randn(1, f[3], 1, 1) * 0.2
+        state[f"{head}.bias"] = torch.randn(1) * 0.1
+    return state
+
+
+def dougsm_ggcnn2_forward(state: dict, f: tuple[int, int, int, int], x: torch.Tensor) -> list[torch.Tensor]:
+    """GG-CNN2's forward restated with torch.nn.functional from the layer list above (pools after the 2nd and 4th
+    conv, x2 bilinear upsampling with aligned corners before the 7th and 8th, ReLU after every trunk conv)."""
+    import torch.nn.functional as F
+
+    for index, _, _, kernel, dilation in dougsm_ggcnn2_convs(f):
+        if index in (15, 18):
+            x = F.interpolate(x, scale_factor=2, mode="bilinear", align_corners=True)
+        w, b = state[f"features.{index}.weight"], state[f"features.{index}.bias"]
+        x = F.relu(F.conv2d(x, w, b, padding=kernel // 2 * dilation, dilation=dilation))
+        if index in (2, 7):
+            x = F.max_pool2d(x, 2)
+    return [F.conv2d(x, state[f"{h}.weight"], state[f"{h}.bias"]) for h in GGCNN2_HEADS]
+
+
+@pytest.mark.parametrize("legacy", [False, True])
+def test_ggcnn2_state_dict_imports_strictly_and_computes_dougsms_forward(tmp_path, legacy):
+    filters = (4, 4, 8, 4)  # width 0.25 of (16, 16, 32, 16)
+    state = dougsm_ggcnn2_state(filters)
+    path = save(state, tmp_path / "epoch_50_cornell_statedict.pt", legacy)
+    model, spec = load_release("ggcnn2", path)
+    assert spec == ModelSpec("ggcnn2", width_mult=0.25) and spec.channels == "depth"
+    assert len(model.state_dict()) == len(state) == 24
+    assert torch.equal(model.state_dict()["dilated.1.weight"], state["features.12.weight"])
+    assert torch.equal(model.state_dict()["quality.bias"], state["pos_output.bias"])
+    x = torch.rand(2, 1, 40, 40)
+    with torch.no_grad():
+        ours, theirs = model(x), dougsm_ggcnn2_forward(state, filters, x)
+    for mine, ref in zip(ours, theirs):
+        assert mine.shape == ref.shape == (2, 1, 40, 40)
+        assert torch.allclose(mine, ref, atol=1e-5, rtol=0)
+
+
+def test_ggcnn2_import_writes_checkpoint_at_300_px_scale150(tmp_path, capsys):
+    path = save(dougsm_ggcnn2_state((16, 16, 32, 16)), tmp_path / "epoch_50_cornell", legacy=True)
+    out = tmp_path / "ggcnn2.pt"
+    assert main(["import-weights", "--from", "ggcnn2", path, "--out", str(out),
+                 "--source", "SteveHao74/ggcnn_shahao@37da810:ggcnn2_weights_cornell/epoch_50_cornell"]) == 0
+    _, trained = load_model(out)
+    assert trained.spec == ModelSpec("ggcnn2") and trained.spec.parameters() == 66_676
+    assert trained.view.input_size == 300 and trained.width_target == "scale150"
+    assert trained.provenance.weights_origin == "released"
+    assert trained.provenance.weights_source.startswith(
+        "SteveHao74/ggcnn_shahao@37da810:ggcnn2_weights_cornell/epoch_50_cornell sha256:")
+    assert '"tensors": 24' in capsys.readouterr().out
+
+
+def _rename(state: dict, old: str, new: str) -> None:
+    state[new] = state.pop(old)
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda s: _rename(s, "features.12.weight", "features.13.weight"), "tensor 'features.13.weight' has no counterpart"),
+    (lambda s: s.update({"features.10.weight": torch.zeros(32, 16, 3, 3)}),
+     r"tensor 'features.10.weight' has shape \(32, 16, 3, 3\), GG-CNN2 at width 1 needs \(32, 16, 5, 5\)"),
+    (lambda s: s.update({"width_output.weight": torch.zeros(1, 16, 2, 2)}), "tensor 'width_output.weight' has shape"),
+    (lambda s: s.pop("features.18.bias"), "lacks tensor 'features.18.bias'"),
+    (lambda s: _rename(s, "features.0.weight", "conv1.weight"), "no 4-D tensor 'features.0.weight'"),
+])
+def test_ggcnn2_renamed_or_reshaped_tensor_is_one_line_naming_it(tmp_path, capsys, change, message):
+    state = dougsm_ggcnn2_state((16, 16, 32, 16))
+    change(state)
+    path = save(state, tmp_path / "bad2.pt", legacy=False)
+    assert main(["import-weights", "--from", "ggcnn2", path, "--out", str(tmp_path / "o.pt")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "bad2.pt" in err
+    assert re.search(message, err), err
+    assert not (tmp_path / "o.pt").exists()
+
+
+def test_ggcnn_weights_are_not_ggcnn2(tmp_path):
+    path = save(public_state("ggcnn", 1.0), tmp_path / "ggcnn.pt", legacy=False)
+    with pytest.raises(GraspReproError, match=r"ggcnn\.pt: no 4-D tensor 'features\.0\.weight': not a ggcnn2 release"):
+        load_release("ggcnn2", path)
