@@ -11,7 +11,8 @@ is called.
 :func:`import_release` maps the names one to one onto a grasprepro architecture (``--from
 grconvnet``: our ``grcnn``; ``--from ggcnn``: our ``ggcnn``; ``--from ggcnn2``: our ``ggcnn2``;
 each at the width multiplier its first convolution's channels give), loads them strictly, and
-writes a checkpoint whose provenance says ``weights_origin="released"`` with the file, its sha256 and where it came from.
+writes a checkpoint whose provenance says ``weights_origin="released"`` with the file, its sha256
+and where it came from.
 """
 
 from __future__ import annotations
