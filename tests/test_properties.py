@@ -66,3 +66,13 @@ def test_jacquard_parser_returns_grasps_or_its_own_error(text):
     except GraspReproError:
         return
     assert all(math.isfinite(g.x) and g.length >= 0 for g in grasps) and dropped >= 0
+
+
+def test_iou_of_rectangles_sharing_nearly_collinear_edges_is_symmetric():
+    """The case hypothesis found: the floating overlay gave 0.0 one way round and 0.80 the other."""
+    a = GraspRectangle(0.0, 76.40868073819264, 2.0933710089775506, 69.4140625, 90.5)
+    b = GraspRectangle(0.0, 76.40868073819264, 2.0933710089775506, 86.5625, 90.5)
+    # b contains a along its jaw axis and shares its jaw-size extent: IoU = area(a) / area(b)
+    expected = (69.4140625 * 90.5) / (86.5625 * 90.5)
+    assert math.isclose(rectangle_iou(a, b), expected, rel_tol=1e-6)
+    assert math.isclose(rectangle_iou(b, a), expected, rel_tol=1e-6)

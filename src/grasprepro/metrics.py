@@ -14,11 +14,16 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 from scipy.stats import binomtest, chi2
+import shapely
 from shapely.geometry import Polygon
 
 from grasprepro.grasp import GraspRectangle, angle_difference, as_corners, corner_angle
 
 RectLike = "np.ndarray | GraspRectangle"
+
+
+#: Precision grid (pixels) of the polygon overlay in :func:`rectangle_iou`.
+OVERLAY_GRID = 1e-9
 
 
 def rectangle_iou(a: RectLike, b: RectLike) -> float:
@@ -28,10 +33,12 @@ def rectangle_iou(a: RectLike, b: RectLike) -> float:
         pa = pa.buffer(0)
     if not pb.is_valid:
         pb = pb.buffer(0)
-    union = pa.union(pb).area
+    # GEOS's snap-rounding overlay (a fixed precision grid) is robust where the floating overlay is not: two
+    # rectangles sharing nearly collinear edges got an empty intersection one way round and 80% the other
+    union = shapely.union(pa, pb, grid_size=OVERLAY_GRID).area
     if union <= 0.0:
         return 0.0
-    return float(min(1.0, max(0.0, pa.intersection(pb).area / union)))
+    return float(min(1.0, max(0.0, shapely.intersection(pa, pb, grid_size=OVERLAY_GRID).area / union)))
 
 
 def rectangle_iou_raster(a: RectLike, b: RectLike) -> float:
