@@ -13,6 +13,9 @@ channel order depth, R, G, B (``channels="depth"`` gives depth only, for GG-CNN)
 (GR-ConvNet's and GG-CNN's ``get_depth`` / ``get_rgb`` / ``get_gtbb``). The crop has an integer
 top-left corner (the whole image when the crop covers it, as their Jacquard loader; else centred on
 the int-cast mean of the rounded ground-truth corners, kept inside the image, as their Cornell loader);
+the ground-truth corners are the annotation file's own points rounded to whole pixels where the format
+stores corners (their Cornell ``load_from_cornell_file``; never refitted to a rectangle), else the
+rectangles' corners (their Jacquard loader builds them from x;y;theta;w;h, as we do);
 depth is normalised on the crop, then both images are resized with ``skimage.transform.resize``
 (bilinear, anti-aliased when shrinking; RGB cast back to uint8 by truncation, as they do); the
 ground-truth corners are offset, scaled by input/crop and cast to int (truncation, after the
@@ -209,6 +212,15 @@ def random_augmentation(rng: np.random.Generator) -> tuple[int, float]:
 # ---------------------------------------------------------------------------- the public loaders' geometry
 
 
+def public_corners(sample: GraspSample) -> np.ndarray:
+    """The ground-truth corners ``(N, 4, 2)`` as the public loaders read them: the file's own points rounded to
+    whole pixels (Python's ``round``, half to even, as their ``_gr_text_to_no``) when the sample keeps them
+    (``raw_corners``), else the rectangles' corners (formats storing centre, angle and size)."""
+    if sample.raw_corners is not None:
+        return np.round(np.asarray(sample.raw_corners, dtype=np.float64))
+    return np.stack([g.corners() for g in sample.grasps])
+
+
 def public_crop(sample: GraspSample, crop_size: int) -> tuple[int, int, int]:
     """The public loaders' crop: (left, top, side) in native pixels, integers.
 
@@ -220,7 +232,7 @@ def public_crop(sample: GraspSample, crop_size: int) -> tuple[int, int, int]:
     side = int(min(crop_size, height, width))
     if side == min(height, width):
         return (width - side) // 2, (height - side) // 2, side
-    corners = np.round(np.concatenate([g.corners() for g in sample.grasps]))
+    corners = np.round(public_corners(sample)).reshape(-1, 2)
     cx, cy = (int(v) for v in corners.mean(axis=0))
     return max(0, min(cx - side // 2, width - side)), max(0, min(cy - side // 2, height - side)), side
 
@@ -236,9 +248,9 @@ def skimage_resize(image: np.ndarray, size: int) -> np.ndarray:
 
 
 def public_truths(sample: GraspSample, left: int, top: int, factor: float, input_size: int) -> np.ndarray:
-    """Ground-truth corners (N, 4, 2) as the public ``get_gtbb``: offset, scaled, then cast to int about
-    c = input // 2 (``((p - c) + c).astype(int)``, truncation toward zero)."""
-    corners = np.stack([g.corners() for g in sample.grasps]) - np.array([left, top], dtype=np.float64)
+    """Ground-truth corners (N, 4, 2) as the public ``get_gtbb``: :func:`public_corners` offset, scaled, then
+    cast to int about c = input // 2 (``((p - c) + c).astype(int)``, truncation toward zero)."""
+    corners = public_corners(sample) - np.array([left, top], dtype=np.float64)
     if factor != 1.0:
         corners = corners * factor
     c = float(input_size // 2)

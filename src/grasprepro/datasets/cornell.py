@@ -27,7 +27,6 @@ from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path
 from grasprepro.datasets import images, rectfiles
 from grasprepro.datasets.sample import GraspSample
-from grasprepro.grasp import GraspRectangle
 
 WIDTH, HEIGHT = 640, 480
 PCD_FIELDS = ["x", "y", "z", "rgb", "index"]
@@ -219,11 +218,6 @@ def convert_pcd_file(pcd_path: str | Path, tiff_path: str | Path) -> None:
     images.write_depth_tiff(tiff_path, pcd_to_depth(read_pcd(pcd_path), source=str(pcd_path)))
 
 
-def _rects(path: Path) -> tuple[list[GraspRectangle], int]:
-    corners, dropped = rectfiles.read_rectangle_file(path)
-    return [GraspRectangle.from_corners(c) for c in corners], dropped
-
-
 def _object_id(root: str | Path, image_id: str, object_ids: dict[str, str] | None) -> str:
     """The image's object id; the image id itself only when the dataset has no object ids (None)."""
     if object_ids is None:
@@ -243,12 +237,12 @@ def load_sample(root: str | Path, image_id: str, object_ids: dict[str, str] | No
     depth = images.read_depth_tiff(path_of(root, image_id, "d.tiff"))
     if depth.shape != rgb.shape[:2]:
         raise GraspReproError(f"{path_of(root, image_id, 'd.tiff')}: depth {depth.shape} does not match RGB {rgb.shape[:2]}")
-    grasps, dropped = _rects(path_of(root, image_id, "cpos.txt"))
-    negatives = _rects(path_of(root, image_id, "cneg.txt"))[0]
-    if not grasps:
+    positives = rectfiles.read_corner_grasps(path_of(root, image_id, "cpos.txt"))
+    negatives = rectfiles.read_corner_grasps(path_of(root, image_id, "cneg.txt")).grasps
+    if not positives.grasps:
         raise GraspReproError(f"{path_of(root, image_id, 'cpos.txt')}: no valid positive rectangle")
     obj = _object_id(root, image_id, object_ids)
-    return GraspSample(image_id, obj, rgb, depth, grasps, negatives, dropped)
+    return GraspSample(image_id, obj, rgb, depth, positives.grasps, negatives, positives.dropped, positives.corners)
 
 
 def write_sample(root: str | Path, image_id: str, rgb: np.ndarray, points: np.ndarray, positives: list[np.ndarray], negatives: list[np.ndarray]) -> None:

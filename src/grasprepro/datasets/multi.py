@@ -24,7 +24,6 @@ import numpy as np
 from grasprepro import GraspReproError
 from grasprepro.datasets import images, rectfiles
 from grasprepro.datasets.sample import GraspSample
-from grasprepro.grasp import GraspRectangle
 
 ANNOTATION_FOLDERS = ("annotation", "annotations")
 _RGB = re.compile(r"^rgb_(\d{4})\.jpg$")
@@ -112,10 +111,9 @@ def paths_of(root: str | Path, image_id: str) -> MultiFiles:
     return found[image_id]
 
 
-def read_rectangles(path: Path) -> tuple[list[GraspRectangle], int]:
-    """The valid rectangles of one annotation file and the number dropped for NaN corners."""
-    corners, dropped = rectfiles.read_rectangle_file(path)
-    return [GraspRectangle.from_corners(c) for c in corners], dropped
+def read_rectangles(path: Path) -> rectfiles.CornerGrasps:
+    """The valid rectangles of one annotation file, their raw corners and the number dropped for NaN corners."""
+    return rectfiles.read_corner_grasps(path)
 
 
 def load_sample(root: str | Path, image_id: str, files: MultiFiles | None = None) -> GraspSample:
@@ -131,11 +129,11 @@ def load_sample(root: str | Path, image_id: str, files: MultiFiles | None = None
         raise GraspReproError(f"{depth_path}: expected 16-bit depth in millimetres, got {raw.dtype}")
     if raw.shape != rgb.shape[:2]:
         raise GraspReproError(f"{depth_path}: depth {raw.shape} does not match RGB {rgb.shape[:2]}")
-    grasps, dropped = read_rectangles(ann_path)
-    if not grasps:
+    rects = read_rectangles(ann_path)
+    if not rects.grasps:
         raise GraspReproError(f"{ann_path}: no valid rectangle")
     depth = images.inpaint_depth(raw.astype(np.float32) / 1000.0)
-    return GraspSample(image_id, image_id, rgb, depth, grasps, [], dropped)
+    return GraspSample(image_id, image_id, rgb, depth, rects.grasps, [], rects.dropped, rects.corners)
 
 
 def write_sample(root: str | Path, image_id: str, rgb: np.ndarray, depth_m: np.ndarray, rects: list[np.ndarray]) -> None:

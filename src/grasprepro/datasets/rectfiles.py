@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from grasprepro import GraspReproError
 from grasprepro.atomic import write_text_atomic
+from grasprepro.grasp import GraspRectangle
 
 
 def parse_rectangle_text(text: str, source: str = "<text>") -> tuple[list[np.ndarray], int]:
@@ -61,6 +63,22 @@ def read_annotation_text(path: str | Path) -> str:
 def read_rectangle_file(path: str | Path) -> tuple[list[np.ndarray], int]:
     """Read a rectangle file; an unreadable file is an error naming it."""
     return parse_rectangle_text(read_annotation_text(path), str(path))
+
+
+class CornerGrasps(NamedTuple):
+    """The rectangles of one file: refitted grasps, the file's own corners ``(N, 4, 2)`` (x, y) in the same
+    order, and the number dropped for a NaN corner."""
+
+    grasps: list[GraspRectangle]
+    corners: np.ndarray
+    dropped: int
+
+
+def read_corner_grasps(path: str | Path) -> CornerGrasps:
+    """A rectangle file as grasps (each refitted from its 4 corners) and the raw corners they came from."""
+    rects, dropped = read_rectangle_file(path)
+    corners = np.array(rects, dtype=np.float64).reshape(len(rects), 4, 2)
+    return CornerGrasps([GraspRectangle.from_corners(c) for c in rects], corners, dropped)
 
 
 def format_rectangles(rects: list[np.ndarray]) -> str:
