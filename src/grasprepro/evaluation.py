@@ -15,7 +15,8 @@ become inputs, what the ground truth is and which IoU decides an image's verdict
   bilinear affine warp, float ground-truth corners) judged with the exact polygon IoU;
 - ``public``: the public loaders (:func:`~grasprepro.transforms.prepare_public_example`: an integer
   crop, scikit-image's anti-aliased resize, depth normalised before resizing, ground-truth corners
-  cast to int as their ``get_gtbb`` does) judged with their rasterised IoU;
+  cast to int as their ``get_gtbb`` does, Cornell-format ones the file's own points rounded, never
+  refitted) judged with their rasterised IoU;
 - ``foreground``: ``exact``'s geometry and IoU, but a crop that knows nothing of the labels
   (:func:`~grasprepro.transforms.prepare_foreground_example`: centred on the centroid of the depth
   foreground, or the image centre when none). ``exact`` and ``public`` centre the crop on the ground
