@@ -40,9 +40,12 @@ from grasprepro.audit import (
 )
 from grasprepro.claims import CLAIM_FORMATS, Claim
 from grasprepro.comparability import (
+    REHEARSAL,
+    REHEARSAL_WORDS,
     Mismatch,
     accuracy_measured,
     mismatches,
+    rehearsal_label,
     rests_on,
     simulation_measured,
     timing_mismatches,
@@ -315,6 +318,26 @@ def audit_data_backed(claims: Sequence[Claim], results: LoadedResults) -> list[A
         if "paired" in claim.checks:
             rows += audit_paired_results(claim, results, by_id)
     return rows
+
+
+def is_not_run(row: AuditRow) -> bool:
+    """A placeholder row: the preset ran nothing this check could use."""
+    return row.verdict == NOT_CHECKABLE and row.why.startswith(NOT_RUN)
+
+
+def as_rehearsal(rows: Iterable[AuditRow]) -> list[AuditRow]:
+    """Data-backed rows of a rehearsal: every row that measured something is not comparable, its reason saying
+    rehearsal first (then any other difference), its data 'rehearsal (...)'; 'not run' rows keep their verdict."""
+    out = []
+    for row in rows:
+        data = rehearsal_label(row.data) or REHEARSAL
+        if is_not_run(row):
+            out.append(replace(row, data=data))
+            continue
+        why = REHEARSAL_WORDS + (f"; {row.why}" if row.verdict == NOT_COMPARABLE and row.why else "")
+        found = (REHEARSAL, *(m for m in row.mismatches if m != REHEARSAL))
+        out.append(replace(row, verdict=NOT_COMPARABLE, why=why, data=data, mismatches=found, synthetic=True))
+    return out
 
 
 def rows_of(rows: Iterable[AuditRow], prefix: str) -> list[AuditRow]:

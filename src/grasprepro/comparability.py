@@ -27,7 +27,13 @@ CONDITION_WORDS = {
     "input_size": "input size", "dataset": "dataset", "dataset_images": "dataset size", "data_source": "data source", "split_mode": "split mode",
     "protocol": "protocol", "weights": "weights", "device_class": "device class", "device_model": "device model",
     "runs": "runs", "simulator": "simulator", "gflop": "FLOPs", "timing_valid": "invalid timing",
+    "rehearsal": "rehearsal",
 }
+#: The condition a rehearsal (``grasprepro rehearsal``) fails whatever it measured, and its words.
+REHEARSAL = "rehearsal"
+REHEARSAL_WORDS = ("rehearsal: the preset's DAG run on synthetic stand-ins of its datasets at minimal budgets "
+                   "(grasprepro rehearsal); it shows the protocol runs end to end, it is never a reproduction of the "
+                   "paper's number")
 #: Extra comparisons that are not conditions of claims.yaml: timing's FLOPs and its own validity flag.
 GFLOP, TIMING_VALID = "gflop", "timing_valid"
 #: Relative difference of FLOPs that counts as another network: the same counter on the same network at the same
@@ -88,6 +94,11 @@ def _words(condition: Condition, measured: Any, detail: str) -> str:
     shown = _shown(measured) + (f" ({detail})" if detail else "")
     return f"{name}: {shown}, the claim: {wanted} ({condition.basis}: {condition.reason})" \
         if condition.name in ("device_class", "runs") else f"{name}: {shown}, the claim: {wanted}"
+
+
+def rehearsal_label(data: str) -> str:
+    """A row's data label in a rehearsal: 'rehearsal (synthetic)' (blank stays blank: a row no data fed)."""
+    return f"{REHEARSAL} ({data})" if data else ""
 
 
 def mismatches(claim: Claim, check: str, measured: Mapping[str, Any]) -> list[Mismatch]:

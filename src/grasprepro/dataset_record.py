@@ -28,7 +28,7 @@ from grasprepro.provenance import SOURCES, DatasetRef, file_sha256
 FORMATS = ("cornell", "jacquard", "multi")
 DEPTH_KINDS = ("perfect", "stereo")
 BLOCK_KEYS = ("format", "source", "manifest_name", "crop_size", "jacquard_depth", "expected_images", "min_images",
-              "expected_rectangles", "subset", "metres_per_pixel", "synthetic")
+              "expected_rectangles", "subset", "metres_per_pixel", "synthetic", "folder")
 SYNTHETIC_DESCRIPTION = "synthetic.yaml"
 
 
@@ -98,6 +98,8 @@ def check_block(name: str, block: Mapping[str, Any]) -> None:
     else:
         if "synthetic" in block:
             raise GraspReproError(f"{where}.synthetic: only for source: synthetic")
+        if "folder" in block:
+            raise GraspReproError(f"{where}.folder: only for source: synthetic (a real set lives in its manifest entry's folder)")
         if ("expected_images" in block) == ("min_images" in block):
             raise GraspReproError(f"{where}: state the images expected: expected_images (exact) or min_images (lower bound)")
 

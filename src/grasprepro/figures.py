@@ -53,6 +53,9 @@ TIMING_STYLE = {
 }
 
 
+REHEARSAL_BANNER = "REHEARSAL (synthetic stand-ins, minimal budgets): it shows the protocol runs, not the paper's numbers"
+
+
 def _title(text: str, synthetic: bool) -> str:
     return f"SYNTHETIC DATA — {text}" if synthetic else text
 
@@ -279,9 +282,16 @@ def paper_figures(results: LoadedResults, claims: Sequence[Claim]) -> dict[str, 
     return figures
 
 
-def write_figures(results: LoadedResults, claims: Sequence[Claim], out_dir: str | Path) -> list[Path]:
-    """Write every figure as PNG and PDF into `out_dir`; return the paths."""
+def mark_rehearsal(fig: Figure) -> None:
+    """A banner above the figure: it comes from a rehearsal (grasprepro rehearsal)."""
+    fig.text(0.5, 1.0, REHEARSAL_BANNER, ha="center", va="bottom", color="crimson", fontsize=10, weight="bold")
+
+
+def write_figures(results: LoadedResults, claims: Sequence[Claim], out_dir: str | Path, rehearsal: bool = False) -> list[Path]:
+    """Write every figure as PNG and PDF into `out_dir` (with the rehearsal banner when `rehearsal`); return the paths."""
     paths: list[Path] = []
     for name, fig in paper_figures(results, claims).items():
+        if rehearsal:
+            mark_rehearsal(fig)
         paths += save_figure(fig, out_dir, name)
     return paths

@@ -17,7 +17,7 @@ device each timing ran on). Groups a preset did not run appear as rows whose ``s
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
@@ -38,6 +38,7 @@ from grasprepro.audit import (
 )
 from grasprepro.audit_results import CLAIM_FORMATS, NOT_RUN, claim_matches, rows_of, spec_of
 from grasprepro.claims import Claim
+from grasprepro.comparability import rehearsal_label
 from grasprepro.models.spec import FAMILY_LABELS
 from grasprepro.results import BASELINE_ARCHITECTURE, GROUP_KEYS, PROTOCOLS, SEED_SUMMARY_FIELDS, LoadedResults
 from grasprepro.seeds import DETECT_ALPHA, DETECT_POWER, SPREAD_FLAG, SPREAD_RULE
@@ -49,6 +50,10 @@ REAL = "real"
 NO_DATA = "none"  # a row that no dataset fed: the geometric heuristic's simulation trials
 TABLE_NAMES = ("table2", "table3", "table3_multi", "table4", "table5", "table5_paired", "selection_bias", "paired_tests",
                "protocol_sensitivity", "seeds")
+REHEARSAL_NOTE = (
+    "REHEARSAL: these rows come from a rehearsal of a preset (grasprepro rehearsal): its DAG on synthetic stand-ins "
+    "of the datasets at minimal budgets. They show the protocol runs end to end; the audit gives them no verdict."
+)
 SYNTHETIC_NOTE = (
     "SYNTHETIC DATA: rows marked 'synthetic' (their provenance names a synthetic dataset) show that the pipeline "
     "runs; they are not a reproduction of any number in the paper."
@@ -148,10 +153,18 @@ class PaperTable:
     frame: pd.DataFrame
     columns: tuple[Column, ...]
     notes: tuple[str, ...] = ()
+    rehearsal: bool = False  # from a rehearsal (grasprepro rehearsal): every mark says so
 
     @property
     def synthetic_rows(self) -> pd.Series:
-        return self.frame["data"] == SYNTHETIC if "data" in self.frame else pd.Series(False, index=self.frame.index)
+        if "data" not in self.frame:
+            return pd.Series(False, index=self.frame.index)
+        return self.frame["data"].isin([SYNTHETIC, rehearsal_label(SYNTHETIC)])
+
+    @property
+    def marker(self) -> str:
+        """What a reproduced cell or header carries: "(synthetic)", or "(rehearsal, synthetic)"."""
+        return "(rehearsal, synthetic)" if self.rehearsal else "(synthetic)"
 
     def display(self) -> pd.DataFrame:
         """The LaTeX's text cells. Reproduced columns say "(synthetic)" in the header when every run
@@ -162,24 +175,26 @@ class PaperTable:
         records = self.frame.to_dict("records")
         data = {}
         for column in self.columns:
-            header = column.header + (" (synthetic)" if column.reproduced and all_synthetic else "")
+            header = column.header + (f" {self.marker}" if column.reproduced and all_synthetic else "")
             cells = []
             for record, syn in zip(records, synthetic):
                 text = column.render(record)
                 if column.reproduced and syn and not all_synthetic and text:
-                    text += " (synthetic)"
+                    text += f" {self.marker}"
                 cells.append(text)
             data[header] = cells
         return pd.DataFrame(data)
 
     def all_notes(self) -> list[str]:
-        return list(self.notes) + ([SYNTHETIC_NOTE] if self.synthetic_rows.any() else [])
+        return (([REHEARSAL_NOTE] if self.rehearsal else []) + list(self.notes)
+                + ([SYNTHETIC_NOTE] if self.synthetic_rows.any() else []))
 
     def latex(self) -> str:
         """A booktabs table (pandas Styler), caption and notes escaped."""
         shown = self.display()
         styler = shown.style.hide(axis="index").format(escape="latex").format_index(escape="latex", axis=1)
-        caption = ("SYNTHETIC DATA. " if self.synthetic_rows.any() else "") + self.caption
+        caption = ("REHEARSAL. " if self.rehearsal else "") + ("SYNTHETIC DATA. " if self.synthetic_rows.any() else "") \
+            + self.caption
         text = styler.to_latex(
             hrules=True, caption=latex_escape(caption), label=f"tab:{self.name}", environment="table",
             position_float="centering", column_format="l" * len(shown.columns),
@@ -815,11 +830,20 @@ def paper_tables(results: LoadedResults, claims: Sequence[Claim], audit: Sequenc
     return tables
 
 
-def write_tables(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[AuditRow], out_dir: str | Path) -> list[Path]:
-    """Write every table as CSV and LaTeX into `out_dir`; return the paths."""
+def as_rehearsal(table: PaperTable) -> PaperTable:
+    """The table of a rehearsal: every row's data label 'rehearsal (...)', and the marks that say so."""
+    frame = table.frame.copy()
+    if "data" in frame:
+        frame["data"] = [rehearsal_label(d) if isinstance(d, str) else d for d in frame["data"]]
+    return replace(table, frame=frame, rehearsal=True)
+
+
+def write_tables(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[AuditRow], out_dir: str | Path,
+                 rehearsal: bool = False) -> list[Path]:
+    """Write every table as CSV and LaTeX into `out_dir` (marked as a rehearsal's when `rehearsal`); return the paths."""
     paths: list[Path] = []
     for table in paper_tables(results, claims, audit):
-        paths += write_table(table, out_dir)
+        paths += write_table(as_rehearsal(table) if rehearsal else table, out_dir)
     return paths
 
 

@@ -38,9 +38,9 @@ def is_synthetic(ds):
 
 
 def dataset_folder(ds):
-    """The folder name under resources/datasets/: the dataset's own name (synthetic) or its manifest entry's."""
+    """The folder name under resources/datasets/: a synthetic set's `folder` (default: its own name), or its manifest entry's."""
     if is_synthetic(ds):
-        return ds
+        return C.get("datasets", ds, "folder", default=ds)
     name = C.get("datasets", ds, "manifest_name")
     if name not in MANIFEST["datasets"]:
         raise ValueError(f"config: datasets.{ds}.manifest_name: {name!r} is not in config/datasets.yaml")

@@ -65,6 +65,7 @@ rule paper_tables:
         audit_md=report(f"{RESULTS}/audit.md", caption="../report/audit.rst", category="Audit"),
     params:
         out=RESULTS,
+        rehearsal="--rehearsal" if C.get("rehearsal", default=False) else "",
     log:
         f"{LOGS}/paper_tables.log",
     benchmark:
@@ -79,4 +80,4 @@ rule paper_tables:
         "grasprepro tables --claims {input.claims} --accuracy {input.accuracy} --per-image {input.per_image}"
         " --metrics {input.metrics} --timing {input.timing} --simulation {input.simulation}"
         " --simulation-paired {input.simulation_paired}"
-        " --out {params.out} > {log} 2>&1"
+        " {params.rehearsal} --out {params.out} > {log} 2>&1"

@@ -16,6 +16,7 @@ properties:
   preset:
     type: string
     pattern: "^[A-Za-z0-9_-]+$"
+  rehearsal: {type: boolean}  # a rehearsal of another preset (grasprepro rehearsal): tables and audit say so, no verdict
   datasets:
     type: object
     minProperties: 1
@@ -34,6 +35,7 @@ properties:
         expected_rectangles: {type: integer, minimum: 1}
         subset: {type: boolean}
         metres_per_pixel: {type: [number, "null"], exclusiveMinimum: 0}
+        folder: {type: string, pattern: "^[A-Za-z0-9_-]+$"}  # synthetic only: under resources/datasets/ (default: the name)
         synthetic:
           type: object
           additionalProperties: false

@@ -27,6 +27,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--param-rounding", choices=("nearest", "truncate"), default="nearest",
                    help="how a printed count such as 2.8M is read (default: nearest)")
     p.add_argument("--n-max", type=int, default=5000, help="largest n the Wilson back-solve tries")
+    p.add_argument("--rehearsal", action="store_true",
+                   help="the results come from a rehearsal (grasprepro rehearsal): rows say so, no verdict")
     p.set_defaults(func=run)
 
 
@@ -51,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     """Load every input, run the audit, write the tables (their notes from the audit), figures and audit."""
     from grasprepro import GraspReproError
     from grasprepro.audit import audit_data_free, merge_audit_rows, param_counter_from_models, verdict_counts, write_audit
-    from grasprepro.audit_results import audit_data_backed
+    from grasprepro.audit_results import as_rehearsal, audit_data_backed
     from grasprepro.claims import load_claims
     from grasprepro.figures import write_figures
     from grasprepro.results import load_results
@@ -62,9 +64,10 @@ def run(args: argparse.Namespace) -> int:
     claims = load_claims(args.claims)
     results = load_results(_inputs(args))
     free = audit_data_free(claims, param_counter_from_models(), param_rounding=args.param_rounding, n_max=args.n_max)
-    rows = merge_audit_rows(claims, free, audit_data_backed(claims, results))
-    tables = write_tables(results, claims, rows, args.out / "paper_tables")
-    figures = write_figures(results, claims, args.out / "figures")
+    backed = audit_data_backed(claims, results)
+    rows = merge_audit_rows(claims, free, as_rehearsal(backed) if args.rehearsal else backed)
+    tables = write_tables(results, claims, rows, args.out / "paper_tables", rehearsal=args.rehearsal)
+    figures = write_figures(results, claims, args.out / "figures", rehearsal=args.rehearsal)
     csv_path, md_path = write_audit(rows, args.out)
     counts = ", ".join(f"{n} {v}" for v, n in verdict_counts(rows).items())
     print(f"tables: {len(tables)} files, figures: {len(figures)} files, audit: {len(rows)} rows ({counts}) "

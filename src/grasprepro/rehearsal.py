@@ -1,0 +1,258 @@
+"""A rehearsal of a preset: the same DAG on small synthetic stand-ins, at minimal budgets, at the real width.
+
+:func:`rehearsal_config` turns a preset (``config/paper.yaml``, ``config/paper-core.yaml``) into one
+whose Snakemake DAG has the same rules with the same wildcards: the same experiments, models, splits
+(``ordered`` and k-fold image/object), folds, seeds, transfer pairs, Jacquard depth kinds, timing
+cases and simulation policies, and the same number of simulation chunks. What changes:
+
+* every real dataset becomes a synthetic stand-in of the same name and format (Cornell: PCD files,
+  ``z.txt``, ids from pcd0100; Jacquard: object folders with both depth kinds; multi-object
+  Cornell), generated into its own folder (``rehearsal-<name>``) so that a rehearsal never writes
+  into the folder the real data lives in; each holds enough images, and objects, for every split
+  and fold the preset asks of it (:func:`images_needed`);
+* checks only the real data can pass (``manifest_name``, ``expected_images``, ``min_images``,
+  ``expected_rectangles``, ``subset``, ``metres_per_pixel``) are dropped: the stand-in is checked
+  against its own generator's count instead (:mod:`grasprepro.dataset_record`);
+* budgets are minimal (1 epoch of 1 batch, 2 timing repeats on the CPU, 1 trial per simulation
+  chunk, 1 thread and no GPU) while width_mult, input_size, batch_size and every model's own
+  settings stay, so that memory and shapes are those of the real run;
+* the preset is named ``<original>-rehearsal`` and says ``rehearsal: true``, which the tables and
+  the audit read: every row says "rehearsal (synthetic)" and no claim gets a verdict.
+
+The header of the written file lists each change.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from grasprepro import GraspReproError
+from grasprepro.atomic import write_text_atomic
+from grasprepro.splits import SplitSettings
+from grasprepro.yamlfile import read_yaml
+
+SUFFIX = "-rehearsal"
+#: Folder prefix under resources/datasets/ of a stand-in (never the real dataset's folder).
+FOLDER_PREFIX = "rehearsal-"
+#: Dataset keys that check the real data; a synthetic stand-in cannot satisfy them (dataset_record refuses them).
+REAL_ONLY_KEYS = ("manifest_name", "expected_images", "min_images", "expected_rectangles", "subset", "metres_per_pixel")
+#: Images (or objects, object-wise) every validation fold and every train part gets at least.
+MIN_PER_PART = 2
+#: Views of one synthetic object (Cornell and Jacquard hold several images of each object).
+VIEWS_PER_OBJECT = 2
+#: Images of a stand-in that only ever evaluates (a transfer target) or is only timed.
+MIN_IMAGES = 4
+#: Base of the stand-ins' generator seeds (one per dataset, in the preset's order).
+SEED_BASE = 2000
+#: The minimal budgets (training recipe and resources, timing, simulation).
+TRAINING_BUDGET = {"epochs": 1, "batches_per_epoch": 1}
+RESOURCES = {"threads": 1, "gpu": 0, "runtime": 60}
+TIMING_REPEATS = 2
+TIMING_DEVICE = "cpu"
+TRIALS_PER_CHUNK = 1
+
+
+@dataclass
+class Rehearsal:
+    """The rehearsal preset and the changes it makes, one line each (written as the file's header)."""
+
+    config: dict
+    source: str
+    changes: list[str] = field(default_factory=list)
+
+    def text(self) -> str:
+        """The preset as YAML, its header first."""
+        return header(self.source, self.config["preset"], self.changes) + yaml.safe_dump(
+            self.config, sort_keys=False, default_flow_style=None, width=120)
+
+
+# --------------------------------------------------------------------------- sizes of the stand-ins
+
+
+def _where(source: str, *keys: Any) -> str:
+    return f"{source}: {'.'.join(map(str, keys))}"
+
+
+def ordered_images(train_fraction: float, minimum: int = MIN_PER_PART) -> int:
+    """The fewest images an ``ordered`` split cuts at `train_fraction` into ≥ `minimum` train and ≥ `minimum` val."""
+    n = 2 * minimum
+    while True:
+        n_train = int(math.floor(train_fraction * n))
+        if n_train >= minimum and n - n_train >= minimum:
+            return n
+        n += 1
+
+
+def kfold_units(k: int, test_fraction: float, minimum: int = MIN_PER_PART) -> int:
+    """The fewest units (images or objects) for k folds of ≥ `minimum` each, plus a test part of ≥ 1 when asked."""
+    n = k * minimum
+    while True:
+        n_test = int(round(test_fraction * n))
+        if n - n_test >= k * minimum and (test_fraction == 0 or n_test >= 1):
+            return n
+        n += 1
+
+
+def split_needs(name: str, block: Mapping[str, Any], source: str) -> tuple[int, int]:
+    """(images, objects) split `name` needs of a dataset (objects: 0 unless object-wise)."""
+    try:
+        settings = SplitSettings.from_config(name, block)
+    except GraspReproError as error:
+        raise GraspReproError(f"{source}: {error}") from None
+    if settings.mode == "ordered":
+        return ordered_images(settings.train_fraction), 0
+    units = kfold_units(settings.k, settings.test_fraction)
+    return (units * VIEWS_PER_OBJECT, units) if settings.mode == "object" else (units, 0)
+
+
+def splits_of(config: Mapping[str, Any], dataset: str) -> list[str]:
+    """The splits any experiment or transfer trains `dataset` with."""
+    names = [s for e in config.get("experiments", []) if e["dataset"] == dataset for s in e["splits"]]
+    names += [t["split"] for t in config.get("transfer", []) or [] if t["train_dataset"] == dataset]
+    return sorted(set(names))
+
+
+def images_needed(config: Mapping[str, Any], dataset: str, source: str) -> int:
+    """Images the stand-in of `dataset` needs for every split and fold the preset asks of it (≥ MIN_IMAGES)."""
+    needed = MIN_IMAGES
+    for split in splits_of(config, dataset):
+        if split not in config["splits"]:
+            raise GraspReproError(f"{_where(source, 'splits')}: no split {split!r} (used with dataset {dataset!r})")
+        images, _ = split_needs(split, config["splits"][split], source)
+        needed = max(needed, images)
+    return needed
+
+
+# --------------------------------------------------------------------------- the parts of the preset
+
+
+def stand_in(config: Mapping[str, Any], name: str, index: int, source: str) -> tuple[dict, str]:
+    """The synthetic stand-in of dataset `name` (same format, crop and depth kind) and the line saying so."""
+    block = config["datasets"][name]
+    for key in ("format", "crop_size"):
+        if key not in block:
+            raise GraspReproError(f"{_where(source, 'datasets', name, key)} missing")
+    fmt = block["format"]
+    n = images_needed(config, name, source)
+    synthetic: dict[str, Any] = {"n_images": n, "seed": SEED_BASE + index}
+    if fmt in ("cornell", "jacquard"):
+        synthetic["views_per_object"] = VIEWS_PER_OBJECT
+    if fmt == "jacquard":
+        synthetic["size"] = int(block["crop_size"])  # the real images are as large as the crop (1024 px)
+    out = {"format": fmt, "source": "synthetic", "folder": FOLDER_PREFIX + name, "crop_size": block["crop_size"]}
+    if "jacquard_depth" in block:
+        out["jacquard_depth"] = block["jacquard_depth"]
+    out["synthetic"] = synthetic
+    dropped = [k for k in REAL_ONLY_KEYS if k in block]
+    was = f"source {block.get('source', '?')}" + (f", {', '.join(f'{k} {block[k]}' for k in dropped)} dropped" if dropped else "")
+    line = (f"datasets.{name}: synthetic {fmt}-format stand-in of {n} images in resources/datasets/{out['folder']}"
+            f" (was {was})")
+    return out, line
+
+
+def minimal_training(training: Mapping[str, Any], source: str) -> tuple[dict, list[str]]:
+    """The training block at minimal budgets and resources; width, input size and batch size kept."""
+    for key in (*TRAINING_BUDGET, "resources"):
+        if key not in training:
+            raise GraspReproError(f"{_where(source, 'training', key)} missing")
+    out = copy.deepcopy(dict(training))
+    lines = []
+    for key, value in TRAINING_BUDGET.items():
+        lines.append(f"training.{key}: {value} (was {out[key]})")
+        out[key] = value
+    resources = dict(out["resources"])
+    for key, value in RESOURCES.items():
+        lines.append(f"training.resources.{key}: {value} (was {resources.get(key)})")
+        resources[key] = value
+    out["resources"] = resources
+    return out, lines
+
+
+def minimal_timing(timing: Mapping[str, Any], source: str) -> tuple[dict, list[str]]:
+    """The timing block with TIMING_REPEATS repeats on TIMING_DEVICE; the cases and targets kept."""
+    for key in ("repeats", "device"):
+        if key not in timing:
+            raise GraspReproError(f"{_where(source, 'timing', key)} missing")
+    out = copy.deepcopy(dict(timing))
+    lines = [f"timing.repeats: {TIMING_REPEATS} (was {out['repeats']})",
+             f"timing.device: {TIMING_DEVICE} (was {out['device']}; the rehearsal's timings say nothing of a GPU)"]
+    out["repeats"], out["device"] = TIMING_REPEATS, TIMING_DEVICE
+    return out, lines
+
+
+def minimal_simulation(simulation: Mapping[str, Any], source: str) -> tuple[dict, list[str]]:
+    """The simulation block with one trial per chunk and as many chunks as the original (the same jobs)."""
+    for key in ("trials", "chunk"):
+        if key not in simulation:
+            raise GraspReproError(f"{_where(source, 'simulation', key)} missing")
+    trials, chunk = int(simulation["trials"]), int(simulation["chunk"])
+    if trials < 1 or chunk < 1:
+        raise GraspReproError(f"{_where(source, 'simulation')}: trials and chunk must be positive, got {trials}, {chunk}")
+    chunks = -(-trials // chunk)
+    out = copy.deepcopy(dict(simulation))
+    out["trials"], out["chunk"] = chunks * TRIALS_PER_CHUNK, TRIALS_PER_CHUNK
+    lines = [f"simulation.trials: {out['trials']}, chunk: {TRIALS_PER_CHUNK} (was {trials} in chunks of {chunk}: "
+             f"the same {chunks} chunk job(s) per policy and number of objects, {TRIALS_PER_CHUNK} trial each)"]
+    return out, lines
+
+
+def header(source: str, preset: str, changes: list[str]) -> str:
+    """The comment block that opens the rehearsal file: what it is, how to run it, every change."""
+    lines = [
+        f"REHEARSAL of {source}, written by `grasprepro rehearsal {source}`: do not edit, regenerate.",
+        "The same DAG (rules, wildcards, experiments, models, splits, folds, seeds, transfers, timing cases,",
+        "simulation policies and chunks) on small SYNTHETIC stand-ins of the real datasets, at minimal budgets and",
+        "at the real width and input size: it shows the protocol runs end to end before GPU-hours are spent on it.",
+        "Every number it produces is synthetic; tables and the audit label it 'rehearsal (synthetic)' and give no verdict.",
+        f"  snakemake --cores N --configfile <this file>      (results under results/{preset}/)",
+        "Changes from the original:",
+        *[f"  - {c}" for c in changes],
+    ]
+    return "".join(f"# {line}\n" for line in lines)
+
+
+# --------------------------------------------------------------------------- the whole preset
+
+
+def rehearsal_config(config: Mapping[str, Any], source: str) -> Rehearsal:
+    """The rehearsal of preset `config` (read from `source`, which every error names)."""
+    if not isinstance(config, Mapping):
+        raise GraspReproError(f"{source}: not a preset (a mapping of keys)")
+    for key in ("preset", "datasets", "splits", "training", "experiments", "timing", "simulation"):
+        if key not in config:
+            raise GraspReproError(f"{_where(source, key)} missing")
+    if config.get("rehearsal"):
+        raise GraspReproError(f"{_where(source, 'rehearsal')}: already a rehearsal (of a preset, not of a rehearsal)")
+    out = copy.deepcopy(dict(config))
+    out["preset"] = f"{config['preset']}{SUFFIX}"
+    out["rehearsal"] = True
+    changes = [f"preset: {out['preset']} (was {config['preset']}); rehearsal: true"]
+    datasets = {}
+    for index, name in enumerate(config["datasets"]):
+        datasets[name], line = stand_in(config, name, index, source)
+        changes.append(line)
+    out["datasets"] = datasets
+    out["training"], lines = minimal_training(config["training"], source)
+    changes += lines
+    out["timing"], lines = minimal_timing(config["timing"], source)
+    changes += lines
+    out["simulation"], lines = minimal_simulation(config["simulation"], source)
+    changes += lines
+    changes.append("kept: experiments, transfer, splits, models (each one's input_size and width_target), "
+                   "training width_mult, input_size, batch_size and recipe, evaluation, timing cases and targets, "
+                   "simulation objects, seed and policies")
+    return Rehearsal(out, source, changes)
+
+
+def write_rehearsal(preset: str | Path, out: str | Path) -> Rehearsal:
+    """Read preset file `preset`, write its rehearsal to `out` (atomically) and return it."""
+    source = str(preset)
+    rehearsal = rehearsal_config(read_yaml(preset, "preset"), source)
+    write_text_atomic(Path(out), rehearsal.text())
+    return rehearsal
