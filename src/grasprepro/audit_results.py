@@ -334,9 +334,10 @@ def as_rehearsal(rows: Iterable[AuditRow]) -> list[AuditRow]:
         if is_not_run(row):
             out.append(replace(row, data=data))
             continue
-        why = REHEARSAL_WORDS + (f"; {row.why}" if row.verdict == NOT_COMPARABLE and row.why else "")
+        why = REHEARSAL_WORDS + (f"; {row.why}" if row.verdict == NOT_COMPARABLE and row.why else "") \
+            + (f"; what the arithmetic on this rehearsal shows: {row.finding}" if row.finding else "")
         found = (REHEARSAL, *(m for m in row.mismatches if m != REHEARSAL))
-        out.append(replace(row, verdict=NOT_COMPARABLE, why=why, data=data, mismatches=found, synthetic=True))
+        out.append(replace(row, verdict=NOT_COMPARABLE, why=why, data=data, mismatches=found, synthetic=True, finding=""))
     return out
 
 
