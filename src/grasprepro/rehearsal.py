@@ -50,6 +50,12 @@ VIEWS_PER_OBJECT = 2
 MIN_IMAGES = 4
 #: Base of the stand-ins' generator seeds (one per dataset, in the preset's order).
 SEED_BASE = 2000
+#: What each format's stand-in holds on disk (grasprepro.synthetic writes the native layouts).
+LAYOUT_WORDS = {
+    "cornell": f"PCD files, *cpos/*cneg.txt and z.txt, ids from pcd0100 as the real set's, {VIEWS_PER_OBJECT} views per object",
+    "jacquard": f"object folders with RGB, perfect and stereo depth, {VIEWS_PER_OBJECT} views per object",
+    "multi": "multi-object scenes in the grasp_multiObject layout: rgbd/ and annotations/",
+}
 #: The minimal budgets (training recipe and resources, timing, simulation).
 TRAINING_BUDGET = {"epochs": 1, "batches_per_epoch": 1}
 RESOURCES = {"threads": 1, "gpu": 0, "runtime": 60}
@@ -151,8 +157,8 @@ def stand_in(config: Mapping[str, Any], name: str, index: int, source: str) -> t
     out["synthetic"] = synthetic
     dropped = [k for k in REAL_ONLY_KEYS if k in block]
     was = f"source {block.get('source', '?')}" + (f", {', '.join(f'{k} {block[k]}' for k in dropped)} dropped" if dropped else "")
-    line = (f"datasets.{name}: synthetic {fmt}-format stand-in of {n} images in resources/datasets/{out['folder']}"
-            f" (was {was})")
+    line = (f"datasets.{name}: synthetic {fmt}-format stand-in of {n} images ({LAYOUT_WORDS[fmt]}) in "
+            f"resources/datasets/{out['folder']} (was {was})")
     return out, line
 
 
