@@ -203,3 +203,33 @@ def test_the_paper_core_rehearsal_has_the_originals_jobs_with_synthesis_for_fetc
     fetched = paper.pop("fetch_dataset")
     assert rehearsal.pop("synth_dataset") == fetched == 3
     assert rehearsal == paper and paper["train"] == 12
+
+
+def test_tables_of_a_rehearsal_say_rehearsal_in_every_row_and_the_audit_gives_no_verdict(tmp_path, capsys):
+    import resultfiles as rf
+
+    from grasprepro.audit_results import audit_data_backed
+    from grasprepro.claims import load_claims
+    from grasprepro.results import discover_inputs, load_results
+    from grasprepro.tables import TABLE_NAMES
+
+    claims_file = ROOT / "paper_tables/claims.yaml"
+    results = rf.write_preset(tmp_path / "res")  # real-looking results: without --rehearsal some rows get a verdict
+    backed = audit_data_backed(load_claims(claims_file), load_results(discover_inputs(results)))
+    assert {r.verdict for r in backed} & {"consistent", "inconsistent"}
+    out = tmp_path / "out"
+    code = main(["tables", "--results", str(results), "--claims", str(claims_file), "--out", str(out), "--n-max", "2000",
+                 "--rehearsal"])
+    assert code == 0, capsys.readouterr().err
+    audit = pd.read_csv(out / "audit.csv", keep_default_na=False)
+    measured = audit[audit["basis"] == "measured"]
+    assert len(measured) > 10
+    assert set(measured["verdict"]) <= {NOT_COMPARABLE, NOT_CHECKABLE}
+    assert measured["data"].str.startswith("rehearsal").all()
+    assert measured.loc[measured["verdict"] == NOT_COMPARABLE, "why"].str.startswith("rehearsal").all()
+    for name in TABLE_NAMES:
+        frame = pd.read_csv(out / "paper_tables" / f"{name}.csv", keep_default_na=False)
+        if "data" in frame and len(frame):
+            shown = frame.loc[frame["data"] != "", "data"]
+            assert shown.str.startswith("rehearsal").all(), name
+        assert (out / "paper_tables" / f"{name}.notes.txt").read_text().startswith("REHEARSAL"), name
