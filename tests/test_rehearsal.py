@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import itertools
 import re
 import subprocess
 import sys
@@ -197,6 +196,7 @@ def dry_run(cwd: Path, configfile: Path) -> dict[str, int]:
 def test_the_paper_core_rehearsal_has_the_originals_jobs_with_synthesis_for_fetching(tmp_path):
     from test_config_reaches_commands import workflow_copy
 
+    (tmp_path / "wf").mkdir()
     cwd = workflow_copy(tmp_path / "wf")
     write_rehearsal(cwd / "config/paper-core.yaml", tmp_path / "rehearsal.yaml")
     paper, rehearsal = dry_run(cwd, cwd / "config/paper-core.yaml"), dry_run(cwd, tmp_path / "rehearsal.yaml")
