@@ -33,10 +33,13 @@ models:
 
 training:
   width_mult: 0.5
-  input_size: 128
-  # 16 x 30 batches of 8 = 3,840 samples with a one-cycle rate (7898bd1's recipe: 20,000 at a constant rate), so
-  # that 7 trainings fit the 90 minutes on a 2 GHz AVX2-only EPYC in float32 (README, "What the CPU preset shows")
-  epochs: 16
+  # input 64 (crop 224 -> 64), 30 x 30 batches of 8 = 7,200 samples, one-cycle rate: chosen on validation (GR-CNN
+  # seed 2, fold 0; docs/cpu-preset-avx2/README.md). At input 128, 3,840 samples reached 64.6% and the 7 trainings
+  # did not fit 90 minutes on a 2 GHz AVX2-only EPYC in float32. With this recipe, input 64 reached 94.8% at its
+  # last epoch (best 95.8%) and input 96 91.7% (best 93.8%) in about 2x the time: validation cannot tell them
+  # apart, so the cheaper one. Cut: the input size, from 128 to 64.
+  input_size: 64
+  epochs: 30
   batches_per_epoch: 30
   batch_size: 8
   lr: 0.001
