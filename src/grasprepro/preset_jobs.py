@@ -1,0 +1,126 @@
+"""The jobs of a preset and their sizes, as the workflow lists them: trainings, evaluations, simulation chunks.
+
+:mod:`grasprepro.cost` counts them, and :mod:`grasprepro.overheads` matches them with a run's measured job times
+by name. The names are the stems of the rules' ``benchmark:`` files (``workflow/rules/evaluate.smk``,
+``simulate.smk``); ``tests/test_overheads.py`` checks them against every evaluation and simulation job of the
+committed rehearsal run (``docs/rehearsal/paper-core-rehearsal_jobs.csv``).
+
+Image counts come from the preset: a dataset's ``synthetic.n_images``, else ``expected_images``, else
+``min_images`` (a lower bound); a fold's share follows :func:`grasprepro.splits.make_folds`, with an object-wise
+split counted as if every object had as many images.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+
+from grasprepro import GraspReproError
+from grasprepro.splits import SplitSettings
+
+#: The policy of simulation trials that runs no network.
+HEURISTIC = "heuristic"
+#: The kind of every other policy (a trained network of the preset).
+NETWORK = "network"
+
+
+@dataclass(frozen=True)
+class EvaluationJob:
+    """One evaluation job: its benchmark name, kind (``model`` or ``baseline``), evaluated dataset and images."""
+
+    name: str
+    kind: str
+    eval_dataset: str
+    format: str
+    images: int
+
+
+@dataclass(frozen=True)
+class SimulationJob:
+    """One simulation chunk: its benchmark name, policy, number of objects and trials."""
+
+    name: str
+    policy: str
+    objects: int
+    trials: int
+
+    @property
+    def kind(self) -> str:
+        return policy_kind(self.policy)
+
+
+def policy_kind(policy: str) -> str:
+    """``heuristic`` or ``network``."""
+    return HEURISTIC if policy == HEURISTIC else NETWORK
+
+
+def training_runs(config: Mapping[str, Any]) -> list[tuple[str, str, str, int, int]]:
+    """(dataset, split, model, fold, seed) of every training the config asks for (as the workflow lists them)."""
+    runs = set()
+    for exp in config["experiments"]:
+        runs |= set(itertools.product([exp["dataset"]], exp["splits"], exp["models"], exp["folds"], exp["seeds"]))
+    for exp in config.get("transfer", []) or []:
+        runs |= set(itertools.product([exp["train_dataset"]], [exp["split"]], exp["models"], exp["folds"], exp["seeds"]))
+    return sorted(runs)
+
+
+def dataset_images(config: Mapping[str, Any], name: str) -> int:
+    """Images of dataset `name`: its synthetic count, else expected_images, else min_images."""
+    block = config["datasets"][name]
+    for value in ((block.get("synthetic") or {}).get("n_images"), block.get("expected_images"), block.get("min_images")):
+        if value is not None:
+            return int(value)
+    raise GraspReproError(f"config: datasets.{name}: no image count (synthetic.n_images, expected_images or min_images)")
+
+
+def evaluated_images(config: Mapping[str, Any], dataset: str, split: str, fold: int, eval_dataset: str) -> int:
+    """Images one evaluation scores: every image of another dataset, else fold `fold`'s val and test parts."""
+    n = dataset_images(config, eval_dataset)
+    if eval_dataset != dataset:
+        return n
+    settings = SplitSettings.from_config(split, config["splits"][split])
+    if settings.mode == "ordered":
+        return n - int(math.floor(settings.train_fraction * n))
+    n_test = int(round(settings.test_fraction * n))
+    return len(np.array_split(np.arange(n - n_test), settings.k)[fold]) + n_test
+
+
+def evaluation_jobs(config: Mapping[str, Any]) -> list[EvaluationJob]:
+    """Every model evaluation and centre baseline the workflow runs (``evaluation_summaries`` in common.smk)."""
+    jobs: dict[str, EvaluationJob] = {}
+    pairs = [(exp["dataset"], split, model, fold, seed, exp["dataset"]) for exp in config["experiments"]
+             for split, model, fold, seed in itertools.product(exp["splits"], exp["models"], exp["folds"], exp["seeds"])]
+    pairs += [(exp["train_dataset"], exp["split"], model, fold, seed, exp["evaluate_dataset"])
+              for exp in config.get("transfer", []) or []
+              for model, fold, seed in itertools.product(exp["models"], exp["folds"], exp["seeds"])]
+    for ds, split, model, fold, seed, ev in pairs:
+        images = evaluated_images(config, ds, split, fold, ev)
+        fmt = config["datasets"][ev]["format"]
+        name = f"{ds}_{split}_{model}_fold{fold}_seed{seed}_{ev}"
+        jobs[name] = EvaluationJob(name, "model", ev, fmt, images)
+        baseline = f"baseline_{ds}_{split}_fold{fold}_{ev}"
+        jobs[baseline] = EvaluationJob(baseline, "baseline", ev, fmt, images)
+    return [jobs[name] for name in sorted(jobs)]
+
+
+def simulation_jobs(config: Mapping[str, Any]) -> list[SimulationJob]:
+    """Every simulation chunk: policy x number of objects x chunk (the last chunk may hold fewer trials)."""
+    block = config["simulation"]
+    trials, size = int(block["trials"]), int(block["chunk"])
+    return [SimulationJob(f"{policy}_n{objects}_chunk{chunk}", policy, int(objects), min(size, trials - chunk * size))
+            for policy, objects, chunk in itertools.product(block["policies"], block["objects"], range(-(-trials // size)))]
+
+
+def timing_jobs(config: Mapping[str, Any]) -> list[tuple[str, str]]:
+    """(dataset, model) of every timing job."""
+    return [(case["dataset"], model) for case in config["timing"]["cases"] for model in case["models"]]
+
+
+def training_samples(config: Mapping[str, Any]) -> int:
+    """Training samples one training draws: epochs x batches per epoch x batch size."""
+    training = config["training"]
+    return int(training["epochs"]) * int(training["batches_per_epoch"]) * int(training["batch_size"])

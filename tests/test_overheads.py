@@ -1,0 +1,191 @@
+"""Per-job overheads from job times (grasprepro overheads) and the cost terms beside the FLOP estimate (grasprepro cost)."""
+
+from __future__ import annotations
+
+import io
+import json
+import shlex
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from grasprepro.cli import main
+from grasprepro.cost import PresetCost, cost_terms
+from grasprepro.overheads import ESTIMATE, MEASURED, Figure, derive_overheads, read_overheads
+from grasprepro.preset_jobs import evaluation_jobs, simulation_jobs
+from grasprepro.yamlfile import read_yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+REHEARSAL_DIR = ROOT / "docs" / "rehearsal"
+
+#: A hand-made run: datasets c (10 images, 5 folds of 2) and m (4 images, a transfer target), one model g.
+RUN = {
+    "preset": "run",
+    "datasets": {"c": {"format": "cornell", "synthetic": {"n_images": 10}},
+                 "m": {"format": "multi", "synthetic": {"n_images": 4}}},
+    "splits": {"k5": {"mode": "image", "k": 5, "seed": 0, "test_fraction": 0.0}},
+    "experiments": [{"dataset": "c", "splits": ["k5"], "models": ["g"], "folds": [0, 1], "seeds": [0]}],
+    "transfer": [{"train_dataset": "c", "split": "k5", "evaluate_dataset": "m", "models": ["g"], "folds": [0], "seeds": [0]}],
+    "timing": {"cases": [{"dataset": "c", "models": ["g"]}]},
+    "simulation": {"policies": ["heuristic", "g"], "objects": [1, 5], "trials": 2, "chunk": 1},
+    "training": {"epochs": 1, "batches_per_epoch": 1, "batch_size": 4},
+}
+
+#: Its job times (CPU seconds; wall seconds twice as much). Hand-derived: process start = median(6, 4, 5) = 5.
+JOBS_CSV = """stage,job,s,cpu_s,max_rss_mb
+datasets,c,12,6,1
+datasets,m,8,4,1
+splits,c_k5,10,5,1
+train,c_k5_g_fold0_seed0,99,99,1
+evaluate,c_k5_g_fold0_seed0_c,18,9,1
+evaluate,c_k5_g_fold1_seed0_c,26,13,1
+evaluate,c_k5_g_fold0_seed0_m,26,13,1
+evaluate,baseline_c_k5_fold0_c,12,6,1
+evaluate,baseline_c_k5_fold1_c,14,7,1
+evaluate,baseline_c_k5_fold0_m,10,5,1
+evaluate,collect,99,99,1
+simulation,heuristic_n1_chunk0,12,6,1
+simulation,heuristic_n1_chunk1,16,8,1
+simulation,heuristic_n5_chunk0,18,9,1
+simulation,heuristic_n5_chunk1,18,9,1
+simulation,g_n1_chunk0,30,15,1
+simulation,g_n1_chunk1,50,25,1
+simulation,g_n5_chunk0,90,45,1
+simulation,summary,99,99,1
+"""
+
+
+def hand_made_overheads(column: str = "cpu_s"):
+    return derive_overheads(pd.read_csv(io.StringIO(JOBS_CSV)), RUN, column)
+
+
+def test_jobs_of_the_hand_made_run_and_their_sizes():
+    by_name = {job.name: job for job in evaluation_jobs(RUN)}
+    assert {name: (job.kind, job.images) for name, job in by_name.items()} == {
+        "c_k5_g_fold0_seed0_c": ("model", 2), "c_k5_g_fold1_seed0_c": ("model", 2), "c_k5_g_fold0_seed0_m": ("model", 4),
+        "baseline_c_k5_fold0_c": ("baseline", 2), "baseline_c_k5_fold1_c": ("baseline", 2),
+        "baseline_c_k5_fold0_m": ("baseline", 4)}
+    assert [(job.name, job.trials) for job in simulation_jobs(RUN)][:2] == [("heuristic_n1_chunk0", 1), ("heuristic_n1_chunk1", 1)]
+    assert len(simulation_jobs(RUN)) == 8
+
+
+def test_overheads_from_hand_made_job_times():
+    o = hand_made_overheads()
+    assert (o.process_start.seconds, o.process_start.jobs, o.process_start.low, o.process_start.high) == (5, 3, 4, 6)
+    # model evaluations: cornell (9 - 5) / 2 = 2 and (13 - 5) / 2 = 4, median 3; multi (13 - 5) / 4 = 2
+    assert {k: f.seconds for k, f in o.evaluation_image.items()} == {"cornell": 3.0, "multi": 2.0}
+    assert (o.evaluation_image["cornell"].jobs, o.evaluation_image["cornell"].low, o.evaluation_image["cornell"].high) == (2, 2, 4)
+    # baselines: (6 - 5) / 2 = 0.5 and (7 - 5) / 2 = 1, median 0.75; multi (5 - 5) / 4 = 0
+    assert {k: f.seconds for k, f in o.baseline_image.items()} == {"cornell": 0.75, "multi": 0.0}
+    # trials: heuristic n1 median(1, 3) = 2, n5 4; g n1 median(10, 20) = 15, n5 40 (its second chunk missing)
+    assert {p: {n: f.seconds for n, f in by_n.items()} for p, by_n in o.trial.items()} == {
+        "g": {1: 15.0, 5: 40.0}, "heuristic": {1: 2.0, 5: 4.0}}
+    assert o.trial["g"][5].jobs == 1
+    assert all(f.source == MEASURED for f in [o.process_start, *o.evaluation_image.values()])
+
+
+def test_wall_seconds_on_request():
+    o = hand_made_overheads("s")
+    assert o.process_start.seconds == 10 and o.evaluation_image["cornell"].seconds == 6.0  # (18 - 10) / 2, (26 - 10) / 2
+
+
+def test_a_job_below_the_process_start_never_makes_a_negative_figure():
+    jobs = pd.read_csv(io.StringIO(JOBS_CSV.replace("baseline_c_k5_fold0_m,10,5", "baseline_c_k5_fold0_m,10,1")))
+    figure = derive_overheads(jobs, RUN).baseline_image["multi"]
+    assert figure.seconds == 0.0 and figure.low == -1.0
+
+
+def test_job_times_of_another_preset_are_refused():
+    other = {**RUN, "experiments": [{**RUN["experiments"][0], "models": ["h"]}], "transfer": []}
+    with pytest.raises(Exception, match="none of its evaluation jobs"):
+        derive_overheads(pd.read_csv(io.StringIO(JOBS_CSV)), other)
+
+
+#: The hand-made preset whose cost is counted: c of 100 images (5 folds of 20), m of 8, 4 trainings of 24 samples.
+PRESET = {
+    **RUN,
+    "datasets": {"c": {"format": "cornell", "expected_images": 100}, "m": {"format": "multi", "expected_images": 8}},
+    "experiments": [{"dataset": "c", "splits": ["k5"], "models": ["g"], "folds": [0, 1], "seeds": [0, 1]}],
+    "simulation": {"policies": ["heuristic", "h2"], "objects": [1, 5, 10], "trials": 10, "chunk": 5},
+    "training": {"epochs": 2, "batches_per_epoch": 3, "batch_size": 4},
+}
+
+
+def test_cost_terms_of_a_preset_with_hand_derived_hours():
+    from dataclasses import replace
+
+    o = replace(hand_made_overheads(), loading_sample=Figure(0.01, 1, 0.01, 0.01, ESTIMATE, "by hand"))
+    terms = {t.term: t for t in cost_terms(PRESET, PresetCost("p", 4, 1.0, 2.0, {"g": 4}), o, "o.json", tflops=1.0)}
+    assert list(terms) == ["training steps", "process start", "data loading", "evaluation", "centre baseline",
+                           "simulation (heuristic)", "simulation (h2, network)"]
+    assert (terms["training steps"].hours, terms["training steps"].seconds_each) == (2.0, 1800.0)
+    assert terms["training steps"].source == "estimate (FLOPs at 1 TFLOP/s)"
+    # 4 trainings + 5 model evaluations + 3 baselines + 12 chunks + 1 timing = 25 jobs x 5 s
+    assert (terms["process start"].count, terms["process start"].hours * 3600) == (25, pytest.approx(125))
+    assert terms["process start"].source == f"{MEASURED} (o.json)"
+    assert (terms["data loading"].count, terms["data loading"].hours * 3600) == (96, pytest.approx(0.96))
+    assert terms["data loading"].source.startswith(f"{ESTIMATE} (")
+    # 4 x 20 cornell images x 3 s + 8 multi images x 2 s; baselines 2 x 20 x 0.75 + 8 x 0
+    assert (terms["evaluation"].count, terms["evaluation"].hours * 3600) == (88, pytest.approx(256))
+    assert terms["evaluation"].source == f"{MEASURED} (o.json)"
+    assert (terms["centre baseline"].count, terms["centre baseline"].hours * 3600) == (48, pytest.approx(30))
+    # heuristic: 10 trials each at 1, 5 and 10 objects (10 as 5, measured only up to 5): 10 x (2 + 4 + 4)
+    assert terms["simulation (heuristic)"].hours * 3600 == pytest.approx(100)
+    assert terms["simulation (heuristic)"].source == f"{ESTIMATE} (10 objects as 5, o.json)"
+    # h2 was never measured: as g, the network policy that was: 10 x (15 + 40 + 40)
+    assert terms["simulation (h2, network)"].hours * 3600 == pytest.approx(950)
+    assert terms["simulation (h2, network)"].source == f"{ESTIMATE} (h2 as g, 10 objects as 5, o.json)"
+
+
+def test_a_format_never_measured_takes_the_largest_figure_as_an_estimate():
+    preset = {**PRESET, "datasets": {**PRESET["datasets"], "m": {"format": "jacquard", "expected_images": 8}}}
+    terms = {t.term: t for t in cost_terms(preset, PresetCost("p", 4, 1.0, 2.0, {"g": 4}), hand_made_overheads(), "o.json")}
+    assert terms["evaluation"].hours * 3600 == pytest.approx(4 * 20 * 3 + 8 * 3)
+    assert terms["evaluation"].source == f"{ESTIMATE} (no jacquard-format job measured: as cornell, o.json)"
+    assert "data loading" not in terms  # no bench-train figure in these overheads
+
+
+# --------------------------------------------------------------------------- the committed files
+
+
+def test_every_evaluation_and_simulation_job_of_the_rehearsal_run_is_named_by_its_preset():
+    config = read_yaml(REHEARSAL_DIR / "paper-core-rehearsal.yaml", "preset")
+    jobs = pd.read_csv(REHEARSAL_DIR / "paper-core-rehearsal_jobs.csv")
+    names = {job.name for job in evaluation_jobs(config)} | {job.name for job in simulation_jobs(config)}
+    ran = set(jobs.loc[jobs["stage"].isin(["evaluate", "simulation"]), "job"])
+    assert ran - names == {"collect", "summary", "paired"}
+    assert names <= ran
+
+
+def test_the_committed_overheads_are_what_their_recorded_command_writes(tmp_path, capsys):
+    committed = json.loads((ROOT / "docs" / "rehearsal" / "overheads.json").read_text())
+    words = shlex.split(committed["written_by"])
+    assert words[:2] == ["grasprepro", "overheads"] and words[-2:] == ["--out", "docs/rehearsal/overheads.json"]
+    with pytest.MonkeyPatch.context() as patch:
+        patch.chdir(ROOT)
+        assert main(words[1:-1] + [str(tmp_path / "o.json")]) == 0
+    again = json.loads((tmp_path / "o.json").read_text())
+    assert {k: v for k, v in again.items() if k != "written_by"} == {k: v for k, v in committed.items() if k != "written_by"}
+    assert again["written_by"].endswith(str(tmp_path / "o.json"))
+
+
+def test_committed_cost_files_are_the_output_of_grasprepro_cost(capsys):
+    with pytest.MonkeyPatch.context() as patch:
+        patch.chdir(ROOT)
+        assert main(["cost", "config/paper-core.yaml"]) == 0
+        printed = capsys.readouterr().out
+        assert main(["cost", "config/paper-core.yaml", "--overheads", "none"]) == 0
+        flops_only = capsys.readouterr().out
+    assert printed == (ROOT / "docs" / "paper-core-cost.txt").read_text()
+    assert printed.startswith(flops_only)  # the FLOP estimate's columns come first, unchanged
+    assert flops_only.splitlines()[0].split() == ["preset", "trainings", "PFLOP", "GPU-hours", "(est.)", "per", "model"]
+    assert len(flops_only.splitlines()) == 3
+    for term in ("process start", "data loading", "evaluation", "simulation (heuristic)"):
+        line = next(line for line in printed.splitlines() if line.startswith(f"paper-core   {term}"))
+        assert line.endswith("docs/rehearsal/overheads.json)") and (f"{MEASURED} (" in line or f"{ESTIMATE} (" in line)
+
+
+def test_a_missing_overheads_file_is_an_error_that_names_the_command(tmp_path):
+    with pytest.raises(Exception, match="grasprepro overheads"):
+        read_overheads(tmp_path / "none.json")
