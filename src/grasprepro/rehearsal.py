@@ -15,8 +15,9 @@ cases and simulation policies, and the same number of simulation chunks. What ch
   against its own generator's count instead (:mod:`grasprepro.dataset_record`);
 * budgets are minimal (1 epoch of 1 batch, 2 timing repeats on the CPU, 1 trial per simulation
   chunk, 1 thread and no GPU) while width_mult, input_size, batch_size and every model's own
-  settings stay, so that memory and shapes are those of the real run;
-* the preset is named ``<original>-rehearsal`` and says ``rehearsal: true``, which the tables and
+  settings stay, so that memory and shapes are those of the real run; with ``device="cuda"``
+  (``scripts/gpu-check.sh``) the timing stays on CUDA and the trainings keep their GPU request;
+* the preset is named ``<original>-rehearsal`` (``-rehearsal-cuda`` on CUDA) and says ``rehearsal: true``, which the tables and
   the audit read: every row says "rehearsal (synthetic)" and no claim gets a verdict.
 
 The header of the written file lists each change.
@@ -38,6 +39,8 @@ from grasprepro.splits import SplitSettings
 from grasprepro.yamlfile import read_yaml
 
 SUFFIX = "-rehearsal"
+#: The devices a rehearsal runs its trainings and timing on, and the name suffix of each one's preset.
+DEVICE_SUFFIX = {"cpu": "", "cuda": "-cuda"}
 #: Folder prefix under resources/datasets/ of a stand-in (never the real dataset's folder).
 FOLDER_PREFIX = "rehearsal-"
 #: Dataset keys that check the real data; a synthetic stand-in cannot satisfy them (dataset_record refuses them).
@@ -71,10 +74,11 @@ class Rehearsal:
     config: dict
     source: str
     changes: list[str] = field(default_factory=list)
+    device: str = "cpu"
 
     def text(self) -> str:
         """The preset as YAML, its header first."""
-        return header(self.source, self.config["preset"], self.changes) + yaml.safe_dump(
+        return header(self.source, self.config["preset"], self.changes, self.device) + yaml.safe_dump(
             self.config, sort_keys=False, default_flow_style=None, width=120)
 
 
@@ -162,8 +166,9 @@ def stand_in(config: Mapping[str, Any], name: str, index: int, source: str) -> t
     return out, line
 
 
-def minimal_training(training: Mapping[str, Any], source: str) -> tuple[dict, list[str]]:
-    """The training block at minimal budgets and resources; width, input size and batch size kept."""
+def minimal_training(training: Mapping[str, Any], source: str, device: str = "cpu") -> tuple[dict, list[str]]:
+    """The training block at minimal budgets and resources (on CUDA: its GPU request kept); width, input size and
+    batch size kept."""
     for key in (*TRAINING_BUDGET, "resources"):
         if key not in training:
             raise GraspReproError(f"{_where(source, 'training', key)} missing")
@@ -174,21 +179,28 @@ def minimal_training(training: Mapping[str, Any], source: str) -> tuple[dict, li
         out[key] = value
     resources = dict(out["resources"])
     for key, value in RESOURCES.items():
+        if device == "cuda" and key == "gpu":
+            continue
         lines.append(f"training.resources.{key}: {value} (was {resources.get(key)})")
         resources[key] = value
     out["resources"] = resources
     return out, lines
 
 
-def minimal_timing(timing: Mapping[str, Any], source: str) -> tuple[dict, list[str]]:
-    """The timing block with TIMING_REPEATS repeats on TIMING_DEVICE; the cases and targets kept."""
+def minimal_timing(timing: Mapping[str, Any], source: str, device: str = "cpu") -> tuple[dict, list[str]]:
+    """The timing block with TIMING_REPEATS repeats on TIMING_DEVICE (on CUDA: the original's device kept); the cases
+    and targets kept."""
     for key in ("repeats", "device"):
         if key not in timing:
             raise GraspReproError(f"{_where(source, 'timing', key)} missing")
     out = copy.deepcopy(dict(timing))
-    lines = [f"timing.repeats: {TIMING_REPEATS} (was {out['repeats']})",
-             f"timing.device: {TIMING_DEVICE} (was {out['device']}; the rehearsal's timings say nothing of a GPU)"]
-    out["repeats"], out["device"] = TIMING_REPEATS, TIMING_DEVICE
+    lines = [f"timing.repeats: {TIMING_REPEATS} (was {out['repeats']})"]
+    out["repeats"] = TIMING_REPEATS
+    if device == "cuda":
+        lines += [] if out["device"] == "cuda" else [f"timing.device: cuda (was {out['device']})"]
+    else:
+        lines.append(f"timing.device: {TIMING_DEVICE} (was {out['device']}; the rehearsal's timings say nothing of a GPU)")
+    out["device"] = "cuda" if device == "cuda" else TIMING_DEVICE
     return out, lines
 
 
@@ -208,15 +220,16 @@ def minimal_simulation(simulation: Mapping[str, Any], source: str) -> tuple[dict
     return out, lines
 
 
-def header(source: str, preset: str, changes: list[str]) -> str:
+def header(source: str, preset: str, changes: list[str], device: str = "cpu") -> str:
     """The comment block that opens the rehearsal file: what it is, how to run it, every change."""
+    option, resources = ("", "") if device == "cpu" else (f" --device {device}", " --resources gpu=1")
     lines = [
-        f"REHEARSAL of {source}, written by `grasprepro rehearsal {source}`: do not edit, regenerate.",
+        f"REHEARSAL of {source}, written by `grasprepro rehearsal {source}{option}`: do not edit, regenerate.",
         "The same DAG (rules, wildcards, experiments, models, splits, folds, seeds, transfers, timing cases,",
         "simulation policies and chunks) on small SYNTHETIC stand-ins of the real datasets, at minimal budgets and",
         "at the real width and input size: it shows the protocol runs end to end before GPU-hours are spent on it.",
         "Every number it produces is synthetic; tables and the audit label it 'rehearsal (synthetic)' and give no verdict.",
-        f"  snakemake --cores N --configfile <this file>      (results under results/{preset}/)",
+        f"  snakemake --cores N{resources} --configfile <this file>      (results under results/{preset}/)",
         "Changes from the original:",
         *[f"  - {c}" for c in changes],
     ]
@@ -226,8 +239,10 @@ def header(source: str, preset: str, changes: list[str]) -> str:
 # --------------------------------------------------------------------------- the whole preset
 
 
-def rehearsal_config(config: Mapping[str, Any], source: str) -> Rehearsal:
-    """The rehearsal of preset `config` (read from `source`, which every error names)."""
+def rehearsal_config(config: Mapping[str, Any], source: str, device: str = "cpu") -> Rehearsal:
+    """The rehearsal of preset `config` (read from `source`, which every error names) for `device` (cpu or cuda)."""
+    if device not in DEVICE_SUFFIX:
+        raise GraspReproError(f"device must be one of {', '.join(DEVICE_SUFFIX)}, got {device!r}")
     if not isinstance(config, Mapping):
         raise GraspReproError(f"{source}: not a preset (a mapping of keys)")
     for key in ("preset", "datasets", "splits", "training", "experiments", "timing", "simulation"):
@@ -236,7 +251,7 @@ def rehearsal_config(config: Mapping[str, Any], source: str) -> Rehearsal:
     if config.get("rehearsal"):
         raise GraspReproError(f"{_where(source, 'rehearsal')}: already a rehearsal (of a preset, not of a rehearsal)")
     out = copy.deepcopy(dict(config))
-    out["preset"] = f"{config['preset']}{SUFFIX}"
+    out["preset"] = f"{config['preset']}{SUFFIX}{DEVICE_SUFFIX[device]}"
     out["rehearsal"] = True
     changes = [f"preset: {out['preset']} (was {config['preset']}); rehearsal: true"]
     datasets = {}
@@ -244,21 +259,21 @@ def rehearsal_config(config: Mapping[str, Any], source: str) -> Rehearsal:
         datasets[name], line = stand_in(config, name, index, source)
         changes.append(line)
     out["datasets"] = datasets
-    out["training"], lines = minimal_training(config["training"], source)
+    out["training"], lines = minimal_training(config["training"], source, device)
     changes += lines
-    out["timing"], lines = minimal_timing(config["timing"], source)
+    out["timing"], lines = minimal_timing(config["timing"], source, device)
     changes += lines
     out["simulation"], lines = minimal_simulation(config["simulation"], source)
     changes += lines
     changes.append("kept: experiments, transfer, splits, models (each one's input_size and width_target), "
                    "training width_mult, input_size, batch_size and recipe, evaluation, timing cases and targets, "
                    "simulation objects, seed and policies")
-    return Rehearsal(out, source, changes)
+    return Rehearsal(out, source, changes, device)
 
 
-def write_rehearsal(preset: str | Path, out: str | Path) -> Rehearsal:
-    """Read preset file `preset`, write its rehearsal to `out` (atomically) and return it."""
+def write_rehearsal(preset: str | Path, out: str | Path, device: str = "cpu") -> Rehearsal:
+    """Read preset file `preset`, write its rehearsal for `device` to `out` (atomically) and return it."""
     source = str(preset)
-    rehearsal = rehearsal_config(read_yaml(preset, "preset"), source)
+    rehearsal = rehearsal_config(read_yaml(preset, "preset"), source, device)
     write_text_atomic(Path(out), rehearsal.text())
     return rehearsal

@@ -13,6 +13,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description=__doc__.splitlines()[0])
     p.add_argument("preset", type=Path, help="preset file, e.g. config/paper-core.yaml")
     p.add_argument("--out", type=Path, required=True, help="the rehearsal preset to write, e.g. rehearsal/paper-core.yaml")
+    p.add_argument("--device", choices=("cpu", "cuda"), default="cpu",
+                   help="cuda: timing on CUDA and the trainings' GPU request kept (default cpu: no GPU asked for)")
     p.set_defaults(func=run)
 
 
@@ -20,7 +22,7 @@ def run(args: argparse.Namespace) -> int:
     """Write the rehearsal and say what changed."""
     from grasprepro.rehearsal import write_rehearsal
 
-    rehearsal = write_rehearsal(args.preset, args.out)
+    rehearsal = write_rehearsal(args.preset, args.out, args.device)
     print(f"rehearsal: {args.out} (preset {rehearsal.config['preset']}), {len(rehearsal.changes)} changes:")
     for line in rehearsal.changes:
         print(f"  - {line}")
