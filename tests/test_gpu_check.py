@@ -136,3 +136,19 @@ def test_the_committed_rehearsal_preset_is_what_grasprepro_rehearsal_writes(tmp_
     write_rehearsal("config/paper-core.yaml", tmp_path / "r.yaml")
     committed = ROOT / "docs" / "rehearsal" / "paper-core-rehearsal.yaml"
     assert (tmp_path / "r.yaml").read_text() == committed.read_text()
+
+
+def test_every_grasprepro_command_of_the_check_is_one_the_cli_accepts(tmp_path, monkeypatch):
+    from grasprepro.cli import build_parser
+    from grasprepro.cli.bench import settings_from_args
+    from grasprepro.gpucheck import plan
+
+    monkeypatch.chdir(ROOT)
+    parser = build_parser()
+    commands = [argv[3:] for part in plan(_settings(tmp_path)) for argv in part.commands if argv[1:3] == ["-m", "grasprepro"]]
+    assert [words[0] for words in commands] == ["rehearsal", "job-times", *["bench"] * 4, "job-times"]
+    for words in commands:
+        args = parser.parse_args(words)
+        if words[0] == "bench":
+            bench = settings_from_args(args)
+            assert (bench.device, bench.spec.width_mult, bench.targets is not None) == ("cuda", 1.0, True)

@@ -111,8 +111,9 @@ def _grasprepro(settings: CheckSettings, *words: str) -> list[str]:
     return [settings.python, "-m", "grasprepro", *words]
 
 
-def _snakemake(settings: CheckSettings, configfile: Path, *words: str) -> list[str]:
-    return [settings.python, "-m", "snakemake", "--cores", settings.cores, "--resources", "gpu=1",
+def _snakemake(settings: CheckSettings, configfile: Path, *words: str, targets: Sequence[str] = ()) -> list[str]:
+    """Snakemake with one GPU; targets come first (--configfile and --forcerun take every word after them)."""
+    return [settings.python, "-m", "snakemake", *targets, "--cores", settings.cores, "--resources", "gpu=1",
             "--configfile", str(configfile), *words]
 
 
@@ -206,7 +207,7 @@ def epoch_part(settings: CheckSettings, config: Mapping[str, Any]) -> Part:
     tr = epoch["training"]
     return Part("epoch", f"one timed epoch of full-size training ({model}, {tr['batches_per_epoch']} batches of "
                          f"{tr['batch_size']} at input {config['models'][model].get('input_size', tr['input_size'])})",
-                [_snakemake(settings, preset_file, "--forcerun", "train", target),
+                [_snakemake(settings, preset_file, "--forcerun", "train", targets=[target]),
                  _grasprepro(settings, "job-times", f"benchmarks/{name}", "--jobs-out", str(jobs), "--stages-out", str(stages))],
                 [jobs, stages], prepare)
 
