@@ -146,6 +146,16 @@ def test_a_format_never_measured_takes_the_largest_figure_as_an_estimate():
     assert "data loading" not in terms  # no bench-train figure in these overheads
 
 
+def test_an_evaluated_model_never_measured_makes_the_evaluation_an_estimate():
+    preset = {**PRESET, "experiments": [{**PRESET["experiments"][0], "models": ["g", "h"]}]}
+    o = hand_made_overheads()
+    assert o.evaluated_models == ("g",)
+    terms = {t.term: t for t in cost_terms(preset, PresetCost("p", 8, 1.0, 2.0, {"g": 4, "h": 4}), o, "o.json")}
+    assert terms["evaluation"].hours * 3600 == pytest.approx(8 * 20 * 3 + 8 * 2)  # h at g's figures
+    assert terms["evaluation"].source == f"{ESTIMATE} (models other than g as those, o.json)"
+    assert terms["centre baseline"].source == f"{MEASURED} (o.json)"
+
+
 # --------------------------------------------------------------------------- the committed files
 
 

@@ -102,14 +102,21 @@ def _term(term: str, unit: str, runs_on: str, parts: list[tuple[int, Figure, str
                     _label([(figure, reason) for _, figure, reason in parts], where))
 
 
-def _image_figure(figures: dict[str, Figure], fmt: str) -> tuple[Figure, str]:
-    """The figure of format `fmt`, else the largest measured one (an estimate)."""
-    if fmt in figures:
-        return figures[fmt], ""
+def _model_reason(model: str | None, measured: tuple[str, ...]) -> str:
+    """Why an evaluation of `model` is an estimate: no job of it was measured ('' when one was, or for a baseline)."""
+    if model is None or not measured or model in measured:
+        return ""
+    return f"models other than {' and '.join(measured)} as those"
+
+
+def _image_figure(figures: dict[str, Figure], fmt: str, reason: str = "") -> tuple[Figure, str]:
+    """The figure of format `fmt`, else the largest measured one (an estimate); `reason`: why it is one already."""
     if not figures:
         raise GraspReproError("the overheads file holds no per-image figure of this kind of evaluation")
+    if fmt in figures:
+        return figures[fmt], reason
     largest = max(figures, key=lambda k: figures[k].seconds)
-    return figures[largest], f"no {fmt}-format job measured: as {largest}"
+    return figures[largest], "; ".join(filter(None, [reason, f"no {fmt}-format job measured: as {largest}"]))
 
 
 def _trial_figure(trial: dict[str, dict[int, Figure]], policy: str, objects: int) -> tuple[Figure, str]:
@@ -142,7 +149,8 @@ def cost_terms(config: Mapping[str, Any], cost: PresetCost, overheads: Overheads
         terms.append(_term("data loading", "sample", CPU_GPU_WAITS,
                            [(trainings * training_samples(config), overheads.loading_sample, LOADING_REASON)], where))
     for kind, figures in (("model", overheads.evaluation_image), ("baseline", overheads.baseline_image)):
-        parts = [(job.images, *_image_figure(figures, job.format)) for job in evaluations if job.kind == kind]
+        parts = [(job.images, *_image_figure(figures, job.format, _model_reason(job.model, overheads.evaluated_models)))
+                 for job in evaluations if job.kind == kind]
         terms.append(_term("evaluation" if kind == "model" else "centre baseline", "image", CPU, parts, where))
     for policy in dict.fromkeys(job.policy for job in chunks):
         parts = [(job.trials, *_trial_figure(overheads.trial, policy, job.objects)) for job in chunks if job.policy == policy]

@@ -5,8 +5,8 @@ rehearsal (``grasprepro rehearsal``), which fixes every job's images and trials 
 
 * **process start**: the median seconds of the jobs that do little beyond starting up, importing the package
   and torch and reading a few files (the stages in :data:`START_STAGES`: dataset records, splits);
-* **evaluation per image**, per evaluated dataset's format, for the trained models and for the centre
-  baseline apart: the median over jobs of (job - process start) / images. A rehearsal scores 2-4 images a job,
+* **evaluation per image**, per evaluated dataset's format, for the trained models (which it names) and for
+  the centre baseline apart: the median over jobs of (job - process start) / images. A rehearsal scores 2-4 images a job,
   so the figure carries the job's own set-up (loading both checkpoints) too: an upper bound;
 * **simulation per trial**, per policy (the heuristic, a trained network) and number of objects: the median over
   chunks of (job - process start) / trials. With one trial a chunk it carries the chunk's set-up (the policy
@@ -77,6 +77,7 @@ class Overheads:
     baseline_image: dict[str, Figure]
     trial: dict[str, dict[int, Figure]]
     loading_sample: Figure | None = None
+    evaluated_models: tuple[str, ...] = ()
     provenance: dict[str, Any] = field(default_factory=dict)
 
     def as_dict(self) -> dict:
@@ -86,18 +87,20 @@ class Overheads:
                 "evaluation_image_s": {k: asdict(v) for k, v in self.evaluation_image.items()},
                 "baseline_image_s": {k: asdict(v) for k, v in self.baseline_image.items()},
                 "trial_s": {policy: {str(n): asdict(f) for n, f in by_n.items()} for policy, by_n in self.trial.items()},
-                "loading_sample_s": None if self.loading_sample is None else asdict(self.loading_sample)}
+                "loading_sample_s": None if self.loading_sample is None else asdict(self.loading_sample),
+                "evaluated_models": list(self.evaluated_models)}
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "Overheads":
         """Read the JSON form back."""
-        keys = {"format_version", "process_start_s", "evaluation_image_s", "baseline_image_s", "trial_s", "loading_sample_s"}
+        keys = {"format_version", "process_start_s", "evaluation_image_s", "baseline_image_s", "trial_s", "loading_sample_s",
+                "evaluated_models"}
         return cls(Figure(**data["process_start_s"]),
                    {k: Figure(**v) for k, v in data["evaluation_image_s"].items()},
                    {k: Figure(**v) for k, v in data["baseline_image_s"].items()},
                    {policy: {int(n): Figure(**f) for n, f in by_n.items()} for policy, by_n in data["trial_s"].items()},
                    None if data.get("loading_sample_s") is None else Figure(**data["loading_sample_s"]),
-                   {k: v for k, v in data.items() if k not in keys})
+                   tuple(data.get("evaluated_models", ())), {k: v for k, v in data.items() if k not in keys})
 
 
 # --------------------------------------------------------------------------- from job times
@@ -134,6 +137,12 @@ def per_image(jobs: pd.DataFrame, config: Mapping[str, Any], kind: str, start: f
                                           f"({column} - process start) / images")
 
 
+def evaluated_models(jobs: pd.DataFrame, config: Mapping[str, Any]) -> tuple[str, ...]:
+    """The models whose evaluation jobs are in the job times (their per-image figures stand for them)."""
+    seconds = _seconds(jobs, "evaluate", "s")
+    return tuple(sorted({job.model for job in evaluation_jobs(config) if job.kind == "model" and job.name in seconds}))
+
+
 def per_trial(jobs: pd.DataFrame, config: Mapping[str, Any], start: float, column: str = "cpu_s") -> dict[str, dict[int, Figure]]:
     """Seconds per trial of the simulation chunks, per policy and number of objects."""
     seconds = _seconds(jobs, "simulation", column)
@@ -168,7 +177,7 @@ def derive_overheads(jobs: pd.DataFrame, config: Mapping[str, Any], column: str 
     if not models:
         raise GraspReproError(f"preset {config.get('preset')!r}: none of its evaluation jobs is in the job times")
     return Overheads(start, models, per_image(jobs, config, "baseline", start.seconds, column),
-                     per_trial(jobs, config, start.seconds, column), loading)
+                     per_trial(jobs, config, start.seconds, column), loading, evaluated_models(jobs, config))
 
 
 # --------------------------------------------------------------------------- the file

@@ -30,13 +30,14 @@ NETWORK = "network"
 
 @dataclass(frozen=True)
 class EvaluationJob:
-    """One evaluation job: its benchmark name, kind (``model`` or ``baseline``), evaluated dataset and images."""
+    """One evaluation job: its benchmark name, kind (``model`` or ``baseline``), evaluated dataset, images and model."""
 
     name: str
     kind: str
     eval_dataset: str
     format: str
     images: int
+    model: str | None = None
 
 
 @dataclass(frozen=True)
@@ -101,7 +102,7 @@ def evaluation_jobs(config: Mapping[str, Any]) -> list[EvaluationJob]:
         images = evaluated_images(config, ds, split, fold, ev)
         fmt = config["datasets"][ev]["format"]
         name = f"{ds}_{split}_{model}_fold{fold}_seed{seed}_{ev}"
-        jobs[name] = EvaluationJob(name, "model", ev, fmt, images)
+        jobs[name] = EvaluationJob(name, "model", ev, fmt, images, model)
         baseline = f"baseline_{ds}_{split}_fold{fold}_{ev}"
         jobs[baseline] = EvaluationJob(baseline, "baseline", ev, fmt, images)
     return [jobs[name] for name in sorted(jobs)]
