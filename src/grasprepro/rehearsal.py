@@ -17,8 +17,8 @@ cases and simulation policies, and the same number of simulation chunks. What ch
   chunk, 1 thread and no GPU) while width_mult, input_size, batch_size and every model's own
   settings stay, so that memory and shapes are those of the real run; with ``device="cuda"``
   (``scripts/gpu-check.sh``) the timing stays on CUDA and the trainings keep their GPU request;
-* the preset is named ``<original>-rehearsal`` (``-rehearsal-cuda`` on CUDA) and says ``rehearsal: true``, which the tables and
-  the audit read: every row says "rehearsal (synthetic)" and no claim gets a verdict.
+* the preset is named ``<original>-rehearsal`` (``-rehearsal-cuda`` on CUDA) and says ``rehearsal: true``,
+  which the tables and the audit read: every row says "rehearsal (synthetic)" and no claim gets a verdict.
 
 The header of the written file lists each change.
 """
