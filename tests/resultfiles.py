@@ -53,11 +53,13 @@ class Dataset:
     source: str  # synthetic | download | manual
     images: int
     crop_size: int = 224
+    split: str = SPLIT  # the split a run on this dataset used (its name and mode)
+    split_mode: str = SPLIT_MODE
 
     def ref(self, role: str, split: bool = True) -> DatasetRef:
         if not split:
             return DatasetRef(role, self.name, self.format, self.source, self.images)
-        return DatasetRef(role, self.name, self.format, self.source, self.images, SPLIT, SPLIT_MODE, "ab" * 32)
+        return DatasetRef(role, self.name, self.format, self.source, self.images, self.split, self.split_mode, "ab" * 32)
 
 
 CORNELL = Dataset("cornell", "cornell", "download", 885, 224)
@@ -165,11 +167,13 @@ def _per_image_rows(ids: Sequence[str], correct: Sequence[bool], checkpoint: str
 
 def write_evaluation(results: Path, model: str, train: Dataset, evaluated: Dataset, wrong: Mapping[tuple[str, str], Sequence],
                      sizes: Mapping[str, int], *, fold: int = 0, seed: int = 0, device: str = "cpu",
-                     trained: bool = True, metric: Mapping | None = None, best_epoch: int = 3, epochs: int = 5) -> dict:
+                     trained: bool = True, metric: Mapping | None = None, best_epoch: int = 3, epochs: int = 5,
+                     entry: tuple[ModelSpec, int] | None = None, input_size: int = INPUT_SIZE) -> dict:
     """Write one run's (or the baseline's) per-image CSV and summary JSON; return the summary.
 
     `wrong[(checkpoint, part)][fold]` lists the image indices the model gets wrong in that part;
-    `sizes[part]` is the part's number of images. `model` is a key of MODELS or ``centre-baseline``.
+    `sizes[part]` is the part's number of images. `model` is a key of MODELS or ``centre-baseline``,
+    or any config key with its `entry` (spec, parameters at full width) given. The run's split is `train`'s.
     """
     baseline = model == BASELINE
     transfer = evaluated.name != train.name
@@ -186,11 +190,11 @@ def write_evaluation(results: Path, model: str, train: Dataset, evaluated: Datas
         eval_ref = evaluated.ref("evaluate", split=not transfer)
         weights = "none (no network)" if baseline else (weights_of(model, train, fold, seed) if trained else UNTRAINED)
         provenance_[checkpoint] = provenance((train_ref, eval_ref), weights=weights, device=device).as_dict()
-    view = {"crop_size": evaluated.crop_size, "input_size": INPUT_SIZE, "crop_metres": None,
-            "resize_factor": INPUT_SIZE / evaluated.crop_size, "training_crop_size": train.crop_size}
+    view = {"crop_size": evaluated.crop_size, "input_size": input_size, "crop_metres": None,
+            "resize_factor": input_size / evaluated.crop_size, "training_crop_size": train.crop_size}
     if baseline:
         summary = {
-            "run": {"dataset": train.name, "split": SPLIT, "split_mode": SPLIT_MODE, "fold": fold, "seed": seed,
+            "run": {"dataset": train.name, "split": train.split, "split_mode": train.split_mode, "fold": fold, "seed": seed,
                     "model": BASELINE},
             "eval_dataset": evaluated.name, "model_spec": None,
             "description": "centre grasp, horizontal, opening 41.0 px (median of the fold's training rectangles)",
@@ -198,18 +202,18 @@ def write_evaluation(results: Path, model: str, train: Dataset, evaluated: Datas
             "metric": dict(metric or METRIC), "view": view, "post": None, "width_target": None,
             "protocol": "exact", "results": results_, "provenance": provenance_,
         }
-        folder = results / "baseline" / train.name / SPLIT / f"fold{fold}"
+        folder = results / "baseline" / train.name / train.split / f"fold{fold}"
     else:
-        spec, full = MODELS[model]
+        spec, full = entry or MODELS[model]
         summary = {
-            "run": {"dataset": train.name, "split": SPLIT, "split_mode": SPLIT_MODE, "fold": fold, "seed": seed,
+            "run": {"dataset": train.name, "split": train.split, "split_mode": train.split_mode, "fold": fold, "seed": seed,
                     "model": model},
             "eval_dataset": evaluated.name, "model_spec": spec.as_dict(), "description": spec.label,
             "parameters": full, "parameters_full_width": full, "best_epoch": best_epoch, "epochs": epochs,
             "metric": dict(metric or METRIC), "view": view, "post": PostSettings().as_dict(), "width_target": "public",
             "protocol": "exact", "results": results_, "provenance": provenance_,
         }
-        folder = results / "train" / train.name / SPLIT / model / f"fold{fold}" / f"seed{seed}"
+        folder = results / "train" / train.name / train.split / model / f"fold{fold}" / f"seed{seed}"
     folder.mkdir(parents=True, exist_ok=True)
     pd.concat(frames).to_csv(folder / f"eval-{evaluated.name}.csv", index=False, float_format="%.6g")
     (folder / f"eval-{evaluated.name}.json").write_text(json.dumps(summary, indent=2) + "\n")
@@ -231,11 +235,14 @@ def write_accuracy(results: Path, summaries: Sequence[dict], protocol: str | Non
     return path
 
 
-def write_metrics(results: Path, dataset: Dataset, model: str, fold: int, seed: int = 0, n: int = CORNELL_VAL_N) -> Path:
-    """A run's metrics.csv: CURVE for fold 0; fold 1 lower (epoch 3 by 0.05, the others by 0.1)."""
-    path = results / "train" / dataset.name / SPLIT / model / f"fold{fold}" / f"seed{seed}" / "metrics.csv"
+def write_metrics(results: Path, dataset: Dataset, model: str, fold: int, seed: int = 0, n: int = CORNELL_VAL_N,
+                  curve: Sequence[float] = CURVE) -> Path:
+    """A run's metrics.csv (under `dataset`'s split): `curve` for fold 0; fold 1 lower (epoch 3 by 0.05, the others
+    by 0.1); a fold past 1 as fold 1."""
+    path = results / "train" / dataset.name / dataset.split / model / f"fold{fold}" / f"seed{seed}" / "metrics.csv"
     path.parent.mkdir(parents=True, exist_ok=True)
-    acc = [a - 0.05 * fold if i == 2 else a - 0.1 * fold for i, a in enumerate(CURVE)]
+    lower = min(fold, 1)
+    acc = [a - 0.05 * lower if i == 2 else a - 0.1 * lower for i, a in enumerate(curve)]
     pd.DataFrame({
         "epoch": range(1, len(acc) + 1), "train_loss": np.linspace(1, 0.2, len(acc)),
         "val_loss": np.linspace(1.2, 0.5, len(acc)), "val_accuracy": acc,
@@ -250,17 +257,18 @@ def write_metrics(results: Path, dataset: Dataset, model: str, fold: int, seed: 
 def write_timing(results: Path, model: str, forward: float, pipeline: float, reference: float, *,
                  images: Dataset | None, train: Dataset | None = CORNELL, device: str = "cuda", trained: bool = True,
                  label: str | None = None, spec: ModelSpec | None = None, input_size: int = INPUT_SIZE,
-                 validity: tuple[bool, list[str]] | None = None) -> Path:
+                 validity: tuple[bool, list[str]] | None = None, parameters: int | None = None) -> Path:
     """A ``grasprepro bench`` JSON at ``timing/<dataset>/<model>.json``, its FLOPs those of `spec` at `input_size`.
 
     `images`: the dataset whose files were timed (None: the bench wrote synthetic images itself);
     `train`: the dataset the timed checkpoint was trained on (ignored when untrained); `spec`: the
-    network (default: the model's); `validity`: the ``valid`` and ``invalid_reasons`` keys (None: absent).
+    network (default: the model's); `validity`: the ``valid`` and ``invalid_reasons`` keys (None: absent);
+    `parameters`: its count at full width (default: the MODELS entry's; a model not in MODELS needs `spec` and it).
     """
     from grasprepro.cost import forward_gflop
 
-    default, full = MODELS[model]
-    spec = spec or default
+    default, full = MODELS.get(model, (spec, parameters))
+    spec, full = spec or default, parameters or full
     dataset_name = images.name if images is not None else None
     if images is None:
         images_ref = DatasetRef("images", "bench-synthetic-images", "cornell", "synthetic", 20)
@@ -296,14 +304,15 @@ def write_timing(results: Path, model: str, forward: float, pipeline: float, ref
 # --------------------------------------------------------------------------- simulation
 
 
-def policy_record(architecture: str, train: Dataset | None, model: str | None = None) -> dict:
-    """What a chunk's setup JSON says about a policy (see ``simulation.summary.policy_records``)."""
+def policy_record(architecture: str, train: Dataset | None, model: str | None = None, spec: ModelSpec | None = None) -> dict:
+    """What a chunk's setup JSON says about a policy (see ``simulation.summary.policy_records``); `spec` for a model
+    not in MODELS."""
     if architecture == "heuristic":
         return {"policy_source": "heuristic", "policy_architecture": "heuristic", "policy_spec": None,
                 "policy_scale": None,
                 "provenance": {"datasets": [], "weights": "none (geometric heuristic)", "synthetic": False},
                 "runs": [provenance((), weights="none (geometric heuristic)").as_dict()]}
-    spec = MODELS[model][0] if model else ModelSpec(architecture)
+    spec = spec or (MODELS[model][0] if model else ModelSpec(architecture))
     prov = provenance((train.ref("train"),), weights=weights_of(model or architecture, train, 0, 0))
     return {"policy_source": "best.pt", "policy_architecture": spec.name, "policy_spec": spec.as_dict(),
             "policy_scale": "metric", "provenance": prov.as_dict(), "runs": [prov.as_dict()]}

@@ -380,6 +380,25 @@ def test_table_names_and_claimed_values_beside_reproduced(real, claims, free_row
     assert t5["successes"].tolist() == [51, 230, 430, 640] and t5["policy_architecture"].tolist() == ["grattnet"] * 4
 
 
+def test_table2_shows_the_validation_loss_at_the_best_epoch(real, claims, free_rows):
+    """The paper's 'mean squared error' column, read as the validation loss: each run's metrics.csv at the epoch of
+    its best-on-val checkpoint (rf.write_metrics: val_loss 1.2 to 0.5 over 5 epochs, 0.85 at the best epoch 3)."""
+    t2 = tables_of(real, claims, free_rows)["table2"]
+    frame = t2.frame.set_index(["eval_dataset", "model"])
+    assert frame.loc[("cornell", "grattnet-3-7"), "val_loss_best_mean"] == pytest.approx(0.85)
+    assert frame.loc[("jacquard", "grattnet-5-7"), "val_loss_best_mean"] == pytest.approx(0.85)
+    assert math.isnan(frame.loc[("cornell", BASELINE), "val_loss_best_mean"])  # no training, no loss
+    assert set(t2.display().loc[t2.frame["model"] == "grattnet-3-7", "val loss, best epoch"]) == {"0.8500"}
+    assert any("not a mean squared error" in note for note in t2.notes)
+    shifted = real.accuracy.copy()  # fold 0's best checkpoint at the last epoch (5): its loss 0.5
+    moved = (shifted["model"] == "grattnet-3-7") & (shifted["train_dataset"] == "cornell") & (shifted["fold"] == 0)
+    shifted.loc[moved & (shifted["checkpoint"] == "best"), "epoch"] = 5
+    frame = tables_of(replace(real, accuracy=shifted), claims, free_rows)["table2"].frame.set_index(["eval_dataset", "model"])
+    assert frame.loc[("cornell", "grattnet-3-7"), "val_loss_best_mean"] == pytest.approx((0.5 + 0.85) / 2)
+    no_curves = tables_of(replace(real, curves=real.curves.iloc[0:0]), claims, free_rows)["table2"].frame
+    assert no_curves["val_loss_best_mean"].isna().all()
+
+
 def test_rows_say_real_or_synthetic_and_the_dataset_image_counts(real, claims, free_rows):
     tables = tables_of(real, claims, free_rows)
     t2 = tables["table2"]
@@ -458,7 +477,7 @@ def test_latex_is_booktabs_with_expected_columns_and_balanced_braces(real, claim
     assert header_cells(t2) == [
         "data", "dataset", "split", "model", "runs", "params", "claimed params",
         "best-on-val, val (paper protocol), \\%", "last epoch, val, \\%", "best-on-val, test, \\%", "gap",
-        "claimed, \\%",
+        "claimed, \\%", "val loss, best epoch",
     ]
     assert "97.5 $\\pm$ 3.5 [87.1, 99.6]" in t2 and "\\caption{Table 2" in t2 and "SYNTHETIC" not in t2
 

@@ -12,6 +12,9 @@ Notes that state a finding are generated from the audit rows they summarise (and
 notes that describe a setting are read from the results (the metric each evaluation used, the
 device each timing ran on). Groups a preset did not run appear as rows whose ``status`` is
 "not run in this preset".
+
+:data:`PAPER_ROW_FIELDS` and :data:`PAPER_COLUMNS` say where a table's CSV holds the rows and columns of the
+paper's own tables (``paper_tables/structure.yaml``; :mod:`grasprepro.paper_structure` compares the two).
 """
 
 from __future__ import annotations
@@ -54,6 +57,24 @@ REHEARSAL_NOTE = (
     "REHEARSAL: these rows come from a rehearsal of a preset (grasprepro rehearsal): its DAG on synthetic stand-ins "
     "of the datasets at minimal budgets. They show the protocol runs end to end; the audit gives them no verdict."
 )
+#: Where a table's CSV holds what tells the paper's rows apart (paper_tables/structure.yaml names the rows by these
+#: claim fields: the architecture as claims.yaml names it, the kernel label, the dataset, the number of objects).
+PAPER_ROW_FIELDS = {"model": "network", "kernels": "kernels", "dataset": "eval_dataset", "objects": "objects"}
+#: Where a table's CSV holds each column of the paper's tables (paper_tables/structure.yaml names them by these ids).
+PAPER_COLUMNS = {
+    "accuracy": ("val_best_mean_pct",),  # the paper's protocol: best-on-validation, scored on that validation fold
+    "parameters": ("parameters_full_width",),
+    "validation_loss": ("val_loss_best_mean",),  # Table 2's "mean squared error", read as the validation loss
+    "time_pipeline": ("pipeline_ms",),
+    "time_kernel": ("forward_ms",),
+    "trials": ("trials",),
+    "attempts": ("attempts",),
+    "slippage": ("slippage",),
+    "occlusion": ("occlusion",),
+    "recognition": ("recognition",),
+    "success_rate": ("success_rate_pct",),
+    "interval": ("ci95_lo_pct", "ci95_hi_pct"),
+}
 SYNTHETIC_NOTE = (
     "SYNTHETIC DATA: rows marked 'synthetic' (their provenance names a synthetic dataset) show that the pipeline "
     "runs; they are not a reproduction of any number in the paper."
@@ -332,7 +353,8 @@ def _accuracy_row(group: dict) -> dict:
     row = {
         **_provenance_fields(group), "status": RUN, "train_dataset": group["train_dataset"],
         "eval_dataset": group["eval_dataset"], "format": group["eval_format"], "split": group["split"],
-        "split_mode": group["split_mode"], "model": group["model"], "architecture": group["description"] if spec is None
+        "split_mode": group["split_mode"], "model": group["model"], "network": group["architecture"],
+        "architecture": group["description"] if spec is None
         else spec.label, "kernels": spec.kernels_label if spec else "", "runs": group["runs"],
         "parameters_full_width": group["parameters_full_width"], "parameters_trained": group["parameters_trained"],
         "protocol": group["protocol"],
@@ -407,6 +429,26 @@ def _in_format(results: LoadedResults, fmt: str, transfer: bool = False) -> pd.D
 # --------------------------------------------------------------------------- the tables
 
 
+VAL_LOSS_NOTE = ("Val loss: the training's validation loss (GR-ConvNet's loss: smooth-L1 on each of the four maps, "
+                 "summed, averaged over the validation fold) at the best-on-validation epoch, mean over runs. The paper's "
+                 "Table 2 compares a 'mean squared error' that its text does not define; read as this loss (see "
+                 "paper_tables/structure.yaml), which is not a mean squared error.")
+
+
+def best_epoch_val_loss(results: LoadedResults, group: dict) -> float:
+    """Mean over the group's runs of the validation loss at the epoch of its best-on-validation checkpoint (from the
+    runs' metrics.csv); NaN where no run's curve holds that epoch (the baseline, a preset without metrics)."""
+    acc, curves = results.accuracy, results.curves
+    if curves.empty or acc.empty:
+        return math.nan
+    same = (acc[GROUP_KEYS] == pd.Series({k: group[k] for k in GROUP_KEYS})).all(axis=1)
+    best = acc.loc[same & (acc["checkpoint"] == "best") & (acc["part"] == "val"), ["fold", "seed", "epoch"]].drop_duplicates()
+    runs = curves[(curves["dataset"] == group["train_dataset"]) & (curves["split"] == group["split"])
+                  & (curves["model"] == group["model"])]
+    found = runs.merge(best, on=["fold", "seed", "epoch"])["val_loss"]
+    return float(found.mean()) if len(found) else math.nan
+
+
 def table2(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[AuditRow]) -> PaperTable:
     """GR-AttNet kernel pairs on the Cornell- and Jacquard-format datasets, with the baseline beside."""
     rows = []
@@ -419,8 +461,9 @@ def table2(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[Audi
         for group in part.to_dict("records"):
             acc = _claims_for(claims, group, "accuracy", "Table 2", fmt)
             params = _claims_for(claims, group, "params", "Table 2", None)
-            rows.append({**_accuracy_row(group), "claimed_accuracy_pct": _first_claimed(acc),
-                         "claimed_parameters": _first_claimed(params), "claim_ids": _ids(acc + params)})
+            rows.append({**_accuracy_row(group), "val_loss_best_mean": best_epoch_val_loss(results, group),
+                         "claimed_accuracy_pct": _first_claimed(acc), "claimed_parameters": _first_claimed(params),
+                         "claim_ids": _ids(acc + params)})
     columns = [
         Column("data", lambda r: r["data"]),
         Column("dataset", _dataset_cell),
@@ -432,8 +475,9 @@ def table2(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[Audi
         *_accuracy_columns(["val_best", "val_last", "test_best"]),
         Column("gap", lambda r: fmt_number(r.get("selection_gap_pct")), reproduced=True),
         Column("claimed, %", lambda r: fmt_number(r.get("claimed_accuracy_pct"))),
+        Column("val loss, best epoch", lambda r: fmt_number(r.get("val_loss_best_mean"), 4), reproduced=True),
     ]
-    notes = (accuracy_note(results), params_note(audit, "table2"))
+    notes = (accuracy_note(results), params_note(audit, "table2"), VAL_LOSS_NOTE)
     return PaperTable("table2", "Table 2: attention kernel pairs of GR-AttNet on the Cornell- and Jacquard-format datasets.",
                       _frame(rows), tuple(columns), notes)
 
@@ -552,7 +596,8 @@ def table5(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[Audi
             claim = matched[0] if matched else None
             rows.append({
                 "data": data_label(s["prov_synthetic"], s["prov_train_datasets"]), "status": RUN, "objects": s["objects"], "policy": s["policy"],
-                "policy_architecture": s["policy_architecture"], "policy_scale": s["policy_scale"],
+                "policy_architecture": s["policy_architecture"], "network": s["policy_architecture"],
+                "policy_scale": s["policy_scale"],
                 "trained_on": s["prov_train_datasets"], "weights": s["prov_weights"],
                 "device": f"{s['prov_device_name']} ({s['prov_device']})", "torch": s["prov_torch"],
                 "commit": s["prov_commit"], "trials": s["trials"],
@@ -847,4 +892,5 @@ def write_tables(results: LoadedResults, claims: Sequence[Claim], audit: Sequenc
     return paths
 
 
-__all__ = ["PaperTable", "TABLE_NAMES", "paper_tables", "write_tables", "CLAIM_FORMATS", "FAMILY_LABELS"]
+__all__ = ["PaperTable", "TABLE_NAMES", "PAPER_COLUMNS", "PAPER_ROW_FIELDS", "paper_tables", "write_tables",
+           "CLAIM_FORMATS", "FAMILY_LABELS"]

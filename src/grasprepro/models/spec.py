@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 from dataclasses import asdict, dataclass, replace
 from functools import lru_cache
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 from grasprepro import GraspReproError
 
@@ -28,6 +28,11 @@ SPEC_KEYS = ("name", "kernels", "variant", "gate", "width_mult")
 #: Keys a ``models.<key>`` config entry may set beside its spec: training settings of that model alone
 #: (its input size, e.g. GG-CNN at 300 as its public code; its width target), overriding the training block's.
 MODEL_SETTINGS = ("input_size", "width_target")
+
+
+def kernels_label(kernels: Sequence[int] | None) -> str:
+    """How the tables name a kernel combination: (3, 7) -> "3x3+7x7"; none -> ""."""
+    return "+".join(f"{k}x{k}" for k in kernels) if kernels else ""
 
 
 @dataclass(frozen=True)
@@ -112,7 +117,7 @@ class ModelSpec:
 
     @property
     def kernels_label(self) -> str:
-        return "+".join(f"{k}x{k}" for k in self.kernels) if self.kernels else ""
+        return kernels_label(self.kernels)
 
     @property
     def label(self) -> str:
