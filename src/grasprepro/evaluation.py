@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
@@ -192,15 +192,21 @@ def score_examples(predictor, examples: Sequence[Example], metric: MetricSetting
     """
     rows, total = [], 0.0
     for start in range(0, len(examples), batch_size):
-        chunk = list(examples[start : start + batch_size])
-        stacked = predictor.forward(predictor.to_tensor(np.stack([e.x for e in chunk])))
-        if with_loss:
-            total += float(grasp_loss(stacked, target_tensor(chunk).to(stacked.device))) * len(chunk)
-        maps = stacked.cpu().numpy()
-        for example, m in zip(chunk, maps):
-            rows.append(judge_example(example, predictor.decode_input(m, metric.num_grasps), metric))
+        batch_rows, batch_loss = score_batch(predictor, list(examples[start : start + batch_size]), metric, with_loss)
+        rows += batch_rows
+        total += batch_loss
     loss = total / max(len(examples), 1) if with_loss else None
     return pd.DataFrame(rows), loss
+
+
+def score_batch(predictor, batch: Sequence[Example], metric: MetricSettings, with_loss: bool = False) -> tuple[list[dict], float]:
+    """The per-image rows of one batch through one forward pass, and (with `with_loss`) the batch's loss times
+    its size (0.0 without); :func:`score_examples` over batches of its `batch_size`."""
+    stacked = predictor.forward(predictor.to_tensor(np.stack([e.x for e in batch])))
+    loss = float(grasp_loss(stacked, target_tensor(batch).to(stacked.device))) * len(batch) if with_loss else 0.0
+    maps = stacked.cpu().numpy()
+    rows = [judge_example(example, predictor.decode_input(m, metric.num_grasps), metric) for example, m in zip(batch, maps)]
+    return rows, loss
 
 
 def accuracy_summary(per_image: pd.DataFrame) -> dict:
@@ -219,8 +225,9 @@ def accuracy_summary(per_image: pd.DataFrame) -> dict:
     return summary
 
 
-def median_opening(examples: Sequence[Example]) -> float:
-    """The median ground-truth jaw opening (input pixels) over the examples' rectangles."""
+def median_opening(examples: Iterable[Example]) -> float:
+    """The median ground-truth jaw opening (input pixels) over the examples' rectangles (an iterable is read once,
+    one example at a time)."""
     lengths = [g.length for e in examples for g in e.grasps]
     if not lengths:
         raise GraspReproError("no ground-truth rectangles to take a median opening from")
@@ -230,8 +237,10 @@ def median_opening(examples: Sequence[Example]) -> float:
 def centre_baseline(examples: Sequence[Example], length: float, metric: MetricSettings = MetricSettings()) -> pd.DataFrame:
     """Per-image results of a trivial policy: one horizontal grasp of opening `length` at the crop centre
     (jaw size half the opening, as a decoded grasp)."""
-    rows = []
-    for e in examples:
-        c = (e.view.input_size - 1) / 2.0
-        rows.append(judge_example(e, [GraspRectangle(c, c, 0.0, length, length / 2.0, 1.0)], metric))
-    return pd.DataFrame(rows)
+    return pd.DataFrame([centre_grasp(e, length, metric) for e in examples])
+
+
+def centre_grasp(example: Example, length: float, metric: MetricSettings = MetricSettings()) -> dict:
+    """The per-image row of :func:`centre_baseline` for one example."""
+    c = (example.view.input_size - 1) / 2.0
+    return judge_example(example, [GraspRectangle(c, c, 0.0, length, length / 2.0, 1.0)], metric)

@@ -90,6 +90,11 @@ def evaluated_images(config: Mapping[str, Any], dataset: str, split: str, fold: 
     return len(np.array_split(np.arange(n - n_test), settings.k)[fold]) + n_test
 
 
+def training_images(config: Mapping[str, Any], dataset: str, split: str, fold: int) -> int:
+    """Images of fold `fold`'s training part: those of `dataset` its val and test parts leave."""
+    return dataset_images(config, dataset) - evaluated_images(config, dataset, split, fold, dataset)
+
+
 def evaluation_jobs(config: Mapping[str, Any]) -> list[EvaluationJob]:
     """Every model evaluation and centre baseline the workflow runs (``evaluation_summaries`` in common.smk)."""
     jobs: dict[str, EvaluationJob] = {}

@@ -3,7 +3,12 @@
 The images are cropped at the EVALUATED dataset's crop (its record) and resized to the network's
 input size (the checkpoint's); the maps are decoded with the checkpoint's decoder settings. Each
 protocol of the metric (headline first, then ``also_protocols``) prepares the images its own way
-(:func:`grasprepro.training.validation_examples`) and judges them with its own IoU.
+(:func:`grasprepro.evaluation.protocol_preparer`, with the checkpoint's channels and width target) and
+judges them with its own IoU.
+
+The images are read once, a batch at a time (:data:`BATCH` images, the batches of
+:func:`~grasprepro.evaluation.score_examples`), and every checkpoint and protocol scores each batch
+before the next is loaded, so no more than one batch of full images is held whatever the number of images.
 """
 
 from __future__ import annotations
@@ -15,11 +20,14 @@ import torch
 
 from grasprepro.checkpoints import TrainedModel
 from grasprepro.datasets.sample import GraspSample
-from grasprepro.evaluation import MetricSettings, accuracy_summary, score_examples
+from grasprepro.evaluation import MetricSettings, accuracy_summary, protocol_preparer, score_batch
 from grasprepro.inference import GraspPredictor
 from grasprepro.provenance import DatasetRef, Provenance
-from grasprepro.training import validation_examples
+from grasprepro.sample_store import chunks
 from grasprepro.transforms import ViewSettings
+
+#: Images per forward pass, and per batch of images loaded (score_examples' default batch size).
+BATCH = 8
 
 
 def evaluation_view(crop_size: int, trained: TrainedModel, crop_metres: float | None = None) -> ViewSettings:
@@ -27,21 +35,31 @@ def evaluation_view(crop_size: int, trained: TrainedModel, crop_metres: float | 
     return ViewSettings(int(crop_size), trained.view.input_size, crop_metres)
 
 
-def score_parts(model: torch.nn.Module, trained: TrainedModel, samples: Mapping[str, Sequence[GraspSample]],
-                view: ViewSettings, metric: MetricSettings) -> tuple[dict, list[pd.DataFrame]]:
-    """``{protocol: {part: accuracy summary}}`` for every protocol of `metric`, and the per-image frames
-    (columns ``protocol`` and ``split``)."""
-    predictor = GraspPredictor.from_trained(model, trained, view=view)
-    results: dict = {}
-    frames: list[pd.DataFrame] = []
-    for protocol in metric.protocols:
-        judged = metric.under(protocol)
-        results[protocol] = {}
-        for part, part_samples in samples.items():
-            examples = validation_examples(list(part_samples), trained, view, protocol)
-            per_image, _ = score_examples(predictor, examples, judged)
-            results[protocol][part] = accuracy_summary(per_image)
-            frames.append(per_image.assign(split=part))
+def score_checkpoints(checkpoints: Mapping[str, tuple[torch.nn.Module, TrainedModel, ViewSettings]],
+                      samples: Mapping[str, Sequence[GraspSample]], metric: MetricSettings,
+                      batch: int = BATCH) -> tuple[dict, dict[str, list[pd.DataFrame]]]:
+    """``{checkpoint: {protocol: {part: accuracy summary}}}`` for every checkpoint (model, its record, the view it
+    is evaluated at) and every protocol of `metric`, and per checkpoint its per-image frames (columns ``protocol``
+    and ``split``), protocol by protocol, each part in turn; the images of each part are read once, `batch` at a time."""
+    predictors = {label: GraspPredictor.from_trained(model, trained, view=view)
+                  for label, (model, trained, view) in checkpoints.items()}
+    rows: dict[tuple[str, str, str], list[dict]] = {}
+    for part, part_samples in samples.items():
+        for images in chunks(part_samples, batch):
+            for label, (_, trained, view) in checkpoints.items():
+                for protocol in metric.protocols:
+                    prepare = protocol_preparer(protocol)
+                    examples = [prepare(s, view, trained.spec.channels, width_encoding=trained.width_target) for s in images]
+                    batch_rows, _ = score_batch(predictors[label], examples, metric.under(protocol))
+                    rows.setdefault((label, protocol, part), []).extend(batch_rows)
+    results: dict = {label: {p: {} for p in metric.protocols} for label in checkpoints}
+    frames: dict[str, list[pd.DataFrame]] = {label: [] for label in checkpoints}
+    for label in checkpoints:
+        for protocol in metric.protocols:
+            for part in samples:
+                per_image = pd.DataFrame(rows.get((label, protocol, part), []))
+                results[label][protocol][part] = accuracy_summary(per_image)
+                frames[label].append(per_image.assign(split=part))
     return results, frames
 
 

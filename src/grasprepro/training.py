@@ -6,6 +6,9 @@ zoom augmentation; the width target is encoded as the config's ``width_target`` 
 The learning rate is constant (``lr_schedule: constant``, the public recipe) or follows
 torch's one-cycle schedule over all steps (``onecycle``: warm-up over the first 10% of steps
 from lr/25 to lr, then cosine annealing to lr/25e4; Adam's betas are left alone).
+The images come as sequences (a :class:`~grasprepro.sample_store.SampleStore` loads each when used,
+within a byte budget; a list works too); the validation examples are prepared from them one at a time
+and kept within the same budget (:func:`validation_example_store`), the rest made again when used.
 ``bf16`` is resolved before training (``auto`` by :func:`grasprepro.precision.choose_bf16`).
 After each epoch the validation split is scored with the rectangle metric of the config's
 ``evaluation`` block on un-augmented crops, through the same predictor and decoder as every
@@ -38,9 +41,11 @@ from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path
 from grasprepro.checkpoints import TrainedModel, load_checkpoint, save_checkpoint
 from grasprepro.datasets.sample import GraspSample
-from grasprepro.evaluation import MAP_NAMES, MetricSettings, grasp_loss, prepare_examples, score_examples
+from grasprepro.evaluation import (MAP_NAMES, MetricSettings, grasp_loss, prepare_examples, protocol_preparer,
+                                   score_examples)
 from grasprepro.grasp import WIDTH_TARGETS
 from grasprepro.inference import GraspPredictor
+from grasprepro.sample_store import ByteBudget, CachedSequence, check_ids, prepared
 from grasprepro.transforms import Example, prepare_example, random_augmentation
 
 METRIC_COLUMNS = ["epoch", "train_loss", "val_loss", "val_accuracy", "val_correct", "val_n"]
@@ -113,14 +118,12 @@ def pick_device() -> str:
 
 
 def load_samples(index, ids: list[str]) -> list[GraspSample]:
-    """Load the listed images (every one must exist in the index)."""
-    missing = [i for i in ids if i not in set(index.ids)]
-    if missing:
-        raise GraspReproError(f"{index.root}: split names images that are not in the dataset, e.g. {missing[0]!r}")
-    return [index.load(i) for i in ids]
+    """Load the listed images, all at once (every one must exist in the index); for more images than memory
+    holds, :class:`grasprepro.sample_store.SampleStore` loads each when used."""
+    return [index.load(i) for i in check_ids(index, ids)]
 
 
-def make_batch(samples: list[GraspSample], picks: np.ndarray, trained: TrainedModel, rng: np.random.Generator,
+def make_batch(samples: Sequence[GraspSample], picks: np.ndarray, trained: TrainedModel, rng: np.random.Generator,
                augment: bool) -> tuple[torch.Tensor, torch.Tensor]:
     """Inputs (B, C, H, W) and targets (B, 4, H, W) of one training batch."""
     xs, ys = [], []
@@ -132,13 +135,24 @@ def make_batch(samples: list[GraspSample], picks: np.ndarray, trained: TrainedMo
     return torch.from_numpy(np.stack(xs)), torch.from_numpy(np.stack(ys))
 
 
-def validation_examples(samples: list[GraspSample], trained: TrainedModel, view=None, protocol: str = "exact") -> list[Example]:
+def validation_examples(samples: Sequence[GraspSample], trained: TrainedModel, view=None, protocol: str = "exact") -> list[Example]:
     """Un-augmented crops at `view` (default: the training view) prepared under the evaluation `protocol`
     (:func:`grasprepro.evaluation.protocol_preparer`), targets encoded as in training."""
     return prepare_examples(samples, view or trained.view, protocol, trained.spec.channels, trained.width_target)
 
 
-def validate(model: torch.nn.Module, trained: TrainedModel, examples: list[Example], metric: MetricSettings,
+def validation_example_store(samples: Sequence[GraspSample], trained: TrainedModel, protocol: str = "exact",
+                             budget: ByteBudget | None = None) -> CachedSequence[Example]:
+    """:func:`validation_examples` of `samples` in their order, each prepared when first used and kept within
+    `budget` (None: all kept), the first ones kept at once (:meth:`CachedSequence.fill`)."""
+    prepare = protocol_preparer(protocol)
+    store = prepared(samples, lambda s: prepare(s, trained.view, trained.spec.channels, width_encoding=trained.width_target),
+                     budget)
+    store.fill()
+    return store
+
+
+def validate(model: torch.nn.Module, trained: TrainedModel, examples: Sequence[Example], metric: MetricSettings,
              settings: TrainSettings, device: str) -> tuple[pd.DataFrame, float]:
     """Per-image validation results and the mean validation loss, through the evaluation predictor."""
     predictor = GraspPredictor(model, trained.spec, trained.view, trained.post, device=device,
@@ -224,17 +238,22 @@ def _publish(out: Path) -> None:
     shutil.rmtree(out / PROGRESS)
 
 
-def train(trained: TrainedModel, train_samples: list[GraspSample], val_samples: list[GraspSample], settings: TrainSettings,
-          out: str | Path, metric: MetricSettings = MetricSettings(), progress: bool | None = None) -> pd.DataFrame:
+def train(trained: TrainedModel, train_samples: Sequence[GraspSample], val_samples: Sequence[GraspSample],
+          settings: TrainSettings, out: str | Path, metric: MetricSettings = MetricSettings(), progress: bool | None = None,
+          budget: ByteBudget | None = None) -> pd.DataFrame:
     """Train the model `trained` describes (spec, view, decoder, width target, provenance), writing
     ``metrics.csv``, ``last.pt`` and ``best.pt`` to `out`; `metric` picks the best epoch.
+
+    The validation examples are kept within `budget` (None: all of them), taken before any training image
+    is drawn, so that a budget shared with a :class:`~grasprepro.sample_store.SampleStore` of `train_samples`
+    goes to them first (each is used at every epoch); the results do not depend on the budget.
 
     While it runs, each epoch's state goes to ``out/progress/`` (which a workflow
     manager does not know about, so it survives a crash and the job's restart); a
     restarted run resumes from there, and a finished run asked for more epochs resumes
     from its own ``last.pt``. The files appear in `out` only when training is done.
     """
-    if not train_samples or not val_samples:
+    if len(train_samples) == 0 or len(val_samples) == 0:
         raise GraspReproError("training needs at least one training and one validation image")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -249,7 +268,7 @@ def train(trained: TrainedModel, train_samples: list[GraspSample], val_samples: 
     start, rows, best = _resume(out, model, optimizer, trained, settings, scheduler)
     work = out / PROGRESS
     work.mkdir(exist_ok=True)
-    val_examples = validation_examples(val_samples, trained, protocol=metric.protocol)
+    val_examples = validation_example_store(val_samples, trained, metric.protocol, budget)
     show = sys.stderr.isatty() if progress is None else progress
     for epoch in range(start, settings.epochs + 1):
         rng = np.random.default_rng([settings.seed, epoch])

@@ -5,7 +5,9 @@ import itertools
 import os
 
 from grasprepro.download import load_manifest
+from grasprepro.job_resources import job_resources
 from grasprepro.models.spec import ModelSpec
+from grasprepro.sample_store import cache_mb
 from grasprepro.training import RECIPE_KEYS
 from grasprepro.workflow import ConfigReader, json_arg
 
@@ -125,7 +127,20 @@ def recipe_json(key):
 
 
 def metric_json():
-    return json_arg(C.block("evaluation"))
+    """The evaluation block as the commands parse it: the metric and protocols (its `resources` go to the scheduler)."""
+    return json_arg({key: C.block("evaluation", key) for key in C.keys("evaluation") if key != "resources"})
+
+
+def evaluation_resources(rule, wc):
+    """mem_mb and runtime (minutes) of one `evaluate` or `baseline` job: evaluation.resources, the runtime growing
+    with the images the job reads (grasprepro.job_resources)."""
+    block = C.get("evaluation", "resources", default=None)
+    return job_resources(config, block, rule, wc.dataset, wc.split, int(wc.fold), wc.eval_dataset)
+
+
+def train_cache_mb(resources):
+    """`grasprepro train --cache-mb`: the share of the job's mem_mb its image cache may hold (grasprepro.sample_store)."""
+    return cache_mb(resources.mem_mb)
 
 
 def run_dir(ds, split, model, fold, seed):

@@ -23,8 +23,8 @@ rule evaluate:
         "../../envs/grasprepro.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=lambda wc: evaluation_resources("evaluate", wc)["mem_mb"],
+        runtime=lambda wc: evaluation_resources("evaluate", wc)["runtime"],
     shell:
         "grasprepro evaluate --run {params.run} --dataset {input.record} {params.images} --metric-json {params.metric}"
         " --per-image {output.per_image} --summary {output.summary} > {log} 2>&1"
@@ -50,8 +50,8 @@ rule baseline:
         "../../envs/grasprepro.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=lambda wc: evaluation_resources("baseline", wc)["mem_mb"],
+        runtime=lambda wc: evaluation_resources("baseline", wc)["runtime"],
     shell:
         "grasprepro baseline --train-dataset {input.train_record} --splits {input.splits} --fold {wildcards.fold}"
         " --input-size {params.input_size} {params.other} --metric-json {params.metric}"

@@ -22,6 +22,7 @@ rule train:
         peak_distance=C.get("training", "peak_distance"),
         metric=metric_json(),
         out=lambda wc, output: os.path.dirname(output.best),
+        cache_mb=lambda wc, resources: train_cache_mb(resources),
     log:
         f"{LOGS}/train/{{dataset}}_{{split}}_{{model}}_fold{{fold}}_seed{{seed}}.log",
     benchmark:
@@ -38,4 +39,4 @@ rule train:
         "grasprepro train --dataset {input.record} --splits {input.splits} --fold {wildcards.fold}"
         " --model-key {wildcards.model} --model-spec {params.spec} --recipe-json {params.recipe}"
         " --input-size {params.input_size} --peak-distance {params.peak_distance} --metric-json {params.metric}"
-        " --seed {wildcards.seed} --threads {threads} --out {params.out} > {log} 2>&1"
+        " --seed {wildcards.seed} --threads {threads} --cache-mb {params.cache_mb} --out {params.out} > {log} 2>&1"

@@ -12,6 +12,13 @@ definitions:
     type: array
     items: {type: integer, minimum: 0}
     minItems: 1
+  evaluation_resources:
+    type: object
+    additionalProperties: false
+    properties:
+      mem_mb: {type: integer, minimum: 100}
+      runtime: {type: integer, minimum: 1}       # minutes besides the images
+      s_per_image: {type: number, minimum: 0}   # seconds per image the job reads
 properties:
   preset:
     type: string
@@ -139,6 +146,14 @@ properties:
       max_angle_deg: {type: number, exclusiveMinimum: 0, maximum: 90}
       protocol: {enum: [public, exact, foreground]}  # grasprepro.evaluation.PROTOCOLS
       also_protocols: {type: array, items: {enum: [public, exact, foreground]}, uniqueItems: true}
+      # what the evaluate and baseline rules ask the scheduler for (grasprepro.job_resources; defaults there):
+      # runtime + ceil(images read x s_per_image / 60) minutes
+      resources:
+        type: object
+        additionalProperties: false
+        properties:
+          evaluate: {$ref: "#/definitions/evaluation_resources"}
+          baseline: {$ref: "#/definitions/evaluation_resources"}
   timing:
     type: object
     additionalProperties: false

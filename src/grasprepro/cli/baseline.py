@@ -4,12 +4,23 @@ A horizontal grasp at the centre of the crop (centred on the ground truth under 
 ``exact`` protocols, on the depth foreground under ``foreground``), its opening the median
 ground-truth opening of the fold's training images, scored with the same metric on the same images as the models. A model must beat this to show
 it learned more than where the crop is.
+
+Every image is read once and dropped after use (the training images for the opening, then each evaluated
+image under every protocol), so the memory it needs does not grow with the number of images.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+from typing import TYPE_CHECKING, Mapping, Sequence
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from grasprepro.datasets.sample import GraspSample
+    from grasprepro.evaluation import MetricSettings
+    from grasprepro.transforms import ViewSettings
 
 BASELINE = "centre-baseline"
 
@@ -34,11 +45,10 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.atomic import atomic_path, write_text_atomic
     from grasprepro.cli._options import json_block
     from grasprepro.dataset_record import load_record
-    from grasprepro.evaluation import (PROTOCOL_IOU, MetricSettings, accuracy_summary, centre_baseline, median_opening,
-                                       prepare_examples)
+    from grasprepro.evaluation import PROTOCOL_IOU, MetricSettings, median_opening
     from grasprepro.provenance import Provenance
+    from grasprepro.sample_store import ByteBudget, SampleStore
     from grasprepro.splits import ids_of, load_fold
-    from grasprepro.training import load_samples
     from grasprepro.transforms import ViewSettings, prepare_example
 
     train_record = load_record(args.train_dataset)
@@ -46,8 +56,8 @@ def run(args: argparse.Namespace) -> int:
     metric = MetricSettings.from_config(json_block(args.metric_json, "--metric-json"), "--metric-json")
     train_index = train_record.open()
     train_view = ViewSettings(train_record.crop_size, args.input_size)
-    train_examples = [prepare_example(s, train_view, "depth") for s in load_samples(train_index, ids_of(manifest, "train"))]
-    opening = median_opening(train_examples)
+    train_samples = SampleStore(train_index, ids_of(manifest, "train"), ByteBudget(0))
+    opening = median_opening(prepare_example(s, train_view, "depth") for s in train_samples)
     train_ref = train_record.ref("train", split["name"], split["mode"], manifest_path)
     if args.dataset is None:
         record, index = train_record, train_index
@@ -58,14 +68,8 @@ def run(args: argparse.Namespace) -> int:
         index = record.open()
         parts, eval_ref = {"test": index.ids}, record.ref("evaluate")
     view = ViewSettings(record.crop_size, args.input_size)
-    by_protocol, frames = {p: {"none": {}} for p in metric.protocols}, []
-    for part, ids in parts.items():
-        samples = load_samples(index, ids)
-        for protocol in metric.protocols:
-            examples = prepare_examples(samples, view, protocol, "depth")
-            per_image = centre_baseline(examples, opening, metric.under(protocol))
-            by_protocol[protocol]["none"][part] = accuracy_summary(per_image)
-            frames.append(per_image.assign(checkpoint="none", split=part))
+    samples = {part: SampleStore(index, ids, ByteBudget(0)) for part, ids in parts.items()}
+    by_protocol, frames = score_baseline(samples, view, opening, metric)
     results = by_protocol[metric.protocol]
     summary = {
         "run": {"dataset": train_record.name, "split": split["name"], "split_mode": split["mode"], "fold": args.fold,
@@ -85,3 +89,26 @@ def run(args: argparse.Namespace) -> int:
     for part, r in results["none"].items():
         print(f"baseline {part:4s} protocol={metric.protocol} n={r['n']} accuracy={r[PROTOCOL_IOU[metric.protocol]]['accuracy']:.3f}")
     return 0
+
+
+def score_baseline(samples: Mapping[str, Sequence[GraspSample]], view: ViewSettings, opening: float,
+                   metric: MetricSettings) -> tuple[dict, list[pd.DataFrame]]:
+    """``{protocol: {"none": {part: accuracy summary}}}`` of the centre grasp of `opening` px on each part's images
+    under every protocol of `metric`, and the per-image frames part by part, protocol by protocol; each image is
+    read once."""
+    import pandas as pd
+
+    from grasprepro.evaluation import accuracy_summary, centre_grasp, protocol_preparer
+
+    by_protocol, frames = {p: {"none": {}} for p in metric.protocols}, []
+    for part, part_samples in samples.items():
+        rows: dict[str, list[dict]] = {p: [] for p in metric.protocols}
+        for sample in part_samples:
+            for protocol in metric.protocols:
+                example = protocol_preparer(protocol)(sample, view, "depth", width_encoding="scale150")
+                rows[protocol].append(centre_grasp(example, opening, metric.under(protocol)))
+        for protocol in metric.protocols:
+            per_image = pd.DataFrame(rows[protocol])
+            by_protocol[protocol]["none"][part] = accuracy_summary(per_image)
+            frames.append(per_image.assign(checkpoint="none", split=part))
+    return by_protocol, frames

@@ -5,7 +5,8 @@ Two modes: ``--run DIR`` scores a run's ``best.pt`` and ``last.pt`` (what the wo
 any dataset record, with no run folder. The images are cropped at the EVALUATED dataset's crop (its
 record) and resized to the network's input size; the maps are decoded with the checkpoint's decoder
 settings; each protocol of the metric prepares and judges the images its own way
-(:mod:`grasprepro.scoring`).
+(:mod:`grasprepro.scoring`). The images are read a batch at a time, each once for every checkpoint and
+protocol, so the memory it needs does not grow with their number.
 """
 
 from __future__ import annotations
@@ -103,9 +104,9 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.atomic import atomic_path, write_text_atomic
     from grasprepro.checkpoints import load_model
     from grasprepro.dataset_record import load_record
-    from grasprepro.scoring import (evaluation_provenance, evaluation_view, print_results, score_parts,
+    from grasprepro.sample_store import ByteBudget, SampleStore
+    from grasprepro.scoring import (evaluation_provenance, evaluation_view, print_results, score_checkpoints,
                                     split_by_protocol, summary_block)
-    from grasprepro.training import load_samples
 
     metric = _metric(args)
     record = load_record(args.dataset)
@@ -121,17 +122,18 @@ def run(args: argparse.Namespace) -> int:
         parts, eval_ref = _checkpoint_parts(args, index, record)
         paths = {"checkpoint": Path(args.checkpoint)}
     summary_path = args.summary or str(Path(args.per_image).with_suffix(".json"))
-    samples = {part: load_samples(index, ids) for part, ids in parts.items()}
-    by_checkpoint, provenance, frames, epochs = {}, {}, [], {}
+    samples = {part: SampleStore(index, ids, ByteBudget(0)) for part, ids in parts.items()}
+    checkpoints, provenance, epochs = {}, {}, {}
     for label, path in paths.items():
         model, trained = load_model(path)
         if args.run is not None and trained.identity is None:
             raise GraspReproError(f"{path}: checkpoint records no run identity (not made by `grasprepro train`)")
         view = evaluation_view(record.crop_size, trained, record.crop_metres())
-        by_checkpoint[label], label_frames = score_parts(model, trained, samples, view, metric)
-        frames += [f.assign(checkpoint=label) for f in label_frames]
+        checkpoints[label] = (model, trained, view)
         provenance[label] = evaluation_provenance(trained, eval_ref).as_dict()
         epochs[label] = trained.epoch
+    by_checkpoint, label_frames = score_checkpoints(checkpoints, samples, metric)
+    frames = [f.assign(checkpoint=label) for label in checkpoints for f in label_frames[label]]
     results, sensitivity = split_by_protocol(by_checkpoint, metric)
     summary = {
         "run": trained.identity.as_dict() if trained.identity else None, "eval_dataset": record.name,

@@ -23,10 +23,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--metric-json", required=True, help="the rectangle metric that picks the best epoch, as JSON")
     p.add_argument("--seed", type=int, required=True)
     p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--cache-mb", type=float, default=None,
+                   help="MB of images and validation examples kept in memory (the validation examples first); the rest "
+                        "is loaded again when used. Default: no limit (all kept). The train rule passes half of its "
+                        "mem_mb (grasprepro.sample_store.cache_mb)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from grasprepro import GraspReproError
     from grasprepro.checkpoints import TrainedModel
     from grasprepro.cli._options import json_block, model_spec_from_args
     from grasprepro.dataset_record import load_record
@@ -35,7 +40,8 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.precision import choose_bf16
     from grasprepro.provenance import Provenance, RunIdentity
     from grasprepro.splits import ids_of, load_fold
-    from grasprepro.training import TrainSettings, load_samples, pick_device, train
+    from grasprepro.sample_store import ByteBudget, SampleStore
+    from grasprepro.training import TrainSettings, pick_device, train
     from grasprepro.transforms import ViewSettings
 
     record = load_record(args.dataset)
@@ -55,7 +61,15 @@ def run(args: argparse.Namespace) -> int:
         identity=RunIdentity(record.name, split["name"], split["mode"], args.fold, args.seed, args.model_key),
     )
     metric = MetricSettings.from_config(json_block(args.metric_json, "--metric-json"), "--metric-json")
+    if args.cache_mb is not None and args.cache_mb < 0:
+        raise GraspReproError(f"--cache-mb must be at least 0, got {args.cache_mb:g}")
     index = record.open()
-    train(trained, load_samples(index, ids_of(manifest, "train")), load_samples(index, ids_of(manifest, "val")),
-          settings, args.out, metric)
+    budget = ByteBudget.from_mb(args.cache_mb)
+    # one budget: the validation examples (kept first) and the training images; the validation images
+    # themselves are only read to prepare their examples
+    train_samples = SampleStore(index, ids_of(manifest, "train"), budget)
+    val_samples = SampleStore(index, ids_of(manifest, "val"), ByteBudget(0))
+    train(trained, train_samples, val_samples, settings, args.out, metric, budget=budget)
+    print(f"cache: {budget.used / 1e6:.0f} MB of {'no limit' if budget.limit is None else f'{budget.limit / 1e6:.0f} MB'}; "
+          f"{train_samples.kept}/{len(train_samples)} training images kept, {train_samples.loads} loads", flush=True)
     return 0

@@ -1,0 +1,68 @@
+"""What the evaluation rules ask the scheduler for, derived from the config (the one owner of these figures).
+
+The config's optional ``evaluation.resources`` block has an entry per rule, ``evaluate`` (a training run's
+best and last checkpoints under every protocol) and ``baseline`` (the centre grasp), each with:
+
+* ``mem_mb``: the job's memory. Neither job's memory grows with its images: both read one batch of images
+  at a time (:mod:`grasprepro.scoring`, ``grasprepro baseline``);
+* ``runtime``: minutes for everything but the images (start-up, loading the checkpoints, writing);
+* ``s_per_image``: seconds per image the job reads, an allowance set from measured figures
+  (``docs/rehearsal/overheads.json``, CPU seconds per image per evaluated format).
+
+The runtime asked for is ``runtime + ceil(images x s_per_image / 60)`` minutes. An evaluation reads the
+images it scores (:func:`grasprepro.preset_jobs.evaluated_images`: the fold's val and test parts, or every
+image of another dataset); the baseline reads those and the fold's training images (its opening is their
+median). A rule the block leaves out, or a key an entry leaves out, gets :data:`DEFAULTS` (``s_per_image``
+0: the fixed runtime the rules asked for before).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+from grasprepro import GraspReproError
+from grasprepro.preset_jobs import evaluated_images, training_images
+
+#: Each rule's allowance when the config's evaluation.resources block does not set it.
+DEFAULTS: dict[str, dict[str, float]] = {
+    "evaluate": {"mem_mb": 2000, "runtime": 30, "s_per_image": 0.0},
+    "baseline": {"mem_mb": 2000, "runtime": 10, "s_per_image": 0.0},
+}
+#: The rules the block may name, and the keys of each entry.
+RULES = tuple(DEFAULTS)
+KEYS = ("mem_mb", "runtime", "s_per_image")
+
+
+def allowance(block: Mapping[str, Any] | None, rule: str, where: str = "config: evaluation.resources") -> dict[str, float]:
+    """The rule's ``mem_mb``, ``runtime`` and ``s_per_image``: the block's entry over :data:`DEFAULTS`."""
+    if rule not in DEFAULTS:
+        raise GraspReproError(f"{where}: unknown rule {rule!r}; expected one of {list(RULES)}")
+    block = block or {}
+    unknown_rules = sorted(set(block) - set(RULES))
+    entry = block.get(rule) or {}
+    unknown = sorted(set(entry) - set(KEYS))
+    if unknown_rules or unknown:
+        raise GraspReproError(f"{where}: expected rules {list(RULES)} with keys {list(KEYS)} "
+                              f"(unknown rules {unknown_rules}, unknown keys of {rule} {unknown})")
+    values = {**DEFAULTS[rule], **entry}
+    if values["mem_mb"] < 100 or values["runtime"] < 1 or values["s_per_image"] < 0:
+        raise GraspReproError(f"{where}.{rule}: mem_mb must be >= 100, runtime >= 1 and s_per_image >= 0, got {values}")
+    return values
+
+
+def images_read(config: Mapping[str, Any], rule: str, dataset: str, split: str, fold: int, eval_dataset: str) -> int:
+    """Images one job of `rule` reads: the evaluated ones, and for the baseline the fold's training images too."""
+    images = evaluated_images(config, dataset, split, fold, eval_dataset)
+    if rule == "baseline":
+        images += training_images(config, dataset, split, fold)
+    return images
+
+
+def job_resources(config: Mapping[str, Any], block: Mapping[str, Any] | None, rule: str, dataset: str, split: str,
+                  fold: int, eval_dataset: str) -> dict[str, int]:
+    """``mem_mb`` and ``runtime`` (minutes) of one job of `rule` (``evaluate`` or ``baseline``); `block` is the
+    config's ``evaluation.resources`` (None when absent)."""
+    values = allowance(block, rule)
+    seconds = images_read(config, rule, dataset, split, int(fold), eval_dataset) * float(values["s_per_image"])
+    return {"mem_mb": int(values["mem_mb"]), "runtime": int(values["runtime"]) + math.ceil(seconds / 60)}
