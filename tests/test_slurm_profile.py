@@ -5,12 +5,14 @@ profile hands each job those resources. The real cluster run is .ci/slurm."""
 
 from __future__ import annotations
 
+import json
 import re
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import pandas as pd
 import pytest
 import yaml
 from snakemake.profiles import ProfileConfigFileParser
@@ -153,3 +155,92 @@ def test_paper_preset_dry_run_hands_every_job_its_resources_and_gpu(tmp_path):
     assert train
     for res in train:
         assert (res["threads"], res["mem_mb"], res["runtime"]) == tuple(str(training[k]) for k in ("threads", "mem_mb", "runtime"))
+
+
+def dry_run_jobs(out: str) -> list[dict]:
+    """Each job a dry run lists: its rule, wildcards, resources and shell command."""
+    jobs = []
+    for match in re.finditer(r"^(?:local)?rule (\w+):\n(.*?)^Shell command: (.*?)$", out, re.M | re.S):
+        fields = {k: re.search(rf"^\s+{k}: (.*)$", match.group(2), re.M) for k in ("wildcards", "resources")}
+        pairs = {k: dict(p.split("=", 1) for p in m.group(1).split(", ")) if m else {} for k, m in fields.items()}
+        jobs.append({"rule": match.group(1), **pairs, "shell": match.group(3)})
+    return jobs
+
+
+def evaluation_targets(preset: str, config: dict) -> list[str]:
+    """A model evaluation and a baseline of each experiment and transfer of the preset (first split, model, fold, seed)."""
+    targets = []
+    for exp in config["experiments"]:
+        ds, split, model, fold, seed = exp["dataset"], exp["splits"][0], exp["models"][0], exp["folds"][0], exp["seeds"][0]
+        targets += [f"results/{preset}/train/{ds}/{split}/{model}/fold{fold}/seed{seed}/eval-{ds}.json",
+                    f"results/{preset}/baseline/{ds}/{split}/fold{fold}/eval-{ds}.json"]
+    for exp in config.get("transfer") or []:
+        ds, split, model, fold, seed, ev = (exp["train_dataset"], exp["split"], exp["models"][0], exp["folds"][0],
+                                            exp["seeds"][0], exp["evaluate_dataset"])
+        targets += [f"results/{preset}/train/{ds}/{split}/{model}/fold{fold}/seed{seed}/eval-{ev}.json",
+                    f"results/{preset}/baseline/{ds}/{split}/fold{fold}/eval-{ev}.json"]
+    return targets
+
+
+def scheduled(tmp_path: Path, preset_file: str) -> tuple[dict, list[dict]]:
+    config = yaml.safe_load((ROOT / "config" / preset_file).read_text())
+    out = snakemake(workflow_copy(tmp_path), *evaluation_targets(config["preset"], config), "-n", "-p", "--workflow-profile",
+                    "none", "--cores", "1", "--configfile", f"config/{preset_file}")
+    return config, dry_run_jobs(out)
+
+
+def test_jacquard_evaluation_of_the_paper_preset_asks_for_time_for_all_its_images(tmp_path):
+    """SLURM kills a job at its runtime: the paper preset's Jacquard evaluation scores 5,350 images at up to the measured
+    CPU seconds per image (docs/rehearsal/overheads.json), its baseline reads all 53,500; both must be given that long."""
+    from grasprepro.job_resources import job_resources
+    from grasprepro.preset_jobs import evaluated_images
+    from grasprepro.sample_store import cache_mb
+
+    config, jobs = scheduled(tmp_path, "paper.yaml")
+    measured = json.loads((ROOT / "docs" / "rehearsal" / "overheads.json").read_text())
+    rss = pd.read_csv(ROOT / "docs" / "rehearsal" / "paper-core-rehearsal_jobs.csv")
+    block = config["evaluation"]["resources"]
+    seen = set()
+    for job in jobs:
+        wc, res = job["wildcards"], job["resources"]
+        if job["rule"] == "train":
+            assert f"--cache-mb {cache_mb(int(res['mem_mb']))} " in job["shell"]
+        if job["rule"] not in ("evaluate", "baseline"):
+            continue
+        fmt = config["datasets"][wc["eval_dataset"]]["format"]
+        images = evaluated_images(config, wc["dataset"], wc["split"], int(wc["fold"]), wc["eval_dataset"])
+        expected = job_resources(config, block, job["rule"], wc["dataset"], wc["split"], int(wc["fold"]), wc["eval_dataset"])
+        assert (int(res["runtime"]), int(res["mem_mb"])) == (expected["runtime"], expected["mem_mb"]), job
+        figure = measured["evaluation_image_s" if job["rule"] == "evaluate" else "baseline_image_s"][fmt]
+        assert int(res["runtime"]) * 60 >= 1.2 * images * figure["high"], (job, figure)
+        jobs_rss = rss.loc[rss["stage"] == "evaluate", "max_rss_mb"]
+        assert int(res["mem_mb"]) >= 2 * jobs_rss.max()  # its memory does not grow with the images (one batch at a time)
+        seen.add((job["rule"], wc["eval_dataset"]))
+        if (job["rule"], wc["eval_dataset"]) == ("evaluate", "jacquard"):
+            assert images == 5350 and int(res["runtime"]) >= 5350 * 3.1 / 60
+    assert {("evaluate", "jacquard"), ("baseline", "jacquard"), ("evaluate", "cornell"), ("evaluate", "multi-cornell")} <= seen
+
+
+def test_the_small_presets_keep_their_evaluation_resources(tmp_path):
+    """Without an evaluation.resources block an evaluation asks for 2000 MB and 30 minutes, a baseline 10, as before."""
+    config, jobs = scheduled(tmp_path, "tiny.yaml")
+    assert "resources" not in config["evaluation"]
+    got = {job["rule"]: (job["resources"]["mem_mb"], job["resources"]["runtime"]) for job in jobs}
+    assert (got["evaluate"], got["baseline"]) == (("2000", "30"), ("2000", "10"))
+    assert "--cache-mb 500 " in next(job["shell"] for job in jobs if job["rule"] == "train")  # half of its 1000 MB
+
+
+def test_evaluation_resources_name_a_bad_key_and_grow_with_the_images():
+    from grasprepro import GraspReproError
+    from grasprepro.job_resources import allowance, job_resources
+
+    config = yaml.safe_load((ROOT / "config" / "paper.yaml").read_text())
+    with pytest.raises(GraspReproError, match=r"evaluation.resources.*unknown keys of evaluate \['seconds'\]"):
+        allowance({"evaluate": {"seconds": 3}}, "evaluate")
+    with pytest.raises(GraspReproError, match=r"unknown rules \['bench'\]"):
+        allowance({"bench": {}}, "evaluate")
+    block = {"evaluate": {"runtime": 30, "s_per_image": 6.0}}
+    cornell = job_resources(config, block, "evaluate", "cornell", "image-5fold", 0, "cornell")
+    jacquard = job_resources(config, block, "evaluate", "jacquard", "public-order", 0, "jacquard")
+    assert cornell == {"mem_mb": 2000, "runtime": 30 + 177 * 6 // 60 + 1}  # 177 images of 885 in fold 0: 17.7 min
+    assert jacquard == {"mem_mb": 2000, "runtime": 30 + 5350 * 6 // 60}

@@ -87,6 +87,9 @@ evaluation:
   max_angle_deg: 30.0
   protocol: public
   also_protocols: [exact, foreground]
+  resources:
+    evaluate: {mem_mb: 2000, runtime: 30, s_per_image: 5.0}
+    baseline: {mem_mb: 2000, runtime: 10, s_per_image: 0.15}
 timing:
   cases:
   - dataset: cornell
