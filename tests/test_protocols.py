@@ -24,6 +24,7 @@ from grasprepro.dataset_record import describe, write_record
 from grasprepro.datasets.sample import GraspSample
 from grasprepro.evaluation import PROTOCOLS, MetricSettings
 from grasprepro.grasp import GraspRectangle
+from grasprepro.job_resources import metric_keys
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
 from grasprepro.provenance import DatasetRef, Provenance
@@ -116,7 +117,7 @@ def test_protocols_are_the_schemas():
 def test_presets_protocols_and_per_model_settings():
     presets = {p.stem: yaml.safe_load(p.read_text()) for p in (ROOT / "config").glob("*.yaml") if p.stem != "datasets"}
     for name, preset in presets.items():
-        metric = MetricSettings.from_config(preset["evaluation"], name)
+        metric = MetricSettings.from_config({k: preset["evaluation"][k] for k in metric_keys(preset["evaluation"])}, name)
         # every preset but the test fixtures' reports the label-free crop beside its headline (issue 19)
         if name.startswith("paper"):
             assert metric.protocol == "public" and metric.also_protocols == ("exact", "foreground"), name

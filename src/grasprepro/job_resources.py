@@ -19,7 +19,7 @@ median). A rule the block leaves out, or a key an entry leaves out, gets :data:`
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping
+from typing import Any, Iterable, Mapping
 
 from grasprepro import GraspReproError
 from grasprepro.preset_jobs import evaluated_images, training_images
@@ -29,6 +29,8 @@ DEFAULTS: dict[str, dict[str, float]] = {
     "evaluate": {"mem_mb": 2000, "runtime": 30, "s_per_image": 0.0},
     "baseline": {"mem_mb": 2000, "runtime": 10, "s_per_image": 0.0},
 }
+#: The key of the evaluation block that holds the scheduler's allowances (not part of the metric).
+RESOURCES_KEY = "resources"
 #: The rules the block may name, and the keys of each entry.
 RULES = tuple(DEFAULTS)
 KEYS = ("mem_mb", "runtime", "s_per_image")
@@ -66,3 +68,9 @@ def job_resources(config: Mapping[str, Any], block: Mapping[str, Any] | None, ru
     values = allowance(block, rule)
     seconds = images_read(config, rule, dataset, split, int(fold), eval_dataset) * float(values["s_per_image"])
     return {"mem_mb": int(values["mem_mb"]), "runtime": int(values["runtime"]) + math.ceil(seconds / 60)}
+
+
+def metric_keys(evaluation_keys: Iterable[str]) -> list[str]:
+    """The keys of an evaluation block that the commands parse as the metric and its protocols
+    (:class:`grasprepro.evaluation.MetricSettings`): all but the scheduler's :data:`RESOURCES_KEY`."""
+    return [key for key in evaluation_keys if key != RESOURCES_KEY]

@@ -5,7 +5,7 @@ import itertools
 import os
 
 from grasprepro.download import load_manifest
-from grasprepro.job_resources import job_resources
+from grasprepro.job_resources import RESOURCES_KEY, job_resources, metric_keys
 from grasprepro.models.spec import ModelSpec
 from grasprepro.sample_store import cache_mb
 from grasprepro.training import RECIPE_KEYS
@@ -128,13 +128,13 @@ def recipe_json(key):
 
 def metric_json():
     """The evaluation block as the commands parse it: the metric and protocols (its `resources` go to the scheduler)."""
-    return json_arg({key: C.block("evaluation", key) for key in C.keys("evaluation") if key != "resources"})
+    return json_arg({key: C.block("evaluation", key) for key in metric_keys(C.keys("evaluation"))})
 
 
 def evaluation_resources(rule, wc):
     """mem_mb and runtime (minutes) of one `evaluate` or `baseline` job: evaluation.resources, the runtime growing
     with the images the job reads (grasprepro.job_resources)."""
-    block = C.get("evaluation", "resources", default=None)
+    block = C.get("evaluation", RESOURCES_KEY, default=None)
     return job_resources(config, block, rule, wc.dataset, wc.split, int(wc.fold), wc.eval_dataset)
 
 
