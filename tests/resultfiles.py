@@ -31,7 +31,8 @@ from grasprepro.metrics import wilson_interval
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
 from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance
-from grasprepro.results import ACCURACY_COLUMNS, BASELINE, accuracy_rows
+from grasprepro.evaluation import BASELINE
+from grasprepro.results import ACCURACY_COLUMNS, accuracy_rows
 
 METRIC = {"num_grasps": 1, "iou_threshold": 0.25, "max_angle_deg": 30.0}
 SPLIT, SPLIT_MODE = "image-5fold", "image"

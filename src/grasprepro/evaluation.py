@@ -50,6 +50,8 @@ from grasprepro.transforms import (CROP_CENTRES, Example, ViewSettings, prepare_
 MAP_NAMES = ("quality", "cos", "sin", "width")
 METRIC_KEYS = ("num_grasps", "iou_threshold", "max_angle_deg")
 #: The evaluation protocols, by name (one owner; the config schema is tested against it).
+#: The model name the centre-grasp baseline's results carry (the baseline command writes it; tables read it).
+BASELINE = "centre-baseline"
 PROTOCOLS = ("public", "exact", "foreground")
 #: Which IoU decides an image's verdict under each protocol (keys of :func:`accuracy_summary`).
 PROTOCOL_IOU = {"public": "raster", "exact": "exact", "foreground": "exact"}

@@ -33,13 +33,12 @@ import numpy as np
 import pandas as pd
 
 from grasprepro import GraspReproError
-from grasprepro.evaluation import PROTOCOL_IOU
+from grasprepro.evaluation import BASELINE, PROTOCOL_IOU
 from grasprepro.evaluation import PROTOCOLS as EVAL_PROTOCOLS  # public | exact | foreground (this module's PROTOCOLS: checkpoint × part)
 from grasprepro.metrics import wilson_interval
 from grasprepro.provenance import Provenance, derived_weights_origin
 from grasprepro.seeds import SeedAccuracy, SeedSummary, seed_summary
 
-BASELINE = "centre-baseline"
 BASELINE_ARCHITECTURE = "baseline"
 CHECKPOINTS = ("best", "last", "none")
 PARTS = ("val", "test")

@@ -5,6 +5,7 @@ import itertools
 import os
 
 from grasprepro.download import load_manifest
+from grasprepro.evaluation import BASELINE
 from grasprepro.job_resources import RESOURCES_KEY, job_resources, metric_keys
 from grasprepro.models.spec import ModelSpec
 from grasprepro.sample_store import cache_mb
@@ -18,7 +19,6 @@ LOGS = f"logs/{PRESET}"
 BENCH = f"benchmarks/{PRESET}"
 MANIFEST = load_manifest("config/datasets.yaml")
 CLAIMS = "paper_tables/claims.yaml"
-BASELINE = "centre-baseline"
 # Data and training are the long chain every evaluation, timing and CNN-policy trial waits for: the scheduler starts
 # them before jobs that could wait (the heuristic's simulation chunks), which then fill the cores training leaves idle.
 CRITICAL_PATH = 10

@@ -22,8 +22,6 @@ if TYPE_CHECKING:
     from grasprepro.evaluation import MetricSettings
     from grasprepro.transforms import ViewSettings
 
-BASELINE = "centre-baseline"
-
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("baseline", help="score the centre-grasp baseline on a fold's val and test images")
@@ -45,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.atomic import atomic_path, write_text_atomic
     from grasprepro.cli._options import json_block
     from grasprepro.dataset_record import load_record
-    from grasprepro.evaluation import PROTOCOL_IOU, MetricSettings, median_opening
+    from grasprepro.evaluation import BASELINE, PROTOCOL_IOU, MetricSettings, median_opening
     from grasprepro.provenance import Provenance
     from grasprepro.sample_store import ByteBudget, SampleStore
     from grasprepro.splits import ids_of, load_fold
