@@ -9,6 +9,7 @@ from grasprepro.evaluation import BASELINE
 from grasprepro.job_resources import RESOURCES_KEY, job_resources, metric_keys
 from grasprepro.models.spec import ModelSpec
 from grasprepro.sample_store import cache_mb
+from grasprepro.tables import TABLE_NAMES
 from grasprepro.training import RECIPE_KEYS
 from grasprepro.workflow import ConfigReader, json_arg
 

@@ -46,9 +46,7 @@ rule paper_tables:
         sensitivity_tex=f"{RESULTS}/paper_tables/protocol_sensitivity.tex",
         seeds=report(f"{RESULTS}/paper_tables/seeds.csv", caption="../report/seeds.rst", category="Paper tables"),
         seeds_tex=f"{RESULTS}/paper_tables/seeds.tex",
-        notes=expand(f"{RESULTS}/paper_tables/{{name}}.notes.txt",
-                     name=["table2", "table3", "table3_multi", "table4", "table5", "table5_paired", "selection_bias", "paired_tests",
-                           "protocol_sensitivity", "seeds"]),
+        notes=expand(f"{RESULTS}/paper_tables/{{name}}.notes.txt", name=TABLE_NAMES),
         accuracy_kernels=report(
             f"{RESULTS}/figures/accuracy_kernels.png", caption="../report/fig_accuracy_kernels.rst", category="Figures"
         ),
