@@ -46,11 +46,14 @@ def score_checkpoints(checkpoints: Mapping[str, tuple[torch.nn.Module, TrainedMo
     rows: dict[tuple[str, str, str], list[dict]] = {}
     for part, part_samples in samples.items():
         for images in chunks(part_samples, batch):
+            prepared: dict[tuple, list] = {}  # checkpoints that crop alike (best and last) share the batch's examples
             for label, (_, trained, view) in checkpoints.items():
                 for protocol in metric.protocols:
-                    prepare = protocol_preparer(protocol)
-                    examples = [prepare(s, view, trained.spec.channels, width_encoding=trained.width_target) for s in images]
-                    batch_rows, _ = score_batch(predictors[label], examples, metric.under(protocol))
+                    key = (protocol, view, trained.spec.channels, trained.width_target)
+                    if key not in prepared:
+                        prepare = protocol_preparer(protocol)
+                        prepared[key] = [prepare(s, view, key[2], width_encoding=key[3]) for s in images]
+                    batch_rows, _ = score_batch(predictors[label], prepared[key], metric.under(protocol))
                     rows.setdefault((label, protocol, part), []).extend(batch_rows)
     results: dict = {label: {p: {} for p in metric.protocols} for label in checkpoints}
     frames: dict[str, list[pd.DataFrame]] = {label: [] for label in checkpoints}
