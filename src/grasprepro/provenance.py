@@ -17,11 +17,10 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import json
 import os
 import platform
 import subprocess
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -175,9 +174,6 @@ class Provenance:
     def datasets_of(self, role: str) -> tuple[DatasetRef, ...]:
         return tuple(d for d in self.datasets if d.role == role)
 
-    def with_datasets(self, *extra: DatasetRef) -> "Provenance":
-        return replace(self, datasets=self.datasets + tuple(extra))
-
     # -- serialisation --
 
     def as_dict(self) -> dict:
@@ -217,10 +213,6 @@ class Provenance:
         }
 
 
-def provenance_json(provenance: Provenance) -> str:
-    return json.dumps(provenance.as_dict(), sort_keys=True)
-
-
 @dataclass(frozen=True)
 class RunIdentity:
     """Which training run a checkpoint is: dataset, split, fold, seed and the model's config key."""
@@ -243,12 +235,7 @@ class RunIdentity:
             raise GraspReproError(f"{where}: malformed run identity ({error})") from None
 
 
-def empty_flat() -> dict:
-    """The ``prov_*`` columns of a row that has no provenance (e.g. a 'not run' table row)."""
-    return {key: "" for key in Provenance().flat()}
-
-
 __all__ = [
     "DatasetRef", "Provenance", "RunIdentity", "UNTRAINED", "SOURCES", "WEIGHTS_ORIGINS", "cpu_capability", "file_sha256", "weights_id", "git_commit",
-    "cpu_name", "device_name", "provenance_json", "empty_flat", "derived_weights_origin",
+    "cpu_name", "device_name", "derived_weights_origin",
 ]

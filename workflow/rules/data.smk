@@ -43,9 +43,6 @@ rule fetch_dataset:
         " > {log} 2>&1"
 
 
-ruleorder: synth_dataset > fetch_dataset
-
-
 rule convert_cornell_depth:
     input:
         lambda wc: source_marker(wc.folder),
@@ -74,7 +71,7 @@ rule dataset_record:
     output:
         f"{RESULTS}/datasets/{{dataset}}.json",
     params:
-        block=lambda wc: json_arg(C.block("datasets", wc.dataset)),
+        block=lambda wc: json_arg(C.get("datasets", wc.dataset)),
         root=lambda wc: dataset_root(wc.dataset),
     log:
         f"{LOGS}/datasets/{{dataset}}.log",
@@ -98,7 +95,7 @@ rule splits:
     output:
         directory(f"{RESULTS}/splits/{{dataset}}/{{split}}"),
     params:
-        split=lambda wc: json_arg(C.block("splits", wc.split)),
+        split=lambda wc: json_arg(C.get("splits", wc.split)),
     log:
         f"{LOGS}/splits/{{dataset}}_{{split}}.log",
     benchmark:

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from grasprepro import GraspReproError
-from grasprepro.audit import PARAM_ROUNDING_RULES, audit_data_free, param_counter_from_models, write_audit
+from grasprepro.audit import PARAM_ROUNDING_RULES, audit_data_free, param_counter_from_models, verdict_counts, write_audit
 from grasprepro.claims import claims_missing_from_text, load_claims
 
 
@@ -41,9 +41,6 @@ def run_audit(args: argparse.Namespace) -> int:
         raise GraspReproError(f"--n-max must be positive, got {args.n_max}")
     rows = audit_data_free(claims, param_counter_from_models(), param_rounding=args.param_rounding, n_max=args.n_max)
     csv_path, md_path = write_audit(rows, args.out)
-    verdicts = {}
-    for row in rows:
-        verdicts[row.verdict] = verdicts.get(row.verdict, 0) + 1
-    summary = ", ".join(f"{n} {v}" for v, n in verdicts.items())
+    summary = ", ".join(f"{n} {v}" for v, n in verdict_counts(rows).items() if n)
     print(f"audit: {len(rows)} rows for {len(claims)} claims ({summary}) -> {csv_path}, {md_path}")
     return 0
