@@ -54,7 +54,7 @@ def test_the_reader_reports_a_key_nobody_read():
     reader.get("a", "b")
     reader.get("d", 0)
     assert reader.unread() == ["a.c", "d.1.e"]
-    reader.block("a")
+    reader.get("a")
     reader.get("d", 1, "e")
     assert reader.unread() == []
 

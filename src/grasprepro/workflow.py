@@ -75,8 +75,6 @@ class ConfigReader:
             self.read.add(leaf)
         return value
 
-    block = get  # a block handed to a command that parses it strictly
-
     def keys(self, *path) -> list[str]:
         """The keys of a mapping (reading the keys records nothing: each value must be read)."""
         value = self._walk(path)

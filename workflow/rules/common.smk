@@ -88,7 +88,7 @@ def record(ds):
 def synth_args(wildcards):
     """`grasprepro synth` options from the dataset's `synthetic` block (the whole block is passed on)."""
     ds = dataset_of_folder(wildcards.folder)
-    block = C.block("datasets", ds, "synthetic")
+    block = C.get("datasets", ds, "synthetic")
     opts = [f"--format {dataset_format(ds)}", f"--n {block['n_images']}", f"--seed {block['seed']}"]
     for key in ("size", "views_per_object", "min_objects", "max_objects"):
         if key in block:
@@ -129,7 +129,7 @@ def recipe_json(key):
 
 def metric_json():
     """The evaluation block as the commands parse it: the metric and protocols (its `resources` go to the scheduler)."""
-    return json_arg({key: C.block("evaluation", key) for key in metric_keys(C.keys("evaluation"))})
+    return json_arg({key: C.get("evaluation", key) for key in metric_keys(C.keys("evaluation"))})
 
 
 def evaluation_resources(rule, wc):

@@ -13,7 +13,7 @@ rule bench:
     params:
         repeats=C.get("timing", "repeats"),
         device=C.get("timing", "device"),
-        targets=json_arg(C.block("timing", "targets")),
+        targets=json_arg(C.get("timing", "targets")),
     log:
         f"{LOGS}/timing/{{dataset}}_{{model}}.log",
     benchmark:
