@@ -219,7 +219,7 @@ def _released_checkpoint(run: Path, record_path: Path) -> Path:
     """A hand-made GR-AttNet 3x3+7x7 checkpoint at width 1.0 whose provenance says its weights are released."""
     import torch
 
-    from grasprepro.checkpoints import TrainedModel, save_checkpoint
+    from grasprepro.checkpoints import CheckpointHeader, save_checkpoint
     from grasprepro.dataset_record import load_record
     from grasprepro.postprocess import PostSettings
     from grasprepro.provenance import Provenance, RunIdentity
@@ -230,7 +230,7 @@ def _released_checkpoint(run: Path, record_path: Path) -> Path:
     model = GRATTNET.build().eval()
     provenance = Provenance.here([record.ref("train")], weights="(this checkpoint)", weights_origin="released",
                                  weights_source="example/GR-AttNet@0000000:weights/best.pt sha256:00")
-    trained = TrainedModel(GRATTNET, ViewSettings(224, 224), PostSettings.for_input(224, "public"), "public", provenance,
+    trained = CheckpointHeader(GRATTNET, ViewSettings(224, 224), PostSettings.for_input(224, "public"), "public", provenance,
                            RunIdentity("cornell", "image-2fold", "image", 0, 0, "grattnet-3-7"), epoch=1)
     run.mkdir(parents=True)
     for name in ("best.pt", "last.pt"):

@@ -85,13 +85,13 @@ def test_one_dispatch_from_protocol_to_preparer():
     assert protocol_preparer("public") is prepare_public_example and protocol_preparer("exact") is prepare_example
     with pytest.raises(GraspReproError, match="unknown evaluation protocol 'loose'"):
         protocol_preparer("loose")
-    from grasprepro.checkpoints import TrainedModel
+    from grasprepro.checkpoints import CheckpointHeader
     from grasprepro.models.spec import ModelSpec
     from grasprepro.postprocess import PostSettings
     from grasprepro.provenance import Provenance
-    from grasprepro.training import validation_examples
+    from prepared_examples import validation_examples
 
-    trained = TrainedModel(ModelSpec("ggcnn", width_mult=0.25), VIEW, PostSettings(), "scale150", Provenance.here())
+    trained = CheckpointHeader(ModelSpec("ggcnn", width_mult=0.25), VIEW, PostSettings(), "scale150", Provenance.here())
     assert [e.crop_centre for e in validation_examples([object_sample()], trained, protocol="foreground")] == ["foreground"]
     assert [e.crop_centre for e in validation_examples([object_sample()], trained)] == ["truth"]  # training's default
 

@@ -11,7 +11,7 @@ import torch
 from torch import nn
 
 from grasprepro import GraspReproError
-from grasprepro.checkpoints import TrainedModel, save_checkpoint
+from grasprepro.checkpoints import CheckpointHeader, save_checkpoint
 from grasprepro.datasets import images
 from grasprepro.grasp import WIDTH_SCALE, GraspRectangle, angle_difference
 from grasprepro.inference import (
@@ -284,7 +284,7 @@ def test_from_checkpoint_and_policy(tmp_path) -> None:
     spec, view = spec_view("grattnet", (3, 7), "released", "softmax", width_mult=0.25, crop_size=128, input_size=112)
     scenes = [synthetic_scene(np.random.default_rng(i), (128, 128), object_scale=0.3) for i in range(4)]
     model = calibrated_model(spec, view, scenes)
-    save_checkpoint(tmp_path / "m.pt", TrainedModel(spec, view, PostSettings(), "scale150", Provenance()), model)
+    save_checkpoint(tmp_path / "m.pt", CheckpointHeader(spec, view, PostSettings(), "scale150", Provenance()), model)
     rgb, depth, _ = scenes[0]
     predictor = GraspPredictor.from_checkpoint(tmp_path / "m.pt")
     assert predictor.spec == spec and predictor.view == view

@@ -14,7 +14,7 @@ import pytest
 import torch
 
 from grasprepro import GraspReproError
-from grasprepro.checkpoints import TrainedModel, load_model, save_checkpoint
+from grasprepro.checkpoints import CheckpointHeader, load_model, save_checkpoint
 from grasprepro.datasets.sample import GraspSample
 from grasprepro.evaluation import MetricSettings, score_examples
 from grasprepro.grasp import GraspRectangle, transform_corners
@@ -51,7 +51,7 @@ def checkpoint(tmp_path, input_size: int, crop_metres: float | None = None) -> s
     # an untrained network's quality peaks may be low: a threshold below them, so both paths find a grasp
     post = PostSettings(min_distance=PostSettings.for_input(input_size, "scaled").min_distance, threshold=-10.0,
                         peak_distance_rule="scaled")
-    save_checkpoint(path, TrainedModel(spec, view, post, "scale150", Provenance()), model)
+    save_checkpoint(path, CheckpointHeader(spec, view, post, "scale150", Provenance()), model)
     return str(path)
 
 

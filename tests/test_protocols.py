@@ -18,7 +18,7 @@ import torch
 import yaml
 
 from grasprepro import GraspReproError
-from grasprepro.checkpoints import TrainedModel, save_checkpoint
+from grasprepro.checkpoints import CheckpointHeader, save_checkpoint
 from grasprepro.cli import main
 from grasprepro.dataset_record import describe, write_record
 from grasprepro.datasets.sample import GraspSample
@@ -167,7 +167,7 @@ def write_released_like(path: Path, spec: ModelSpec, input_size: int, seed: int 
         head.bias.fill_(1.0)
     prov = Provenance.here(weights="sha256:" + "0" * 64, weights_origin="released",
                            weights_source="someone/repo@abc:weights.pt sha256:" + "0" * 64)
-    trained = TrainedModel(spec, ViewSettings(input_size, input_size), PostSettings(threshold=0.0), "scale150", prov)
+    trained = CheckpointHeader(spec, ViewSettings(input_size, input_size), PostSettings(threshold=0.0), "scale150", prov)
     save_checkpoint(path, trained, model)
     return path
 

@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from grasprepro import GraspReproError
-from grasprepro.checkpoints import TrainedModel
+from grasprepro.checkpoints import CheckpointHeader
 from grasprepro.cli.baseline import score_baseline
 from grasprepro.datasets import open_dataset
 from grasprepro.datasets.convert import convert_all
@@ -21,10 +21,12 @@ from grasprepro.provenance import Provenance
 from grasprepro.sample_store import ByteBudget, CachedSequence, SampleStore, cache_mb, chunks, nbytes
 from grasprepro.scoring import score_checkpoints
 from grasprepro.synthetic import SynthSettings, generate
-from grasprepro.training import TrainSettings, load_samples, train, validation_examples
+from grasprepro.training import TrainSettings, load_samples, train
 from grasprepro.transforms import ViewSettings
 
-MODEL = TrainedModel(ModelSpec("grcnn", width_mult=0.125), ViewSettings(224, 64), PostSettings.for_input(64, "scaled"),
+from prepared_examples import validation_examples
+
+MODEL = CheckpointHeader(ModelSpec("grcnn", width_mult=0.125), ViewSettings(224, 64), PostSettings.for_input(64, "scaled"),
                      "scale150", Provenance())
 METRIC = MetricSettings(protocol="exact", also_protocols=("public", "foreground"))
 

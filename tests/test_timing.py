@@ -13,7 +13,7 @@ import pytest
 import torch
 
 from grasprepro import GraspReproError
-from grasprepro.checkpoints import TrainedModel, save_checkpoint
+from grasprepro.checkpoints import CheckpointHeader, save_checkpoint
 from grasprepro.cli import main
 from grasprepro.dataset_record import DatasetRecord
 from grasprepro.datasets import images
@@ -294,7 +294,7 @@ def test_bench_times_a_checkpoint_on_its_dataset_at_the_datasets_crop(tmp_path) 
     spec = ModelSpec("ggcnn", width_mult=0.5)
     torch.manual_seed(0)
     train_ref = DatasetRef("train", "c", "cornell", "download", 2, "image", "image", "ab" * 32)
-    trained = TrainedModel(spec, ViewSettings(48, 40), PostSettings(min_distance=3), "scale150", Provenance((train_ref,)))
+    trained = CheckpointHeader(spec, ViewSettings(48, 40), PostSettings(min_distance=3), "scale150", Provenance((train_ref,)))
     save_checkpoint(tmp_path / "gg.pt", trained, spec.build())
     rgb, depth, grasps = synthetic_scene(np.random.default_rng(0), (480, 640))
     for image_id in ("pcd0100", "pcd0101"):

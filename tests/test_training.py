@@ -8,17 +8,19 @@ import torch
 from dataclasses import replace
 
 from grasprepro import GraspReproError
-from grasprepro.checkpoints import TrainedModel, load_checkpoint, load_model
+from grasprepro.checkpoints import CheckpointHeader, load_checkpoint, load_model
 from grasprepro.datasets import open_dataset
 from grasprepro.evaluation import MetricSettings, centre_baseline, score_examples
 from grasprepro.inference import GraspPredictor
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
 from grasprepro.provenance import Provenance
-from grasprepro.training import TrainSettings, train, validation_examples
+from grasprepro.training import TrainSettings, train
 from grasprepro.transforms import ViewSettings
 
-SPEC = TrainedModel(ModelSpec("grcnn", width_mult=0.25), ViewSettings(160, 96), PostSettings.for_input(96, "scaled"),
+from prepared_examples import validation_examples
+
+SPEC = CheckpointHeader(ModelSpec("grcnn", width_mult=0.25), ViewSettings(160, 96), PostSettings.for_input(96, "scaled"),
                     "scale150", Provenance())
 METRIC = MetricSettings()
 

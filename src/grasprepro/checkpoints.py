@@ -38,8 +38,9 @@ REQUIRED = ("format", "spec", "view", "post", "width_target", "provenance", "mod
 
 
 @dataclass(frozen=True)
-class TrainedModel:
-    """What a checkpoint says about its weights (everything but the tensors)."""
+class CheckpointHeader:
+    """What a checkpoint says about its weights, everything but the tensors: the recipe a training run is given
+    (spec, view, decoder, width target, provenance, identity) and, once read back, its epoch, path and sha256."""
 
     spec: ModelSpec
     view: ViewSettings
@@ -51,7 +52,7 @@ class TrainedModel:
     path: str = ""
     weights: str = ""  # sha256:<hex> of the checkpoint file
 
-    def header(self) -> dict:
+    def as_dict(self) -> dict:
         """The entries saved beside the state dict."""
         return {
             "format": CHECKPOINT_FORMAT, "spec": self.spec.as_dict(), "view": self.view.as_dict(),
@@ -60,13 +61,13 @@ class TrainedModel:
         }
 
 
-def save_checkpoint(path: str | os.PathLike, trained: TrainedModel, model: torch.nn.Module, **extra) -> None:
+def save_checkpoint(path: str | os.PathLike, trained: CheckpointHeader, model: torch.nn.Module, **extra) -> None:
     """Save the header, the weights and any extra entries (epoch, optimizer state, RNG) atomically."""
     if trained.width_target not in WIDTH_TARGETS:
         raise GraspReproError(f"{path}: width_target must be one of {WIDTH_TARGETS}, got {trained.width_target!r}")
     with atomic_path(path) as tmp, open(tmp, "wb") as handle:
         # saving to a handle keeps the temporary file's name out of the archive: same weights, same bytes
-        torch.save({**trained.header(), "model": model.state_dict(), **extra}, handle)
+        torch.save({**trained.as_dict(), "model": model.state_dict(), **extra}, handle)
 
 
 def load_checkpoint(path: str | os.PathLike, map_location: str | torch.device = "cpu") -> dict:
@@ -88,11 +89,11 @@ def load_checkpoint(path: str | os.PathLike, map_location: str | torch.device = 
     return data
 
 
-def trained_model_of(data: dict, path: str | os.PathLike) -> TrainedModel:
-    """The header of a loaded checkpoint dict as a :class:`TrainedModel`."""
+def read_header(data: dict, path: str | os.PathLike) -> CheckpointHeader:
+    """The header of a loaded checkpoint dict as a :class:`CheckpointHeader`."""
     where = str(path)
     identity = data.get("identity")
-    return TrainedModel(
+    return CheckpointHeader(
         spec=ModelSpec.from_dict(data["spec"], where),
         view=ViewSettings.from_dict(data["view"], where),
         post=PostSettings.from_dict(data["post"], where),
@@ -105,10 +106,10 @@ def trained_model_of(data: dict, path: str | os.PathLike) -> TrainedModel:
     )
 
 
-def load_model(path: str | os.PathLike, map_location: str | torch.device = "cpu") -> tuple[torch.nn.Module, TrainedModel]:
+def load_model(path: str | os.PathLike, map_location: str | torch.device = "cpu") -> tuple[torch.nn.Module, CheckpointHeader]:
     """Rebuild the model of a checkpoint and load its weights; a mismatch is an error naming the file."""
     data = load_checkpoint(path, map_location)
-    trained = trained_model_of(data, path)
+    trained = read_header(data, path)
     model = trained.spec.build()
     try:
         model.load_state_dict(data["model"])

@@ -342,7 +342,7 @@ def weights_source(path: str | os.PathLike, source: str | None, digest: str) -> 
 
 def import_release(kind: str, path: str | os.PathLike, out: str | os.PathLike, source: str | None = None) -> dict:
     """Write a grasprepro checkpoint from a released weight file; returns what was imported."""
-    from grasprepro.checkpoints import TrainedModel, save_checkpoint
+    from grasprepro.checkpoints import CheckpointHeader, save_checkpoint
     from grasprepro.transforms import ViewSettings
 
     model, spec = load_release(kind, path)
@@ -351,7 +351,7 @@ def import_release(kind: str, path: str | os.PathLike, out: str | os.PathLike, s
     provenance = Provenance.here(weights=f"sha256:{digest}", weights_origin="released",
                                  weights_source=weights_source(path, source, digest))
     view = ViewSettings(release.input_size, release.input_size)
-    trained = TrainedModel(spec, view, PostSettings(), release.width_target, provenance)
+    trained = CheckpointHeader(spec, view, PostSettings(), release.width_target, provenance)
     save_checkpoint(out, trained, model)
     return {"kind": kind, "spec": spec.as_dict(), "parameters": spec.parameters(), "tensors": len(model.state_dict()),
             "input_size": release.input_size, "width_target": release.width_target,

@@ -18,7 +18,7 @@ from typing import Mapping, Sequence
 import pandas as pd
 import torch
 
-from grasprepro.checkpoints import TrainedModel
+from grasprepro.checkpoints import CheckpointHeader
 from grasprepro.datasets.sample import GraspSample
 from grasprepro.evaluation import MetricSettings, accuracy_summary, protocol_preparer, score_batch
 from grasprepro.inference import GraspPredictor
@@ -30,12 +30,12 @@ from grasprepro.transforms import ViewSettings
 BATCH = 8
 
 
-def evaluation_view(crop_size: int, trained: TrainedModel, crop_metres: float | None = None) -> ViewSettings:
+def evaluation_view(crop_size: int, trained: CheckpointHeader, crop_metres: float | None = None) -> ViewSettings:
     """The evaluated dataset's crop at the network's input size."""
     return ViewSettings(int(crop_size), trained.view.input_size, crop_metres)
 
 
-def score_checkpoints(checkpoints: Mapping[str, tuple[torch.nn.Module, TrainedModel, ViewSettings]],
+def score_checkpoints(checkpoints: Mapping[str, tuple[torch.nn.Module, CheckpointHeader, ViewSettings]],
                       samples: Mapping[str, Sequence[GraspSample]], metric: MetricSettings,
                       batch: int = BATCH) -> tuple[dict, dict[str, list[pd.DataFrame]]]:
     """``{checkpoint: {protocol: {part: accuracy summary}}}`` for every checkpoint (model, its record, the view it
@@ -66,7 +66,7 @@ def score_checkpoints(checkpoints: Mapping[str, tuple[torch.nn.Module, TrainedMo
     return results, frames
 
 
-def evaluation_provenance(trained: TrainedModel, eval_ref: DatasetRef) -> Provenance:
+def evaluation_provenance(trained: CheckpointHeader, eval_ref: DatasetRef) -> Provenance:
     """The provenance of an evaluation: the checkpoint's training datasets, the evaluated one, this machine;
     released weights stay ``released`` with their source."""
     prov = trained.provenance
@@ -85,7 +85,7 @@ def split_by_protocol(by_checkpoint: Mapping[str, Mapping[str, dict]], metric: M
     return headline, others
 
 
-def summary_block(trained: TrainedModel, view: ViewSettings, metric: MetricSettings) -> dict:
+def summary_block(trained: CheckpointHeader, view: ViewSettings, metric: MetricSettings) -> dict:
     """The entries every evaluation summary has about the model and how it was judged."""
     return {
         "model_spec": trained.spec.as_dict(), "description": trained.spec.label,

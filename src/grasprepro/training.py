@@ -39,10 +39,9 @@ import torch
 
 from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path
-from grasprepro.checkpoints import TrainedModel, load_checkpoint, save_checkpoint
+from grasprepro.checkpoints import CheckpointHeader, load_checkpoint, save_checkpoint
 from grasprepro.datasets.sample import GraspSample
-from grasprepro.evaluation import (MAP_NAMES, MetricSettings, grasp_loss, prepare_examples, protocol_preparer,
-                                   score_examples)
+from grasprepro.evaluation import MAP_NAMES, MetricSettings, grasp_loss, protocol_preparer, score_examples
 from grasprepro.grasp import WIDTH_TARGETS
 from grasprepro.inference import GraspPredictor
 from grasprepro.sample_store import ByteBudget, CachedSequence, check_ids, prepared
@@ -123,7 +122,7 @@ def load_samples(index, ids: list[str]) -> list[GraspSample]:
     return [index.load(i) for i in check_ids(index, ids)]
 
 
-def make_batch(samples: Sequence[GraspSample], picks: np.ndarray, trained: TrainedModel, rng: np.random.Generator,
+def make_batch(samples: Sequence[GraspSample], picks: np.ndarray, trained: CheckpointHeader, rng: np.random.Generator,
                augment: bool) -> tuple[torch.Tensor, torch.Tensor]:
     """Inputs (B, C, H, W) and targets (B, 4, H, W) of one training batch."""
     xs, ys = [], []
@@ -135,16 +134,11 @@ def make_batch(samples: Sequence[GraspSample], picks: np.ndarray, trained: Train
     return torch.from_numpy(np.stack(xs)), torch.from_numpy(np.stack(ys))
 
 
-def validation_examples(samples: Sequence[GraspSample], trained: TrainedModel, view=None, protocol: str = "exact") -> list[Example]:
-    """Un-augmented crops at `view` (default: the training view) prepared under the evaluation `protocol`
-    (:func:`grasprepro.evaluation.protocol_preparer`), targets encoded as in training."""
-    return prepare_examples(samples, view or trained.view, protocol, trained.spec.channels, trained.width_target)
-
-
-def validation_example_store(samples: Sequence[GraspSample], trained: TrainedModel, protocol: str = "exact",
+def validation_example_store(samples: Sequence[GraspSample], trained: CheckpointHeader, protocol: str = "exact",
                              budget: ByteBudget | None = None) -> CachedSequence[Example]:
-    """:func:`validation_examples` of `samples` in their order, each prepared when first used and kept within
-    `budget` (None: all kept), the first ones kept at once (:meth:`CachedSequence.fill`)."""
+    """Un-augmented crops of `samples` at the training view, prepared under the evaluation `protocol`
+    (:func:`grasprepro.evaluation.protocol_preparer`) with targets encoded as in training, in their order, each
+    prepared when first used and kept within `budget` (None: all kept), the first ones kept at once (:meth:`CachedSequence.fill`)."""
     prepare = protocol_preparer(protocol)
     store = prepared(samples, lambda s: prepare(s, trained.view, trained.spec.channels, width_encoding=trained.width_target),
                      budget)
@@ -152,7 +146,7 @@ def validation_example_store(samples: Sequence[GraspSample], trained: TrainedMod
     return store
 
 
-def validate(model: torch.nn.Module, trained: TrainedModel, examples: Sequence[Example], metric: MetricSettings,
+def validate(model: torch.nn.Module, trained: CheckpointHeader, examples: Sequence[Example], metric: MetricSettings,
              settings: TrainSettings, device: str) -> tuple[pd.DataFrame, float]:
     """Per-image validation results and the mean validation loss, through the evaluation predictor."""
     predictor = GraspPredictor(model, trained.spec, trained.view, trained.post, device=device,
@@ -189,7 +183,7 @@ def _resume_source(out: Path) -> Path | None:
     return None
 
 
-def _resume(out: Path, model: torch.nn.Module, optimizer: torch.optim.Optimizer, trained: TrainedModel,
+def _resume(out: Path, model: torch.nn.Module, optimizer: torch.optim.Optimizer, trained: CheckpointHeader,
             settings: TrainSettings, scheduler: torch.optim.lr_scheduler.LRScheduler | None) -> tuple[int, list[dict], float]:
     """Restore model, optimizer, schedule, RNG and metrics; returns (next epoch, metric rows so far, best accuracy)."""
     source = _resume_source(out)
@@ -197,7 +191,7 @@ def _resume(out: Path, model: torch.nn.Module, optimizer: torch.optim.Optimizer,
         return 1, [], -math.inf
     last = source / "last.pt"
     data = load_checkpoint(last, map_location="cpu")
-    header = trained.header()
+    header = trained.as_dict()
     for key in ("spec", "view", "post", "width_target"):
         if data[key] != header[key]:
             raise GraspReproError(f"{last}: checkpoint has another {key} ({data[key]}, not {header[key]}); remove it to start over")
@@ -238,7 +232,7 @@ def _publish(out: Path) -> None:
     shutil.rmtree(out / PROGRESS)
 
 
-def train(trained: TrainedModel, train_samples: Sequence[GraspSample], val_samples: Sequence[GraspSample],
+def train(trained: CheckpointHeader, train_samples: Sequence[GraspSample], val_samples: Sequence[GraspSample],
           settings: TrainSettings, out: str | Path, metric: MetricSettings = MetricSettings(), progress: bool | None = None,
           budget: ByteBudget | None = None) -> pd.DataFrame:
     """Train the model `trained` describes (spec, view, decoder, width target, provenance), writing
@@ -305,7 +299,7 @@ def train(trained: TrainedModel, train_samples: Sequence[GraspSample], val_sampl
     return pd.DataFrame(rows, columns=METRIC_COLUMNS)
 
 
-def training_throughput(trained: TrainedModel, samples: list[GraspSample], settings: Sequence[TrainSettings],
+def training_throughput(trained: CheckpointHeader, samples: list[GraspSample], settings: Sequence[TrainSettings],
                         steps: int = 20, warmup: int = 3) -> list[dict]:
     """Samples per second of the training loop under each of `settings`, timed round-robin (a benchmark, never a test
     assertion): step 1 of every setting, then step 2 of every setting, ..., so that load drift hits all alike.

@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     import torch
 
     from grasprepro.atomic import write_text_atomic
-    from grasprepro.checkpoints import TrainedModel
+    from grasprepro.checkpoints import CheckpointHeader
     from grasprepro.cli._options import model_spec_from_args
     from grasprepro.dataset_record import load_record
     from grasprepro.postprocess import PostSettings
@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
     index = record.open()
     samples = [index.load(i) for i in index.ids[: args.images]]
     spec = model_spec_from_args(args)
-    trained = TrainedModel(spec, ViewSettings(record.crop_size, args.input_size),
+    trained = CheckpointHeader(spec, ViewSettings(record.crop_size, args.input_size),
                            PostSettings.for_input(args.input_size, "scaled"), "scale150", Provenance())
     device = pick_device()
     torch.set_num_threads(args.threads)

@@ -32,7 +32,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from grasprepro import GraspReproError
-    from grasprepro.checkpoints import TrainedModel
+    from grasprepro.checkpoints import CheckpointHeader
     from grasprepro.cli._options import json_block, model_spec_from_args
     from grasprepro.dataset_record import load_record
     from grasprepro.evaluation import MetricSettings
@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     precision = choose_bf16(recipe.get("bf16"), device, "--recipe-json bf16")
     settings = TrainSettings.from_recipe({**recipe, "bf16": precision.bf16}, args.seed, args.threads)
     print(f"precision: {precision.describe()}", flush=True)
-    trained = TrainedModel(
+    trained = CheckpointHeader(
         spec=model_spec_from_args(args),
         view=ViewSettings(record.crop_size, args.input_size, record.crop_metres()),
         post=PostSettings.for_input(args.input_size, args.peak_distance),
