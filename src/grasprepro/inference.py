@@ -33,7 +33,7 @@ import torch
 from torch import nn
 
 from grasprepro import GraspReproError
-from grasprepro.checkpoints import TrainedModel, load_model
+from grasprepro.checkpoints import CheckpointHeader, load_model
 from grasprepro.datasets import images
 from grasprepro.foreground import objects_center, region_centers, table_depth  # noqa: F401 (the policy's; re-exported)
 from grasprepro.grasp import GraspRectangle
@@ -236,7 +236,7 @@ class GraspPredictor:
     ``trained`` is the checkpoint's record when the predictor was made from one.
     """
 
-    trained: TrainedModel | None = None
+    trained: CheckpointHeader | None = None
 
     def __init__(self, model: nn.Module, spec: ModelSpec, view: ViewSettings, post: PostSettings = PostSettings(),
                  device: str | torch.device = "cpu", dtype: str = "float32", channels_last: bool = False,
@@ -267,7 +267,7 @@ class GraspPredictor:
         return cls.from_trained(model, trained, device=device, dtype=dtype, channels_last=channels_last, fuse=fuse)
 
     @classmethod
-    def from_trained(cls, model: nn.Module, trained: TrainedModel, view: ViewSettings | None = None, **options) -> "GraspPredictor":
+    def from_trained(cls, model: nn.Module, trained: CheckpointHeader, view: ViewSettings | None = None, **options) -> "GraspPredictor":
         """A predictor with a checkpoint's decoder; `view` (default: the training view) sets the input geometry."""
         predictor = cls(model, trained.spec, view or trained.view, trained.post, **options)
         predictor.trained = trained
