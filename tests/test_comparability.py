@@ -251,7 +251,7 @@ def full_size(tmp_path_factory):
     run = results / "train" / "cornell" / "image-2fold" / "grattnet-3-7" / "fold0" / "seed0"
     checkpoint = _released_checkpoint(run, record)
     metric = json.dumps({**rf.METRIC, "protocol": "public"})  # the claim's protocol: the public loaders'
-    assert main(["evaluate", "--run", str(run), "--dataset", str(record), "--all-images", "--metric-json", metric,
+    assert main(["evaluate", "--run", str(run), "--record", str(record), "--all-images", "--metric-json", metric,
                  "--per-image", str(run / "eval-cornell.csv"), "--summary", str(run / "eval-cornell.json")]) == 0
     rf.write_accuracy(results, [json.loads((run / "eval-cornell.json").read_text())], protocol=None)
     timing = bench(BenchSettings(checkpoint=str(checkpoint), dataset=str(record), repeats=3, warmup=1, profile=False,

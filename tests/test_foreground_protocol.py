@@ -121,7 +121,7 @@ def test_evaluate_reports_foreground_beside_the_headline(tmp_path, capsys):
     write_record(describe("jacquard-fixture", block, JACQUARD), record)
     ckpt = write_released_like(tmp_path / "gg.pt", ModelSpec("ggcnn", width_mult=0.25), 96)
     per_image = tmp_path / "per-image.csv"
-    assert main(["evaluate", "--checkpoint", str(ckpt), "--dataset", str(record), "--protocol", "exact",
+    assert main(["evaluate", "--checkpoint", str(ckpt), "--record", str(record), "--protocol", "exact",
                  "--also-protocol", "foreground", "--per-image", str(per_image)]) == 0
     frame = pd.read_csv(per_image).set_index("protocol")
     assert frame.loc["exact", "crop_centre"] == "truth" and frame.loc["foreground", "crop_centre"] in ("foreground", "image")

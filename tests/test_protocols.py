@@ -175,7 +175,7 @@ def write_released_like(path: Path, spec: ModelSpec, input_size: int, seed: int 
 def test_evaluate_any_checkpoint_without_a_run_folder(tmp_path, jacquard_record, capsys):
     ckpt = write_released_like(tmp_path / "gg.pt", ModelSpec("ggcnn", width_mult=0.25), 96)
     per_image = tmp_path / "out" / "per-image.csv"
-    assert main(["evaluate", "--checkpoint", str(ckpt), "--dataset", str(jacquard_record), "--protocol", "public",
+    assert main(["evaluate", "--checkpoint", str(ckpt), "--record", str(jacquard_record), "--protocol", "public",
                  "--also-protocol", "exact", "--per-image", str(per_image)]) == 0
     frame = pd.read_csv(per_image)
     assert sorted(frame["protocol"]) == ["exact", "public"] and set(frame["checkpoint"]) == {"checkpoint"}
@@ -217,7 +217,7 @@ def test_evaluate_refuses_bad_input_in_one_line(tmp_path, jacquard_record, capsy
     ckpt = tmp_path / "ckpt.pt"
     write_released_like(ckpt, ModelSpec("ggcnn", width_mult=0.25), 96)
     ckpt.write_bytes(ckpt.read_bytes()[:500])  # truncated
-    code = main(["evaluate", "--checkpoint", str(ckpt), "--dataset", str(jacquard_record),
+    code = main(["evaluate", "--checkpoint", str(ckpt), "--record", str(jacquard_record),
                  "--per-image", str(tmp_path / "p.csv"), *argv_tail])
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1 and message in err

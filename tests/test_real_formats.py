@@ -413,7 +413,7 @@ def test_splits_command_makes_object_folds_from_z_txt(tmp_path):
     write_record(describe("cornell", {"format": "cornell", "source": "manual", "crop_size": 224, "expected_images": 3},
                           REAL / "cornell"), tmp_path / "cornell.json")
     split = json.dumps({"mode": "object", "k": 2, "seed": 0, "test_fraction": 0.0})
-    assert main(["splits", "--dataset", str(tmp_path / "cornell.json"), "--name", "object", "--split-json", split,
+    assert main(["splits", "--record", str(tmp_path / "cornell.json"), "--name", "object", "--split-json", split,
                  "--out", str(tmp_path / "object")]) == 0
     summary = json.loads((tmp_path / "object" / "summary.json").read_text())
     assert [f["objects"]["val"] for f in summary["folds"]] == [1, 1]

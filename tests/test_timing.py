@@ -330,7 +330,7 @@ def test_cli_bench_writes_json(tmp_path, capsys) -> None:
         (["--model", "grcnn", "--kernels", "3,7"], ["kernels", "grattnet only"]),
         (["--model", "grattnet", "--repeats", "0"], ["--repeats", ">= 1"]),
         (["--model", "grattnet", "--size", "abc"], ["--size", "integer"]),
-        (["--model", "grcnn", "--dataset", "/nonexistent/record.json"], ["/nonexistent/record.json", "missing"]),
+        (["--model", "grcnn", "--record", "/nonexistent/record.json"], ["/nonexistent/record.json", "missing"]),
         (["--checkpoint", "/x.pt", "--model", "grcnn"], ["--checkpoint fixes the architecture"]),
         (["--checkpoint", "/nonexistent/model.pt"], ["/nonexistent/model.pt"]),
         ([], ["--checkpoint", "--model"]),

@@ -3,7 +3,7 @@
 # judged on validation. Baseline: the preset's own seed-2 run (lr 1e-3 one-cycle, batch 8, 3,840 samples).
 set -uo pipefail
 cd /tmp/fresh-cpu; . .venv/bin/activate
-common=(--dataset results/cpu/datasets/cpu-cornell.json --splits results/cpu/splits/cpu-cornell/object --fold 0
+common=(--record results/cpu/datasets/cpu-cornell.json --splits results/cpu/splits/cpu-cornell/object --fold 0
   --model-key grcnn --model-spec '{"gate":null,"kernels":null,"name":"grcnn","variant":null,"width_mult":0.5}'
   --input-size 128 --peak-distance scaled
   --metric-json '{"iou_threshold":0.25,"max_angle_deg":30.0,"num_grasps":1,"protocol":"exact"}' --seed 2 --threads 1)

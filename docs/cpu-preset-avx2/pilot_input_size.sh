@@ -6,7 +6,7 @@ set -uo pipefail
 cd "$(git rev-parse --show-toplevel)"; . .venv/bin/activate
 OUT=${OUT:-/tmp/pilot/exp}; mkdir -p "$OUT"
 size=$1 epochs=$2 batches=$3 name=$4
-common=(--dataset results/cpu/datasets/cpu-cornell.json --splits results/cpu/splits/cpu-cornell/object --fold 0
+common=(--record results/cpu/datasets/cpu-cornell.json --splits results/cpu/splits/cpu-cornell/object --fold 0
   --model-key grcnn --model-spec '{"gate":null,"kernels":null,"name":"grcnn","variant":null,"width_mult":0.5}'
   --input-size $size --peak-distance scaled
   --metric-json '{"iou_threshold":0.25,"max_angle_deg":30.0,"num_grasps":1,"protocol":"exact"}' --seed 2 --threads 1)

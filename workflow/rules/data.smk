@@ -108,5 +108,5 @@ rule splits:
         mem_mb=500,
         runtime=5,
     shell:
-        "grasprepro splits --dataset {input.record} --name {wildcards.split} --split-json {params.split}"
+        "grasprepro splits --record {input.record} --name {wildcards.split} --split-json {params.split}"
         " --out {output} > {log} 2>&1"

@@ -26,7 +26,7 @@ rule evaluate:
         mem_mb=lambda wc: evaluation_resources("evaluate", wc)["mem_mb"],
         runtime=lambda wc: evaluation_resources("evaluate", wc)["runtime"],
     shell:
-        "grasprepro evaluate --run {params.run} --dataset {input.record} {params.images} --metric-json {params.metric}"
+        "grasprepro evaluate --run {params.run} --record {input.record} {params.images} --metric-json {params.metric}"
         " --per-image {output.per_image} --summary {output.summary} > {log} 2>&1"
 
 
@@ -39,7 +39,7 @@ rule baseline:
         summary=f"{RESULTS}/baseline/{{dataset}}/{{split}}/fold{{fold}}/eval-{{eval_dataset}}.json",
         per_image=f"{RESULTS}/baseline/{{dataset}}/{{split}}/fold{{fold}}/eval-{{eval_dataset}}.csv",
     params:
-        other=lambda wc, input: "" if wc.eval_dataset == wc.dataset else f"--dataset {input.record}",
+        other=lambda wc, input: "" if wc.eval_dataset == wc.dataset else f"--record {input.record}",
         input_size=C.get("training", "input_size"),
         metric=metric_json(),
     log:
@@ -53,7 +53,7 @@ rule baseline:
         mem_mb=lambda wc: evaluation_resources("baseline", wc)["mem_mb"],
         runtime=lambda wc: evaluation_resources("baseline", wc)["runtime"],
     shell:
-        "grasprepro baseline --train-dataset {input.train_record} --splits {input.splits} --fold {wildcards.fold}"
+        "grasprepro baseline --train-record {input.train_record} --splits {input.splits} --fold {wildcards.fold}"
         " --input-size {params.input_size} {params.other} --metric-json {params.metric}"
         " --per-image {output.per_image} --summary {output.summary} > {log} 2>&1"
 

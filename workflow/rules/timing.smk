@@ -26,6 +26,6 @@ rule bench:
         runtime=30,
         gpu=1 if C.get("timing", "device") == "cuda" else 0,
     shell:
-        "grasprepro bench --checkpoint {input.checkpoint} --dataset {input.record} --device {params.device}"
+        "grasprepro bench --checkpoint {input.checkpoint} --record {input.record} --device {params.device}"
         " --repeats {params.repeats} --threads {threads} --targets-json {params.targets} --claims {input.claims}"
         " --label {wildcards.model} --out {output} > {log} 2>&1"

@@ -36,7 +36,7 @@ rule train:
         runtime=C.get("training", "resources", "runtime"),
         gpu=C.get("training", "resources", "gpu"),
     shell:
-        "grasprepro train --dataset {input.record} --splits {input.splits} --fold {wildcards.fold}"
+        "grasprepro train --record {input.record} --splits {input.splits} --fold {wildcards.fold}"
         " --model-key {wildcards.model} --model-spec {params.spec} --recipe-json {params.recipe}"
         " --input-size {params.input_size} --peak-distance {params.peak_distance} --metric-json {params.metric}"
         " --seed {wildcards.seed} --threads {threads} --cache-mb {params.cache_mb} --out {params.out} > {log} 2>&1"

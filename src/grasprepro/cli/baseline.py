@@ -25,12 +25,12 @@ if TYPE_CHECKING:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("baseline", help="score the centre-grasp baseline on a fold's val and test images")
-    p.add_argument("--train-dataset", required=True, help="record JSON of the training dataset (its train part gives the opening)")
+    p.add_argument("--train-record", required=True, help="record JSON of the training dataset (its train part gives the opening)")
     p.add_argument("--splits", required=True, help="split folder of the training dataset")
     p.add_argument("--fold", type=int, required=True)
     p.add_argument("--seed", type=int, default=0, help="seed of the runs it is compared with (recorded only)")
     p.add_argument("--input-size", type=int, required=True, help="network input side the models use")
-    p.add_argument("--dataset", help="record JSON of the dataset to score (default: the training dataset's val/test parts)")
+    p.add_argument("--record", help="record JSON of the dataset to score (default: the training dataset's val/test parts)")
     p.add_argument("--metric-json", required=True, help="the rectangle metric as JSON")
     p.add_argument("--per-image", required=True)
     p.add_argument("--summary", required=True)
@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.splits import ids_of, load_fold
     from grasprepro.transforms import ViewSettings, prepare_example
 
-    train_record = load_record(args.train_dataset)
+    train_record = load_record(args.train_record)
     split, manifest_path, manifest = load_fold(args.splits, args.fold)
     metric = MetricSettings.from_config(json_block(args.metric_json, "--metric-json"), "--metric-json")
     train_index = train_record.open()
@@ -57,12 +57,12 @@ def run(args: argparse.Namespace) -> int:
     train_samples = SampleStore(train_index, ids_of(manifest, "train"), ByteBudget(0))
     opening = median_opening(prepare_example(s, train_view, "depth") for s in train_samples)
     train_ref = train_record.ref("train", split["name"], split["mode"], manifest_path)
-    if args.dataset is None:
+    if args.record is None:
         record, index = train_record, train_index
         parts = {s: ids_of(manifest, s) for s in ("val", "test") if ids_of(manifest, s)}
         eval_ref = train_record.ref("evaluate", split["name"], split["mode"], manifest_path)
     else:
-        record = load_record(args.dataset)
+        record = load_record(args.record)
         index = record.open()
         parts, eval_ref = {"test": index.ids}, record.ref("evaluate")
     view = ViewSettings(record.crop_size, args.input_size)

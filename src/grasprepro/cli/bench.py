@@ -1,8 +1,8 @@
 """`grasprepro bench`: time a model's forward pass, full pipeline and the reference-style pipeline.
 
 The workflow times a trained checkpoint on its dataset's own images (``--checkpoint`` and
-``--dataset``, a dataset record). By hand, ``--model-spec`` / ``--model`` times an untrained
-network (on ``--dataset`` images, or on image files the bench writes itself). Writes one JSON
+``--record``, a dataset record). By hand, ``--model-spec`` / ``--model`` times an untrained
+network (on ``--record`` images, or on image files the bench writes itself). Writes one JSON
 file (atomically) with the timings, the targets checked and a provenance block; prints a summary.
 """
 
@@ -39,7 +39,7 @@ def settings_from_args(args: argparse.Namespace):
     return BenchSettings(
         spec=spec,
         checkpoint=args.checkpoint,
-        dataset=args.dataset,
+        dataset=args.record,
         device=args.device,
         dtype=args.dtype,
         size=None if args.size is None else positive_int("--size", args.size, 8),
@@ -116,7 +116,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                                    description=__doc__.splitlines()[0])
     parser.add_argument("--checkpoint", default=None, help="time this trained checkpoint (the workflow's way)")
     add_model_options(parser, required=False)
-    parser.add_argument("--dataset", default=None, help="dataset record JSON whose images (and crop) to time on "
+    parser.add_argument("--record", default=None, help="dataset record JSON whose images (and crop) to time on "
                         "(default: synthetic image files written by the bench)")
     parser.add_argument("--device", choices=("cpu", "cuda"), default="cpu")
     parser.add_argument("--dtype", choices=("float32", "bfloat16"), default="float32", help="dtype of the main rows")
@@ -126,7 +126,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--repeats", default="20", help="timed repeats per row (default 20)")
     parser.add_argument("--warmup", default="3", help="untimed warm-up calls per row (default 3)")
     parser.add_argument("--format", choices=("cornell", "jacquard", "multi"), default="cornell",
-                        help="file types and size of the bench-written images (without --dataset)")
+                        help="file types and size of the bench-written images (without --record)")
     parser.add_argument("--seed", default="0", help="seed of the bench-written images and the untrained weights")
     parser.add_argument("--threads", default=None, help="torch intra-op threads (default: torch's)")
     parser.add_argument("--targets-json", default=None, help="the config's timing.targets as JSON (needs --claims)")

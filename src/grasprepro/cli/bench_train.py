@@ -19,7 +19,7 @@ from grasprepro.cli._options import add_model_options
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("bench-train", help="training samples/s and GFLOP/s: float32 against bf16 (and channels-last)",
                               description=__doc__.splitlines()[0])
-    p.add_argument("--dataset", required=True, help="dataset record JSON whose images to train on")
+    p.add_argument("--record", required=True, help="dataset record JSON whose images to train on")
     add_model_options(p)
     p.add_argument("--input-size", type=int, required=True)
     p.add_argument("--batch-size", type=int, default=8)
@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.training import TrainSettings, pick_device, training_throughput
     from grasprepro.transforms import ViewSettings
 
-    record = load_record(args.dataset)
+    record = load_record(args.record)
     index = record.open()
     samples = [index.load(i) for i in index.ids[: args.images]]
     spec = model_spec_from_args(args)

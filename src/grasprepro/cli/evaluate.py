@@ -28,7 +28,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     which = p.add_mutually_exclusive_group(required=True)
     which.add_argument("--run", help="run folder with best.pt and last.pt (made by `grasprepro train`)")
     which.add_argument("--checkpoint", help="one checkpoint (trained here or imported with import-weights)")
-    p.add_argument("--dataset", required=True, help="record JSON of the dataset to evaluate on")
+    p.add_argument("--record", required=True, help="record JSON of the dataset to evaluate on")
     p.add_argument("--images", default=None, help="with --checkpoint: 'all' (default) or a split part "
                                                   f"({'|'.join(SPLIT_PARTS)}, needs --splits and --fold)")
     p.add_argument("--splits", help="split folder: with --run, scores fold --fold's val and test parts")
@@ -109,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
                                     split_by_protocol, summary_block)
 
     metric = _metric(args)
-    record = load_record(args.dataset)
+    record = load_record(args.record)
     index = record.open()
     if args.run is not None:
         if args.images is not None:

@@ -7,7 +7,7 @@ import argparse
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("splits", help="write one manifest per fold and a summary (images, objects, leaks)")
-    p.add_argument("--dataset", required=True, help="dataset record JSON (grasprepro dataset-record)")
+    p.add_argument("--record", required=True, help="dataset record JSON (grasprepro dataset-record)")
     p.add_argument("--name", required=True, help="the split's name in the config")
     p.add_argument("--split-json", required=True, help="the split's config block as JSON: mode, k, seed, test_fraction "
                    "(or train_fraction for mode 'ordered')")
@@ -20,7 +20,7 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.dataset_record import load_record
     from grasprepro.splits import SplitSettings, make_folds, split_summary, write_split
 
-    record = load_record(args.dataset)
+    record = load_record(args.record)
     settings = SplitSettings.from_config(args.name, json_block(args.split_json, "--split-json"))
     index = record.open()
     objects = index.require_objects() if settings.mode == "object" else index.objects

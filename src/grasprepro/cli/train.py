@@ -9,7 +9,7 @@ from grasprepro.cli._options import add_model_options
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("train", help="train one model on one fold (writes metrics.csv, last.pt, best.pt)")
-    p.add_argument("--dataset", required=True, help="dataset record JSON (grasprepro dataset-record)")
+    p.add_argument("--record", required=True, help="dataset record JSON (grasprepro dataset-record)")
     p.add_argument("--splits", required=True, help="split folder (grasprepro splits): fold<i>.csv and summary.json")
     p.add_argument("--fold", type=int, required=True)
     p.add_argument("--out", required=True, help="run folder")
@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.training import TrainSettings, pick_device, train
     from grasprepro.transforms import ViewSettings
 
-    record = load_record(args.dataset)
+    record = load_record(args.record)
     split, manifest_path, manifest = load_fold(args.splits, args.fold)
     recipe = json_block(args.recipe_json, "--recipe-json")
     device = pick_device()
