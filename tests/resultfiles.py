@@ -162,7 +162,7 @@ def _per_image_rows(ids: Sequence[str], correct: Sequence[bool], checkpoint: str
         "pred_angle_deg": 10.0, "pred_length": 40.0, "pred_quality": 0.8,
         "max_iou": [0.6 if c else 0.1 for c in correct], "protocol": "exact", "correct": list(correct),
         "correct_polygon": list(correct), "correct_raster": list(correct),
-        "checkpoint": checkpoint, "split": part,
+        "checkpoint": checkpoint, "part": part,
     })
 
 

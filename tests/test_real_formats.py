@@ -163,8 +163,8 @@ def test_object_wise_folds_keep_one_object_together():
     index = open_dataset("cornell", REAL / "cornell")
     folds = make_folds(index.ids, index.require_objects(), SplitSettings("object", "object", k=2, seed=0))
     for fold in folds:
-        split = dict(zip(fold.image_id, fold.split))
-        assert split["pcd0100"] == split["pcd0101"] != split["pcd0200"]
+        part = dict(zip(fold.image_id, fold.split))
+        assert part["pcd0100"] == part["pcd0101"] != part["pcd0200"]
         assert dict(zip(fold.image_id, fold.object_id)) == {"pcd0100": "7", "pcd0101": "7", "pcd0200": "31"}
 
 

@@ -131,7 +131,7 @@ def list_scoring(checkpoints, samples, metric):
                 examples = validation_examples(list(part_samples), trained, view, protocol)
                 per_image, _ = score_examples(predictor, examples, metric.under(protocol))
                 results[label][protocol][part] = accuracy_summary(per_image)
-                frames[label].append(per_image.assign(split=part))
+                frames[label].append(per_image.assign(part=part))
     return results, frames
 
 
@@ -157,7 +157,7 @@ def test_baseline_image_by_image_equals_the_baseline_on_lists(index):
         for protocol in METRIC.protocols:
             per_image = centre_baseline(prepare_examples(samples, view, protocol, "depth"), 30.0, METRIC.under(protocol))
             expected[protocol]["none"][part] = accuracy_summary(per_image)
-            expected_frames.append(per_image.assign(checkpoint="none", split=part))
+            expected_frames.append(per_image.assign(checkpoint="none", part=part))
     got, frames = score_baseline({p: SampleStore(index, ids, ByteBudget(0)) for p, ids in parts.items()}, view, 30.0, METRIC)
     assert got == expected
     assert pd.concat(frames).to_csv() == pd.concat(expected_frames).to_csv()

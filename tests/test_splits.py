@@ -98,7 +98,7 @@ def test_manifest_round_trip_and_errors(tmp_path):
     write_manifest(fold, tmp_path / "fold0.csv")
     assert read_manifest(tmp_path / "fold0.csv").equals(fold)
     (tmp_path / "bad.csv").write_text("image_id,object_id,split\na,b,train\nc,d,holdout\n")
-    with pytest.raises(GraspReproError, match="bad.csv:3: unknown split 'holdout'"):
+    with pytest.raises(GraspReproError, match="bad.csv:3: unknown part 'holdout'"):
         read_manifest(tmp_path / "bad.csv")
     with pytest.raises(GraspReproError, match="cannot make 5 folds"):
         make_folds(IDS[:4], OBJECTS, settings("image", k=5))

@@ -1,7 +1,7 @@
 """The paper's figures from the workflow's results (matplotlib, Agg, PNG and PDF).
 
 - ``accuracy_kernels``: GR-AttNet accuracy per kernel pair, per dataset format, for the
-  paper's protocol (best-on-val on val), the last epoch and the held-out test split,
+  paper's protocol (best-on-val on val), the last epoch and the held-out test part,
   with ± std over runs as error bars and the claimed values as stars;
 - ``timing``: time per image per model, forward pass (kernel time) against the whole
   pipeline and the public code's loop, with the claimed times;

@@ -286,15 +286,14 @@ def load_per_image(paths: Sequence[str | Path]) -> pd.DataFrame:
         missing = [k for k in ("run", "eval_dataset") if k not in summary] if isinstance(summary, dict) else ["run"]
         if missing:
             raise GraspReproError(f"{summary_path}: evaluation summary lacks {missing} (written by an older grasprepro?)")
-        frame = _read_csv(path, ("image_id", "protocol", "correct", "correct_raster", "checkpoint", "split"), "per-image results")
+        frame = _read_csv(path, ("image_id", "protocol", "correct", "correct_raster", "checkpoint", "part"), "per-image results")
         frame = frame[frame["protocol"] == summary.get("protocol")]  # the headline protocol's verdicts
         if frame.empty:
             raise GraspReproError(f"{path}: no per-image rows under the summary's protocol {summary.get('protocol')!r}")
         run = summary["run"]
-        frame = frame.assign(train_dataset=run["dataset"], split_name=run["split"], fold=run["fold"], seed=run["seed"],
-                             model=run["model"], eval_dataset=summary["eval_dataset"], part=frame["split"],
-                             correct=_booleans(frame, path, "correct"), source=str(path))
-        frames.append(frame.drop(columns="split").rename(columns={"split_name": "split"}))
+        frames.append(frame.assign(train_dataset=run["dataset"], split=run["split"], fold=run["fold"], seed=run["seed"],
+                                   model=run["model"], eval_dataset=summary["eval_dataset"],
+                                   correct=_booleans(frame, path, "correct"), source=str(path)))
     columns = ["image_id", "correct", "checkpoint", "part", "train_dataset", "split", "fold", "seed", "model", "eval_dataset"]
     return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=columns)
 

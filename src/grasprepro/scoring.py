@@ -40,7 +40,7 @@ def score_checkpoints(checkpoints: Mapping[str, tuple[torch.nn.Module, Checkpoin
                       batch: int = BATCH) -> tuple[dict, dict[str, list[pd.DataFrame]]]:
     """``{checkpoint: {protocol: {part: accuracy summary}}}`` for every checkpoint (model, its record, the view it
     is evaluated at) and every protocol of `metric`, and per checkpoint its per-image frames (columns ``protocol``
-    and ``split``), protocol by protocol, each part in turn; the images of each part are read once, `batch` at a time."""
+    and ``part``), protocol by protocol, each part in turn; the images of each part are read once, `batch` at a time."""
     predictors = {label: GraspPredictor.from_trained(model, trained, view=view)
                   for label, (model, trained, view) in checkpoints.items()}
     rows: dict[tuple[str, str, str], list[dict]] = {}
@@ -62,7 +62,7 @@ def score_checkpoints(checkpoints: Mapping[str, tuple[torch.nn.Module, Checkpoin
             for part in samples:
                 per_image = pd.DataFrame(rows.get((label, protocol, part), []))
                 results[label][protocol][part] = accuracy_summary(per_image)
-                frames[label].append(per_image.assign(split=part))
+                frames[label].append(per_image.assign(part=part))
     return results, frames
 
 

@@ -14,8 +14,8 @@ uses. Modes:
 
 An optional held-out ``test`` part (``test_fraction`` of the images, or of the objects in
 ``object`` mode) is taken out first and is the same for every fold; no model selection ever
-looks at it. A manifest is a CSV with columns ``image_id, object_id, split``
-(``train`` / ``val`` / ``test``); ``object_id`` is empty when the dataset has no object ids.
+looks at it. A manifest is a CSV with columns ``image_id, object_id, split`` (:data:`MANIFEST_COLUMNS`),
+the last holding each image's part (``train`` / ``val`` / ``test``); ``object_id`` is empty when the dataset has no object ids.
 ``summary.json`` beside the manifests records, per fold, the images and distinct objects of
 each part and the objects shared between parts (none allowed in object mode).
 """
@@ -36,6 +36,10 @@ from grasprepro.atomic import atomic_path, write_text_atomic
 
 SPLIT_MODES = ("image", "object", "sequential", "ordered")
 PARTS = ("train", "val", "test")
+#: A manifest's columns; the last (:data:`PART_COLUMN`) holds each image's part, under the header ``split`` that
+#: every manifest written so far has.
+MANIFEST_COLUMNS = ("image_id", "object_id", "split")
+PART_COLUMN = MANIFEST_COLUMNS[-1]
 SUMMARY = "summary.json"
 
 
@@ -123,7 +127,7 @@ def make_folds(ids: list[str], objects: Mapping[str, str] | None, settings: Spli
         if n_train < 1 or n_train >= len(ids):
             raise GraspReproError(f"split {settings.name}: {len(ids)} images cannot be cut at {settings.train_fraction}")
         rows = [(i, object_of[i], "train" if j < n_train else "val") for j, i in enumerate(ids)]
-        return [pd.DataFrame(rows, columns=["image_id", "object_id", "split"])]
+        return [pd.DataFrame(rows, columns=list(MANIFEST_COLUMNS))]
     units, members = _units(ids, objects, settings.mode)
     if settings.mode != "sequential":
         rng = np.random.default_rng(settings.seed)
@@ -138,16 +142,16 @@ def make_folds(ids: list[str], objects: Mapping[str, str] | None, settings: Spli
     for val_units in _chunks(rest, settings.k):
         val_ids = {i for u in val_units for i in members[u]}
         rows = [(i, object_of[i], "test" if i in test_ids else "val" if i in val_ids else "train") for i in ids]
-        manifests.append(pd.DataFrame(rows, columns=["image_id", "object_id", "split"]))
+        manifests.append(pd.DataFrame(rows, columns=list(MANIFEST_COLUMNS)))
     return manifests
 
 
 def fold_summary(frame: pd.DataFrame) -> dict:
     """Images and distinct objects per part, and the objects shared between parts, of one manifest."""
-    objects = {p: set(frame.loc[(frame["split"] == p) & (frame["object_id"] != ""), "object_id"]) for p in PARTS}
+    objects = {p: set(frame.loc[(frame[PART_COLUMN] == p) & (frame["object_id"] != ""), "object_id"]) for p in PARTS}
     shared = {f"{a}-{b}": len(objects[a] & objects[b]) for a, b in (("train", "val"), ("train", "test"), ("val", "test"))}
     return {
-        "images": {p: int((frame["split"] == p).sum()) for p in PARTS},
+        "images": {p: int((frame[PART_COLUMN] == p).sum()) for p in PARTS},
         "objects": {p: len(objects[p]) for p in PARTS} if any(objects.values()) else None,
         "shared_objects": shared if any(objects.values()) else None,
     }
@@ -201,19 +205,19 @@ def load_fold(split_dir: str | Path, fold: int) -> tuple[dict, Path, pd.DataFram
 
 
 def read_manifest(path: str | Path) -> pd.DataFrame:
-    """Read a manifest and check its columns and split names."""
+    """Read a manifest and check its columns and part names."""
     path = Path(path)
     if not path.exists():
         raise GraspReproError(f"{path}: split manifest missing")
     frame = pd.read_csv(path, dtype=str, keep_default_na=False)
-    if list(frame.columns) != ["image_id", "object_id", "split"]:
-        raise GraspReproError(f"{path}: expected columns image_id,object_id,split, got {','.join(frame.columns)}")
-    bad = frame.loc[~frame["split"].isin(PARTS)]
+    if tuple(frame.columns) != MANIFEST_COLUMNS:
+        raise GraspReproError(f"{path}: expected columns {','.join(MANIFEST_COLUMNS)}, got {','.join(frame.columns)}")
+    bad = frame.loc[~frame[PART_COLUMN].isin(PARTS)]
     if len(bad):
-        raise GraspReproError(f"{path}:{bad.index[0] + 2}: unknown split {bad['split'].iloc[0]!r}")
+        raise GraspReproError(f"{path}:{bad.index[0] + 2}: unknown part {bad[PART_COLUMN].iloc[0]!r} (expected one of {list(PARTS)})")
     return frame
 
 
-def ids_of(frame: pd.DataFrame, split: str) -> list[str]:
-    """The image ids of one split of a manifest."""
-    return frame.loc[frame["split"] == split, "image_id"].tolist()
+def ids_of(frame: pd.DataFrame, part: str) -> list[str]:
+    """The image ids of one part (train, val or test) of a manifest."""
+    return frame.loc[frame[PART_COLUMN] == part, "image_id"].tolist()

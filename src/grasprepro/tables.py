@@ -6,7 +6,7 @@ provenance fields
 (:mod:`grasprepro.results`); the centre-grasp baseline is a row of every accuracy table.
 Accuracies are in percent: mean ± std of the per-run accuracy and a pooled Wilson 95% interval.
 The paper's protocol reports the best-on-validation checkpoint scored on the validation fold
-that selected it; the tables also show the last epoch and the held-out test split.
+that selected it; the tables also show the last epoch and the held-out test part.
 
 Notes that state a finding are generated from the audit rows they summarise (and name them);
 notes that describe a setting are read from the results (the metric each evaluation used, the
@@ -690,7 +690,7 @@ def table5_paired(results: LoadedResults, claims: Sequence[Claim]) -> PaperTable
 
 
 def selection_bias_table(results: LoadedResults) -> PaperTable:
-    """Every group: best-on-val and last epoch, each on val and on the held-out test split."""
+    """Every group: best-on-val and last epoch, each on val and on the held-out test part."""
     rows = [dict(_accuracy_row(g), last_vs_best_val_pct=g["last_vs_best_val_pct"]) for g in results.protocols.to_dict("records")]
     columns = [
         Column("data", lambda r: r["data"]),

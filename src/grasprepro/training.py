@@ -10,7 +10,7 @@ The images come as sequences (a :class:`~grasprepro.sample_store.SampleStore` lo
 within a byte budget; a list works too); the validation examples are prepared from them one at a time
 and kept within the same budget (:func:`validation_example_store`), the rest made again when used.
 ``bf16`` is resolved before training (``auto`` by :func:`grasprepro.precision.choose_bf16`).
-After each epoch the validation split is scored with the rectangle metric of the config's
+After each epoch the validation part is scored with the rectangle metric of the config's
 ``evaluation`` block on un-augmented crops, through the same predictor and decoder as every
 later evaluation (the public code augments its validation set at random; we do not).
 ``metrics.csv`` gets one row per epoch; ``last.pt``

@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     train_ref = train_record.ref("train", split["name"], split["mode"], manifest_path)
     if args.record is None:
         record, index = train_record, train_index
-        parts = {s: ids_of(manifest, s) for s in ("val", "test") if ids_of(manifest, s)}
+        parts = {part: ids_of(manifest, part) for part in ("val", "test") if ids_of(manifest, part)}
         eval_ref = train_record.ref("evaluate", split["name"], split["mode"], manifest_path)
     else:
         record = load_record(args.record)
@@ -108,5 +108,5 @@ def score_baseline(samples: Mapping[str, Sequence[GraspSample]], view: ViewSetti
         for protocol in metric.protocols:
             per_image = pd.DataFrame(rows[protocol])
             by_protocol[protocol]["none"][part] = accuracy_summary(per_image)
-            frames.append(per_image.assign(checkpoint="none", split=part))
+            frames.append(per_image.assign(checkpoint="none", part=part))
     return by_protocol, frames

@@ -17,11 +17,11 @@ from pathlib import Path
 
 #: The rectangle metric a standalone evaluation uses unless --metric-json says otherwise (the paper's).
 STANDALONE_METRIC = {"num_grasps": 1, "iou_threshold": 0.25, "max_angle_deg": 30.0}
-SPLIT_PARTS = ("train", "val", "test")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     from grasprepro.evaluation import PROTOCOLS
+    from grasprepro.splits import PARTS
 
     p = subparsers.add_parser("evaluate", help="score a run's best.pt and last.pt, or any one checkpoint, on a dataset",
                               description=__doc__.splitlines()[0])
@@ -29,10 +29,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     which.add_argument("--run", help="run folder with best.pt and last.pt (made by `grasprepro train`)")
     which.add_argument("--checkpoint", help="one checkpoint (trained here or imported with import-weights)")
     p.add_argument("--record", required=True, help="record JSON of the dataset to evaluate on")
-    p.add_argument("--images", default=None, help="with --checkpoint: 'all' (default) or a split part "
-                                                  f"({'|'.join(SPLIT_PARTS)}, needs --splits and --fold)")
+    p.add_argument("--images", default=None, help="with --checkpoint: 'all' (default) or a part "
+                                                  f"({'|'.join(PARTS)}, needs --splits and --fold)")
     p.add_argument("--splits", help="split folder: with --run, scores fold --fold's val and test parts")
-    p.add_argument("--all-images", action="store_true", help="with --run: score every image of the dataset as a test split (transfer)")
+    p.add_argument("--all-images", action="store_true", help="with --run: score every image of the dataset as the test part (transfer)")
     p.add_argument("--fold", type=int, help="with --splits: the fold")
     p.add_argument("--metric-json", help="the config's evaluation block as JSON (required with --run)")
     p.add_argument("--protocol", choices=PROTOCOLS, help="with --checkpoint and no --metric-json: the evaluation protocol "
@@ -70,24 +70,24 @@ def _run_parts(args: argparse.Namespace, index, record) -> tuple[dict[str, list[
     if args.splits is None or args.fold is None:
         raise GraspReproError("--run needs --splits with --fold, or --all-images")
     split, manifest_path, manifest = load_fold(args.splits, args.fold)
-    parts = {s: ids_of(manifest, s) for s in ("val", "test") if ids_of(manifest, s)}
+    parts = {part: ids_of(manifest, part) for part in ("val", "test") if ids_of(manifest, part)}
     return parts, record.ref("evaluate", split["name"], split["mode"], manifest_path)
 
 
 def _checkpoint_parts(args: argparse.Namespace, index, record) -> tuple[dict[str, list[str]], object]:
     """--checkpoint: every image (``--images all``) or one part of a split's fold."""
     from grasprepro import GraspReproError
-    from grasprepro.splits import ids_of, load_fold
+    from grasprepro.splits import PARTS, ids_of, load_fold
 
     if args.all_images:
-        raise GraspReproError("--checkpoint takes --images all|<split part>, not --all-images")
+        raise GraspReproError("--checkpoint takes --images all|<part>, not --all-images")
     images = args.images or "all"
     if images == "all":
         if args.splits is not None:
             raise GraspReproError("--images all scores every image: drop --splits (or name a part)")
         return {"all": index.ids}, record.ref("evaluate")
-    if images not in SPLIT_PARTS:
-        raise GraspReproError(f"--images: expected all or one of {list(SPLIT_PARTS)}, got {images!r}")
+    if images not in PARTS:
+        raise GraspReproError(f"--images: expected all or one of {list(PARTS)}, got {images!r}")
     if args.splits is None or args.fold is None:
         raise GraspReproError(f"--images {images} needs --splits DIR and --fold F")
     split, manifest_path, manifest = load_fold(args.splits, args.fold)
