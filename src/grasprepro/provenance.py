@@ -197,11 +197,12 @@ class Provenance:
         rest = {k: v for k, v in values.items() if k not in ("datasets", "synthetic")}
         return cls(datasets=datasets, **rest)
 
-    def flat(self) -> dict:
-        """The block as CSV columns (``prov_*``); datasets as ``name[source, N images, split]`` lists per role."""
+    def flat(self, splits: bool = True) -> dict:
+        """The block as CSV columns (:data:`PROV_COLUMNS`); datasets as ``name[source, N images, split]`` lists per
+        role (without the split when `splits` is false: the simulation summary lists what trained its policies so)."""
         def listing(role: str) -> str:
-            return "; ".join(f"{d.name}[{d.source}, {d.images} images" + (f", split {d.split}" if d.split else "") + "]"
-                             for d in self.datasets_of(role))
+            return "; ".join(f"{d.name}[{d.source}, {d.images} images" + (f", split {d.split}" if splits and d.split else "")
+                             + "]" for d in self.datasets_of(role))
 
         return {
             "prov_synthetic": self.synthetic, "prov_train_datasets": listing("train"),
@@ -211,6 +212,10 @@ class Provenance:
             "prov_dtype": self.dtype, "prov_precision": self.precision,
             "prov_torch": self.torch_version, "prov_harness": self.harness_version, "prov_commit": self.git_commit,
         }
+
+
+#: The ``prov_*`` columns of every table row that carries a provenance, in :meth:`Provenance.flat`'s order.
+PROV_COLUMNS = tuple(Provenance().flat())
 
 
 @dataclass(frozen=True)
@@ -236,6 +241,6 @@ class RunIdentity:
 
 
 __all__ = [
-    "DatasetRef", "Provenance", "RunIdentity", "UNTRAINED", "SOURCES", "WEIGHTS_ORIGINS", "cpu_capability", "file_sha256", "weights_id", "git_commit",
+    "DatasetRef", "Provenance", "PROV_COLUMNS", "RunIdentity", "UNTRAINED", "SOURCES", "WEIGHTS_ORIGINS", "cpu_capability", "file_sha256", "weights_id", "git_commit",
     "cpu_name", "device_name", "derived_weights_origin",
 ]

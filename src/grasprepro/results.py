@@ -36,13 +36,12 @@ from grasprepro import GraspReproError
 from grasprepro.evaluation import BASELINE, PROTOCOL_IOU
 from grasprepro.evaluation import PROTOCOLS as EVAL_PROTOCOLS  # public | exact | foreground (this module's PROTOCOLS: checkpoint × part)
 from grasprepro.metrics import wilson_interval
-from grasprepro.provenance import Provenance, derived_weights_origin
+from grasprepro.provenance import PROV_COLUMNS, Provenance, derived_weights_origin
 from grasprepro.seeds import SeedAccuracy, SeedSummary, seed_summary
 
 BASELINE_ARCHITECTURE = "baseline"
 CHECKPOINTS = ("best", "last", "none")
 PARTS = ("val", "test")
-PROV_COLUMNS = tuple(Provenance().flat())  # one owner: Provenance.flat
 ACCURACY_COLUMNS = (
     "train_dataset", "split", "split_mode", "fold", "seed", "model", "eval_dataset", "transfer",
     "architecture", "description", "model_spec", "parameters", "parameters_full_width",

@@ -24,6 +24,7 @@ import pandas as pd
 
 from grasprepro import GraspReproError
 from grasprepro.metrics import cochran_mantel_haenszel, exact_mcnemar_p
+from grasprepro.provenance import Provenance
 from grasprepro.simulation.policy import HEURISTIC
 
 #: The trial's identity within one policy: its scene.
@@ -101,7 +102,8 @@ def _pair_row(trials: pd.DataFrame, attempts: pd.DataFrame, records: dict[str, d
         "successes_b": int(attempts_b["success"].astype(bool).sum()),
         "cmh_odds_ratio": cmh.odds_ratio, "cmh_statistic": cmh.statistic, "cmh_p": cmh.p,
         "strata_used": cmh.used, "strata_skipped": cmh.skipped,
-        "prov_synthetic": any(d["source"] == "synthetic" for p in provenance for d in p["datasets"]),
+        "prov_synthetic": any(Provenance.from_dict(p, f"policy {name}: provenance").flat()["prov_synthetic"]
+                              for name, p in zip(pair, provenance)),
         "train_datasets_a": _trained_on(provenance[0]), "train_datasets_b": _trained_on(provenance[1]),
     }
 

@@ -18,22 +18,23 @@ import pandas as pd
 
 from grasprepro import GraspReproError
 from grasprepro.metrics import wilson_interval
+from grasprepro.provenance import Provenance
 from grasprepro.simulation.failures import FailureType
 from grasprepro.simulation.trials import ATTEMPT_COLUMNS, TRIAL_COLUMNS
 
 TRIAL_KEY = ["policy", "n_objects", "seed", "trial"]
 #: Columns that hold names or codes (object names such as "000" must not become numbers).
 TEXT_COLUMNS = ("policy", "end", "target", "held", "failure_type", "failure_rule", "approach_contacts", "grasp_contacts", "lost")
+#: Provenance columns (:meth:`Provenance.flat`'s): what trained the policy, from its setup's ``provenance``, and where
+#: the trials ran, from each chunk's ``run_provenance``.
+POLICY_PROV_COLUMNS = ("prov_synthetic", "prov_train_datasets", "prov_weights")
+RUN_PROV_COLUMNS = ("prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit")
 SUMMARY_COLUMNS = [
     "policy", "n_objects", "trials", "trial_successes", "trial_success_rate", "trial_ci_low", "trial_ci_high",
     "attempts", "successes", "slippage", "occlusion", "recognition", "objects_lost",
     "success_rate", "ci_low", "ci_high",
-    "policy_architecture", "policy_scale", "prov_synthetic", "prov_train_datasets", "prov_weights",
-    "prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit",
+    "policy_architecture", "policy_scale", *POLICY_PROV_COLUMNS, *RUN_PROV_COLUMNS,
 ]
-#: The simulation run's own provenance (where the trials ran), from each chunk's ``run_provenance``.
-RUN_COLUMNS = {"prov_device": "device", "prov_device_name": "device_name", "prov_torch": "torch_version",
-               "prov_harness": "harness_version", "prov_commit": "git_commit"}
 
 
 def attempts_path_for(trials_csv: str | os.PathLike) -> Path:
@@ -101,6 +102,8 @@ def policy_records(setup_paths) -> dict[str, dict]:
         if missing:
             raise GraspReproError(f"{path}: setup lacks {missing} (written by an older grasprepro?)")
         record = {k: setup[k] for k in keys}
+        for key in ("provenance", "run_provenance"):  # malformed blocks are errors naming the file
+            Provenance.from_dict(setup[key], f"{path}: {key}")
         known = records.setdefault(setup["policy"], {**record, "runs": []})
         if {k: known[k] for k in keys} != record:
             raise GraspReproError(f"{path}: policy {setup['policy']!r} differs from another chunk's (checkpoint or scale)")
@@ -109,20 +112,17 @@ def policy_records(setup_paths) -> dict[str, dict]:
 
 
 def _run_columns(runs: list[dict]) -> dict:
-    """Where the chunks ran: each field's distinct values, joined (one value when every chunk ran alike)."""
-    return {column: "; ".join(sorted({str(run.get(key) or "") for run in runs})) for column, key in RUN_COLUMNS.items()}
+    """Where the chunks ran: each column's distinct values, joined (one value when every chunk ran alike)."""
+    flats = [Provenance.from_dict(run, "simulation setup: run_provenance").flat() for run in runs]
+    return {column: "; ".join(sorted({str(flat[column] or "") for flat in flats})) for column in RUN_PROV_COLUMNS}
 
 
 def _policy_columns(record: dict | None) -> dict:
     if record is None:
         raise GraspReproError("a policy in the trial CSVs has no setup JSON among --setups")
-    provenance = record["provenance"]
-    synthetic = any(d["source"] == "synthetic" for d in provenance["datasets"])
-    trained_on = "; ".join(f"{d['name']}[{d['source']}, {d['images']} images]" for d in provenance["datasets"]
-                           if d["role"] == "train")
+    flat = Provenance.from_dict(record["provenance"], "simulation setup: provenance").flat(splits=False)
     return {"policy_architecture": record["policy_architecture"], "policy_scale": record["policy_scale"] or "",
-            "prov_synthetic": synthetic, "prov_train_datasets": trained_on, "prov_weights": provenance["weights"],
-            **_run_columns(record.get("runs") or [])}
+            **{column: flat[column] for column in POLICY_PROV_COLUMNS}, **_run_columns(record.get("runs") or [])}
 
 
 def summarise(trials: pd.DataFrame, attempts: pd.DataFrame, records: dict[str, dict] | None = None) -> pd.DataFrame:
