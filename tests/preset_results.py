@@ -20,7 +20,7 @@ from typing import Any, Mapping
 import resultfiles as rf
 from grasprepro.cost import training_runs
 from grasprepro.models.spec import ModelSpec
-from grasprepro.evaluation import BASELINE
+from grasprepro.evaluation_summary import BASELINE
 
 VAL_N, TEST_N = 4, 4
 EPOCHS, BEST_EPOCH = 2, 1

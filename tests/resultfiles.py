@@ -30,8 +30,9 @@ import pandas as pd
 from grasprepro.metrics import wilson_interval
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
-from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance
-from grasprepro.evaluation import BASELINE
+from grasprepro import layout
+from grasprepro.evaluation_summary import BASELINE, EvaluationSummary
+from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance, RunIdentity
 from grasprepro.results import ACCURACY_COLUMNS, accuracy_rows
 
 METRIC = {"num_grasps": 1, "iou_threshold": 0.25, "max_angle_deg": 30.0}
@@ -193,32 +194,25 @@ def write_evaluation(results: Path, model: str, train: Dataset, evaluated: Datas
         provenance_[checkpoint] = provenance((train_ref, eval_ref), weights=weights, device=device).as_dict()
     view = {"crop_size": evaluated.crop_size, "input_size": input_size, "crop_metres": None,
             "resize_factor": input_size / evaluated.crop_size, "training_crop_size": train.crop_size}
+    run = RunIdentity(train.name, train.split, train.split_mode, fold, seed, model)
+    fields = {"eval_dataset": evaluated.name, "metric": dict(metric or METRIC), "view": view, "protocol": "exact",
+              "also_protocols": (), "sensitivity": {}, "results": results_, "provenance": provenance_}
     if baseline:
-        summary = {
-            "run": {"dataset": train.name, "split": train.split, "split_mode": train.split_mode, "fold": fold, "seed": seed,
-                    "model": BASELINE},
-            "eval_dataset": evaluated.name, "model_spec": None,
-            "description": "centre grasp, horizontal, opening 41.0 px (median of the fold's training rectangles)",
-            "parameters": 0, "parameters_full_width": 0, "best_epoch": 0, "epochs": 0,
-            "metric": dict(metric or METRIC), "view": view, "post": None, "width_target": None,
-            "protocol": "exact", "results": results_, "provenance": provenance_,
-        }
-        folder = results / "baseline" / train.name / train.split / f"fold{fold}"
+        summary = EvaluationSummary(
+            run=run, model_spec=None,
+            description="centre grasp, horizontal, opening 41.0 px (median of the fold's training rectangles)",
+            parameters=0, parameters_full_width=0, best_epoch=0, epochs=0, post=None, width_target=None, **fields)
+        folder = results / layout.BASELINE_DIR.format(dataset=train.name, split=train.split, fold=fold)
     else:
         spec, full = entry or MODELS[model]
-        summary = {
-            "run": {"dataset": train.name, "split": train.split, "split_mode": train.split_mode, "fold": fold, "seed": seed,
-                    "model": model},
-            "eval_dataset": evaluated.name, "model_spec": spec.as_dict(), "description": spec.label,
-            "parameters": full, "parameters_full_width": full, "best_epoch": best_epoch, "epochs": epochs,
-            "metric": dict(metric or METRIC), "view": view, "post": PostSettings().as_dict(), "width_target": "public",
-            "protocol": "exact", "results": results_, "provenance": provenance_,
-        }
-        folder = results / "train" / train.name / train.split / model / f"fold{fold}" / f"seed{seed}"
+        summary = EvaluationSummary(
+            run=run, model_spec=spec.as_dict(), description=spec.label, parameters=full, parameters_full_width=full,
+            best_epoch=best_epoch, epochs=epochs, post=PostSettings().as_dict(), width_target="public", **fields)
+        folder = results / layout.RUN_DIR.format(dataset=train.name, split=train.split, model=model, fold=fold, seed=seed)
     folder.mkdir(parents=True, exist_ok=True)
     pd.concat(frames).to_csv(folder / f"eval-{evaluated.name}.csv", index=False, float_format="%.6g")
-    (folder / f"eval-{evaluated.name}.json").write_text(json.dumps(summary, indent=2) + "\n")
-    return summary
+    (folder / f"eval-{evaluated.name}.json").write_text(summary.to_json())
+    return summary.as_dict()
 
 
 def write_accuracy(results: Path, summaries: Sequence[dict], protocol: str | None = PROTOCOL) -> Path:
@@ -226,8 +220,8 @@ def write_accuracy(results: Path, summaries: Sequence[dict], protocol: str | Non
     with the evaluation ``protocol`` (public | exact; None: each summary's own, as a real evaluation wrote it)."""
     rows = []
     for summary in summaries:
-        rows += accuracy_rows(summary, "fixture summary")
-    path = results / "evaluate" / "accuracy.csv"
+        rows += accuracy_rows(EvaluationSummary.from_dict(summary, "fixture summary"), "fixture summary")
+    path = results / layout.ACCURACY.format()
     path.parent.mkdir(parents=True, exist_ok=True)
     frame = pd.DataFrame(rows, columns=list(ACCURACY_COLUMNS))
     if protocol is not None:
@@ -240,7 +234,7 @@ def write_metrics(results: Path, dataset: Dataset, model: str, fold: int, seed: 
                   curve: Sequence[float] = CURVE) -> Path:
     """A run's metrics.csv (under `dataset`'s split): `curve` for fold 0; fold 1 lower (epoch 3 by 0.05, the others
     by 0.1); a fold past 1 as fold 1."""
-    path = results / "train" / dataset.name / dataset.split / model / f"fold{fold}" / f"seed{seed}" / "metrics.csv"
+    path = results / layout.METRICS.format(dataset=dataset.name, split=dataset.split, model=model, fold=fold, seed=seed)
     path.parent.mkdir(parents=True, exist_ok=True)
     lower = min(fold, 1)
     acc = [a - 0.05 * lower if i == 2 else a - 0.1 * lower for i, a in enumerate(curve)]

@@ -14,12 +14,13 @@ import pytest
 
 import resultfiles as rf
 from grasprepro import GraspReproError
-from grasprepro.claims import EVALUATION_PROTOCOLS, load_claims
+from grasprepro.claims import load_claims
 from grasprepro.cli import main
 from grasprepro.datasets.sample import GraspSample
-from grasprepro.evaluation import (PREPARERS, PROTOCOL_IOU, PROTOCOLS, MetricSettings, accuracy_summary, centre_baseline,
+from grasprepro.evaluation import (PREPARERS, MetricSettings, accuracy_summary, centre_baseline,
                                    judge_example, prepare_examples, protocol_preparer)
 from grasprepro.grasp import GraspRectangle
+from grasprepro.protocol import PROTOCOL_IOU, PROTOCOLS
 from grasprepro.results import LoadedResults, discover_inputs, load_results
 from grasprepro.transforms import (CROP_CENTRES, ViewSettings, crop_center, foreground_center, prepare_example,
                                    prepare_foreground_example, prepare_public_example)
@@ -99,7 +100,7 @@ def test_one_dispatch_from_protocol_to_preparer():
 def test_the_claims_vocabulary_and_the_schema_list_every_protocol():
     import yaml
 
-    assert EVALUATION_PROTOCOLS == PROTOCOLS
+    assert "foreground" in PROTOCOLS
     schema = yaml.safe_load((ROOT / "workflow" / "schemas" / "config.schema.yaml").read_text())
     block = schema["properties"]["evaluation"]["properties"]
     assert "foreground" in block["protocol"]["enum"] and "foreground" in block["also_protocols"]["items"]["enum"]

@@ -2,9 +2,16 @@
 
 from __future__ import annotations
 
+import re
+import subprocess
+import sys
 from pathlib import Path
 
-from grasprepro.evaluation import BASELINE
+import pytest
+
+from grasprepro import claims, evaluation, layout, preset_jobs, protocol, recipe, results, tables, training
+from grasprepro.evaluation_summary import BASELINE
+from grasprepro.simulation import paired
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -13,7 +20,73 @@ def _code_files() -> list[Path]:
     return sorted([*(ROOT / "src").rglob("*.py"), *(ROOT / "workflow").rglob("*.smk"), ROOT / "Snakefile"])
 
 
+def _places(pattern: str) -> list[str]:
+    """file:line of every line of the code that matches `pattern`."""
+    found = re.compile(pattern)
+    return [f"{p.relative_to(ROOT)}:{i}" for p in _code_files()
+            for i, line in enumerate(p.read_text().splitlines(), 1) if found.search(line)]
+
+
 def test_the_baselines_model_name_is_written_once():
-    places = [f"{p.relative_to(ROOT)}:{i}" for p in _code_files()
-              for i, line in enumerate(p.read_text().splitlines(), 1) if f'"{BASELINE}"' in line]
-    assert len(places) == 1 and places[0].startswith("src/grasprepro/evaluation.py:"), places
+    places = _places(f'"{BASELINE}"')
+    assert len(places) == 1 and places[0].startswith("src/grasprepro/evaluation_summary.py:"), places
+
+
+# Each shared name: the one module that assigns it. Every other module imports it from there.
+OWNERS = {
+    "METRICS_COLUMNS": "src/grasprepro/layout.py",
+    "TABLE_NAMES": "src/grasprepro/layout.py",
+    "FIGURE_NAMES": "src/grasprepro/layout.py",
+    "RUN": "src/grasprepro/layout.py",
+    "RECIPE_KEYS": "src/grasprepro/recipe.py",
+    "PROTOCOLS": "src/grasprepro/protocol.py",
+    "PROTOCOL_IOU": "src/grasprepro/protocol.py",
+    "BASELINE": "src/grasprepro/evaluation_summary.py",
+}
+
+
+@pytest.mark.parametrize("name", sorted(OWNERS))
+def test_a_shared_name_is_assigned_once(name):
+    places = _places(rf"^\s*{name}\s*(:[^=]*)?=")
+    assert len(places) == 1 and places[0].startswith(OWNERS[name] + ":"), places
+
+
+def test_the_users_hold_the_owners_objects():
+    assert claims.PROTOCOLS is evaluation.PROTOCOLS is results.PROTOCOLS is protocol.PROTOCOLS
+    assert training.METRICS_COLUMNS is results.METRICS_COLUMNS is layout.METRICS_COLUMNS
+    assert training.RECIPE_KEYS is recipe.RECIPE_KEYS
+    assert tables.TABLE_NAMES is layout.TABLE_NAMES and tables.RUN is paired.RUN is layout.RUN
+
+
+def test_the_workflow_imports_the_shared_lists_and_retypes_no_path():
+    common = (ROOT / "workflow" / "rules" / "common.smk").read_text()
+    for imported in ("from grasprepro import GraspReproError, layout, preset_jobs", "from grasprepro.recipe import RECIPE_KEYS"):
+        assert imported in common
+    rules = "".join(p.read_text() for p in (ROOT / "workflow" / "rules").glob("*.smk"))
+    for spelled in ("/train/", "fold{fold}", "eval-", "/baseline/", "chunk{chunk}", "}/paper_tables/", "}/figures/",
+                    "itertools.product"):
+        assert spelled not in rules, spelled
+
+
+def test_the_rules_and_the_cost_list_the_same_runs():
+    """common.smk's runs come from preset_jobs, which cost.py counts: one list of the experiment runs."""
+    common = (ROOT / "workflow" / "rules" / "common.smk").read_text()
+    assert "preset_jobs.training_runs(" in common and "preset_jobs.model_evaluations(" in common
+    cost = (ROOT / "src" / "grasprepro" / "cost.py").read_text()
+    assert "training_runs" in cost and "itertools" not in cost
+    assert preset_jobs.training_runs.__module__ == "grasprepro.preset_jobs"
+
+
+def test_the_snakefile_constrains_wildcards_as_the_layout_parses_them():
+    snakefile = (ROOT / "Snakefile").read_text()
+    block = snakefile[snakefile.index("wildcard_constraints:"):snakefile.index("include:")]
+    constraints = dict(re.findall(r'(\w+)=r?"([^"]+)"', block))
+    for name, regex in constraints.items():
+        kind = "integer" if name in layout.INTEGER_FIELDS else "name"
+        assert regex == layout.FIELD_PATTERNS[kind], name
+
+
+@pytest.mark.parametrize("module", ["layout", "protocol", "recipe", "evaluation_summary", "preset_jobs", "results"])
+def test_the_shared_owners_import_no_torch(module):
+    code = f"import sys, grasprepro.{module}; sys.exit('torch' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0, f"grasprepro.{module} imports torch"

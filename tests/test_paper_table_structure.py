@@ -28,7 +28,7 @@ from grasprepro.cli import main
 from grasprepro.figures import FIGURE_NAMES
 from grasprepro.paper_structure import load_structure, quotes_missing_from_text, read_rendered, structure_gaps
 from grasprepro.rehearsal import rehearsal_config
-from grasprepro.evaluation import BASELINE
+from grasprepro.evaluation_summary import BASELINE
 from grasprepro.results import discover_inputs, load_results
 from grasprepro.tables import PAPER_COLUMNS, paper_tables
 from grasprepro.yamlfile import read_yaml

@@ -22,7 +22,9 @@ from grasprepro.checkpoints import TrainedModel, save_checkpoint
 from grasprepro.cli import main
 from grasprepro.dataset_record import describe, write_record
 from grasprepro.datasets.sample import GraspSample
-from grasprepro.evaluation import PROTOCOLS, MetricSettings
+from grasprepro.evaluation import MetricSettings
+from grasprepro.evaluation_summary import EvaluationSummary
+from grasprepro.protocol import PROTOCOLS
 from grasprepro.grasp import GraspRectangle
 from grasprepro.job_resources import metric_keys
 from grasprepro.models.spec import ModelSpec
@@ -193,7 +195,7 @@ def test_accuracy_rows_carry_protocol_and_role():
         "run": {"dataset": "d", "split": "s", "split_mode": "image", "fold": 0, "seed": 0, "model": "m"},
         "eval_dataset": "d", "model_spec": {"name": "ggcnn"}, "description": "GG-CNN", "parameters": 1,
         "parameters_full_width": 1, "best_epoch": 1, "epochs": 2, "metric": {"num_grasps": 1}, "protocol": "public",
-        "view": {"crop_size": 10, "input_size": 10}, "post": {"min_distance": 20}, "width_target": "public",
+        "also_protocols": ["exact"], "checkpoint_path": None, "view": {"crop_size": 10, "input_size": 10}, "post": {"min_distance": 20}, "width_target": "public",
         "results": {"best": {"val": {"n": 4, "exact": {"correct": 1, "accuracy": 0.25, "ci95": [0, 1]},
                                      "raster": {"correct": 3, "accuracy": 0.75, "ci95": [0, 1]}}}},
         "sensitivity": {"exact": {"best": {"val": {"n": 4, "exact": {"correct": 2, "accuracy": 0.5, "ci95": [0, 1]},
@@ -201,10 +203,10 @@ def test_accuracy_rows_carry_protocol_and_role():
         "provenance": {"best": Provenance.here([DatasetRef("train", "d", "jacquard", "manual", 4),
                                                 DatasetRef("evaluate", "d", "jacquard", "manual", 4)]).as_dict()},
     }))
-    rows = accuracy_rows(summary)
+    rows = accuracy_rows(EvaluationSummary.from_dict(summary))
     assert [(r["protocol"], r["protocol_role"], r["correct"]) for r in rows] == [("public", "headline", 3), ("exact", "sensitivity", 2)]
-    with pytest.raises(GraspReproError, match="protocol must be one of"):
-        accuracy_rows({**summary, "protocol": "loose"}, "s.json")
+    with pytest.raises(GraspReproError, match="s.json: evaluation summary's protocol must be one of"):
+        EvaluationSummary.from_dict({**summary, "protocol": "loose"}, "s.json")
 
 
 @pytest.mark.parametrize("argv_tail, message", [

@@ -22,9 +22,9 @@ from grasprepro.audit import audit_data_free, merge_audit_rows
 from grasprepro.audit_results import NOT_RUN, audit_data_backed
 from grasprepro.claims import load_claims
 from grasprepro.cli import main
-from grasprepro.figures import FIGURE_NAMES
+from grasprepro.evaluation_summary import BASELINE, EvaluationSummary
+from grasprepro.layout import FIGURE_NAMES, TABLE_NAMES
 from grasprepro.results import (
-    BASELINE,
     accuracy_rows,
     discover_inputs,
     load_accuracy,
@@ -36,7 +36,7 @@ from grasprepro.results import (
     pooled_accuracy,
     run_identity,
 )
-from grasprepro.tables import TABLE_NAMES, latex_escape, paper_tables, table5, write_table
+from grasprepro.tables import latex_escape, paper_tables, table5, write_table
 
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS = ROOT / "paper_tables" / "claims.yaml"
@@ -82,7 +82,7 @@ def tables_of(results, claims, free_rows) -> dict:
 def test_accuracy_rows_of_an_evaluation_summary(tmp_path):
     summary = rf.write_evaluation(tmp_path, "grattnet-3-7", rf.CORNELL, rf.CORNELL, rf.CORNELL_WRONG["grattnet-3-7"],
                                   {"val": 20, "test": 10}, fold=1, device="cuda")
-    rows = {(r["checkpoint"], r["part"]): r for r in accuracy_rows(summary)}
+    rows = {(r["checkpoint"], r["part"]): r for r in accuracy_rows(EvaluationSummary.from_dict(summary))}
     assert sorted(rows) == [("best", "test"), ("best", "val"), ("last", "test"), ("last", "val")]
     best_val = rows[("best", "val")]
     assert (best_val["n"], best_val["correct"], best_val["accuracy"]) == (20, 19, 0.95)  # fold 1 misses image 0
@@ -101,7 +101,7 @@ def test_accuracy_rows_of_an_evaluation_summary(tmp_path):
 def test_accuracy_rows_of_the_centre_baseline(tmp_path):
     summary = rf.write_evaluation(tmp_path, BASELINE, rf.CORNELL, rf.CORNELL, rf.CORNELL_BASELINE_WRONG,
                                   {"val": 20, "test": 10})
-    rows = accuracy_rows(summary)
+    rows = accuracy_rows(EvaluationSummary.from_dict(summary))
     assert [(r["checkpoint"], r["part"], r["correct"]) for r in rows] == [("none", "val", 5), ("none", "test", 2)]
     assert {r["architecture"] for r in rows} == {"baseline"} and {r["model_spec"] for r in rows} == {""}
     assert {(r["parameters"], r["epoch"], r["min_distance"], r["width_target"]) for r in rows} == {(0, 0, "", "")}
@@ -110,28 +110,32 @@ def test_accuracy_rows_of_the_centre_baseline(tmp_path):
 def test_synthetic_comes_from_the_provenance_sources_not_from_names(tmp_path):
     wrong = rf.MULTI_WRONG
     trained_on_synthetic = rf.write_evaluation(tmp_path, "grattnet-3-7", rf.CORNELL_SYN, rf.MULTI, wrong, {"test": 24})
-    assert {r["prov_synthetic"] for r in accuracy_rows(trained_on_synthetic)} == {True}  # evaluated on real images
-    assert {r["transfer"] for r in accuracy_rows(trained_on_synthetic)} == {True}
+    rows = accuracy_rows(EvaluationSummary.from_dict(trained_on_synthetic))
+    assert {r["prov_synthetic"] for r in rows} == {True}  # evaluated on real images
+    assert {r["transfer"] for r in rows} == {True}
     misleading = rf.Dataset("synthetic-looking-name", "cornell", "download", 885)
     real_data = rf.write_evaluation(tmp_path, "grcnn", misleading, misleading, rf.CORNELL_WRONG["grcnn"],
                                     {"val": 20, "test": 10})
-    assert {r["prov_synthetic"] for r in accuracy_rows(real_data)} == {False}
+    assert {r["prov_synthetic"] for r in accuracy_rows(EvaluationSummary.from_dict(real_data))} == {False}
 
 
 def test_accuracy_rows_refuse_old_or_ambiguous_summaries(tmp_path):
     summary = rf.write_evaluation(tmp_path, "grcnn", rf.CORNELL, rf.CORNELL, rf.CORNELL_WRONG["grcnn"],
                                   {"val": 20, "test": 10})
     old = {k: v for k, v in summary.items() if k != "provenance"}
-    with pytest.raises(GraspReproError, match=r"eval-cornell.json: evaluation summary lacks 'provenance'"):
-        accuracy_rows(old, "runs/eval-cornell.json")
+    with pytest.raises(GraspReproError, match=r"eval-cornell.json: evaluation summary lacks \['provenance'\]"):
+        EvaluationSummary.from_dict(old, "runs/eval-cornell.json")
     two = json.loads(json.dumps(summary))
     two["provenance"]["best"]["datasets"].append(dict(two["provenance"]["best"]["datasets"][1], name="other"))
     with pytest.raises(GraspReproError, match=r"s.json: provenance names 2 evaluate dataset\(s\), expected one"):
-        accuracy_rows(two, "s.json")
+        accuracy_rows(EvaluationSummary.from_dict(two), "s.json")
     bad_source = json.loads(json.dumps(summary))
     bad_source["provenance"]["last"]["datasets"][0]["source"] = "internet"
     with pytest.raises(GraspReproError, match=r"source must be one of"):
-        accuracy_rows(bad_source, "s.json")
+        accuracy_rows(EvaluationSummary.from_dict(bad_source), "s.json")
+    standalone = EvaluationSummary.from_dict({**summary, "run": None})
+    with pytest.raises(GraspReproError, match=r"s.json: evaluation summary has no run"):
+        accuracy_rows(standalone, "s.json")
 
 
 # --------------------------------------------------------------------------- strict loaders
@@ -284,7 +288,7 @@ def test_per_image_loader(tmp_path):
     with pytest.raises(GraspReproError, match=r"eval-cornell.json: evaluation summary lacks \['run'\]"):
         load_per_image([path])
     path.with_suffix(".json").unlink()
-    with pytest.raises(GraspReproError, match=r"eval-cornell.json: cannot read the summary beside"):
+    with pytest.raises(GraspReproError, match=r"eval-cornell.json: cannot read evaluation summary"):
         load_per_image([path])
 
 

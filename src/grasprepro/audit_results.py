@@ -52,7 +52,7 @@ from grasprepro.comparability import (
 )
 from grasprepro.metrics import exact_mcnemar_p
 from grasprepro.models.spec import FAMILY_LABELS, ModelSpec
-from grasprepro.results import PROTOCOL_LABELS, LoadedResults
+from grasprepro.results import SCORING_LABELS, LoadedResults
 from grasprepro.seeds import detectable_words, minimum_detectable_difference, stratified_exact_test
 
 NOT_RUN = "not run in this preset"
@@ -112,7 +112,7 @@ def judge_accuracy(claim: Claim, group: dict, protocol: str) -> AuditRow:
     where = f"trained on {_dataset_label(group, 'train')}" if transfer else f"split {group['split']} ({group['split_mode']})"
     quantity = (f"{claim.quantity}: {group['model']} on {group['eval_dataset']} ({where}, "
                 f"{group[f'{protocol}_runs']:.0f} run(s), n={group[f'{protocol}_n']:.0f}); "
-                f"{PROTOCOL_LABELS[protocol]}; pooled accuracy, Wilson 95%")
+                f"{SCORING_LABELS[protocol]}; pooled accuracy, Wilson 95%")
     found = mismatches(claim, "accuracy", accuracy_measured(group, protocol))
     return judged(claim, "accuracy", found, group[f"{protocol}_pooled_pct"],
                   (group[f"{protocol}_ci95_lo_pct"], group[f"{protocol}_ci95_hi_pct"]), _dataset_label(group),

@@ -20,6 +20,7 @@ from typing import Any, Iterable
 
 from grasprepro import GraspReproError
 from grasprepro.models.spec import ARCHITECTURES
+from grasprepro.protocol import PROTOCOLS
 from grasprepro.provenance import WEIGHTS_ORIGINS
 from grasprepro.splits import SPLIT_MODES
 from grasprepro.yamlfile import read_yaml
@@ -66,10 +67,6 @@ CHECK_CONDITIONS = {
     "paired": ("runs",),
 }
 DATA_SOURCES = ("real", "synthetic")
-#: The evaluation protocol an accuracy was computed under: ``public`` reproduces the public loaders, ``exact``
-#: is float geometry with the exact polygon IoU, ``foreground`` is ``exact`` with a label-free crop (the accuracy
-#: table's ``protocol`` column). grasprepro.evaluation.PROTOCOLS owns them (a test keeps this torch-free copy equal).
-EVALUATION_PROTOCOLS = ("public", "exact", "foreground")
 #: Whose simulator a success rate comes from: the paper's (not published) or the harness's PyBullet world.
 SIMULATORS = ("paper", "harness")
 ID_PATTERN = re.compile(r"^[a-z0-9][a-z0-9_.\-]*$")
@@ -239,7 +236,7 @@ def _condition_value(name: str, value: Any, where: _Where) -> Any:
     """One accepted value of a condition, checked against its vocabulary or type."""
     key = f"conditions.{name}"
     vocabularies = {"variant": VARIANTS, "dataset": DATASETS, "data_source": DATA_SOURCES, "split_mode": SPLIT_MODES,
-                    "protocol": EVALUATION_PROTOCOLS, "weights": WEIGHTS_ORIGINS, "simulator": SIMULATORS}
+                    "protocol": PROTOCOLS, "weights": WEIGHTS_ORIGINS, "simulator": SIMULATORS}
     if name in vocabularies:
         if value not in vocabularies[name]:
             raise where.error(key, f"expected one of {list(vocabularies[name])}, got {value!r}")

@@ -8,7 +8,7 @@ any of its top-k grasps passes :func:`grasp_correct` against the image's ground-
 (in the same input coordinates; IoU and angle are unchanged by the crop's similarity transform).
 Both IoUs are reported: exact polygons (shapely) and the rasterised IoU of the public GR-ConvNet code.
 
-The evaluation protocol (:data:`PROTOCOLS`, the config's ``evaluation.protocol``) says how images
+The evaluation protocol (:data:`grasprepro.protocol.PROTOCOLS`, the config's ``evaluation.protocol``) says how images
 become inputs, what the ground truth is and which IoU decides an image's verdict:
 
 - ``exact``: the harness's float geometry (:func:`~grasprepro.transforms.prepare_example`: one
@@ -44,17 +44,12 @@ from grasprepro import GraspReproError
 from grasprepro.grasp import GraspRectangle
 from grasprepro.metrics import grasp_correct, rectangle_iou, rectangle_iou_raster, wilson_interval
 from grasprepro.datasets.sample import GraspSample
+from grasprepro.protocol import PROTOCOL_IOU, PROTOCOLS
 from grasprepro.transforms import (CROP_CENTRES, Example, ViewSettings, prepare_example, prepare_foreground_example,
                                    prepare_public_example)
 
 MAP_NAMES = ("quality", "cos", "sin", "width")
 METRIC_KEYS = ("num_grasps", "iou_threshold", "max_angle_deg")
-#: The evaluation protocols, by name (one owner; the config schema is tested against it).
-#: The model name the centre-grasp baseline's results carry (the baseline command writes it; tables read it).
-BASELINE = "centre-baseline"
-PROTOCOLS = ("public", "exact", "foreground")
-#: Which IoU decides an image's verdict under each protocol (keys of :func:`accuracy_summary`).
-PROTOCOL_IOU = {"public": "raster", "exact": "exact", "foreground": "exact"}
 #: How each protocol prepares an un-augmented example: (sample, view, channels, width_encoding) -> Example.
 PREPARERS: dict[str, Callable[..., Example]] = {"public": prepare_public_example, "exact": prepare_example,
                                                  "foreground": prepare_foreground_example}

@@ -31,14 +31,13 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from grasprepro.atomic import atomic_path  # noqa: E402
 from grasprepro.claims import Claim  # noqa: E402
+from grasprepro.layout import FIGURE_FORMATS, FIGURE_NAMES  # noqa: E402
 from grasprepro.audit_results import CLAIM_FORMATS, NOT_RUN, claim_matches, spec_of  # noqa: E402
 from grasprepro.models.spec import ModelSpec  # noqa: E402
 from grasprepro.results import ARCHITECTURE_ORDER, LoadedResults  # noqa: E402
 
 DATASET_OF_FORMAT = {fmt: name for name, fmt in CLAIM_FORMATS.items()}
 
-FIGURE_NAMES = ("accuracy_kernels", "timing", "simulation", "training_curves")
-FORMATS = ("png", "pdf")
 SYNTHETIC_BANNER = "SYNTHETIC DATA: shows the pipeline runs; not a reproduction of the paper's numbers"
 PROTOCOL_STYLE = {
     "val_best": ("best-on-val, val (paper protocol)", "tab:blue"),
@@ -78,7 +77,7 @@ def message_figure(title: str, message: str) -> Figure:
 def save_figure(fig: Figure, out_dir: str | Path, name: str) -> list[Path]:
     """Write ``<name>.png`` and ``<name>.pdf`` atomically (PDF without a creation date, so reruns match)."""
     paths = []
-    for fmt in FORMATS:
+    for fmt in FIGURE_FORMATS:
         path = Path(out_dir) / f"{name}.{fmt}"
         metadata = {"CreationDate": None} if fmt == "pdf" else None
         with atomic_path(path) as tmp:

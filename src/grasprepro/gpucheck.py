@@ -33,10 +33,10 @@ from typing import IO, Any, Callable, Mapping, Sequence
 import pandas as pd
 import yaml
 
-from grasprepro import GraspReproError
+from grasprepro import GraspReproError, layout
 from grasprepro.atomic import write_text_atomic
 from grasprepro.models.spec import ModelSpec
-from grasprepro.preset_jobs import timing_jobs
+from grasprepro.preset_jobs import first_run, timing_jobs
 from grasprepro.rehearsal import rehearsal_config
 from grasprepro.yamlfile import read_yaml
 
@@ -159,14 +159,6 @@ def bench_part(settings: CheckSettings, config: Mapping[str, Any]) -> Part:
                 commands, outputs)
 
 
-def first_run(config: Mapping[str, Any], model: str) -> tuple[str, str, int, int]:
-    """(dataset, split, fold, seed) of the first experiment run of `model`."""
-    for exp in config["experiments"]:
-        if model in exp["models"]:
-            return exp["dataset"], exp["splits"][0], int(exp["folds"][0]), int(exp["seeds"][0])
-    raise GraspReproError(f"{model!r}: no experiment of the preset trains it")
-
-
 def epoch_config(config: Mapping[str, Any], source: str) -> dict:
     """The CUDA rehearsal with one epoch of the preset's own batches per epoch, threads and training runtime."""
     out = copy.deepcopy(rehearsal_config(config, source, "cuda").config)
@@ -192,11 +184,10 @@ def epoch_part(settings: CheckSettings, config: Mapping[str, Any]) -> Part:
     """Part 3: one full-size epoch of one training on CUDA, timed by Snakemake's benchmark file."""
     epoch = epoch_config(config, str(settings.preset))
     model = epoch_model(config, settings.epoch_model)
-    dataset, split, fold, seed = first_run(config, model)
+    dataset, split, _, fold, seed = first_run(config, model)
     name, out = epoch["preset"], settings.out_dir
     preset_file, jobs, stages = out / f"{name}.yaml", out / "epoch_jobs.csv", out / "epoch_stages.csv"
-    # the rules' run folder (workflow/rules/common.smk, run_dir)
-    target = f"results/{name}/train/{dataset}/{split}/{model}/fold{fold}/seed{seed}/best.pt"
+    target = f"results/{name}/{layout.BEST.format(dataset=dataset, split=split, model=model, fold=fold, seed=seed)}"
 
     def prepare() -> None:
         note = (f"# One timed epoch of {model} for grasprepro gpu-check: the CUDA rehearsal of {settings.preset} with "

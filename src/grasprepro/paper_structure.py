@@ -22,7 +22,8 @@ import pandas as pd
 from grasprepro import GraspReproError
 from grasprepro.claims import CONDITION_BASES, Claim, normalise_whitespace
 from grasprepro.models.spec import FAMILY_LABELS, kernels_label
-from grasprepro.tables import PAPER_COLUMNS, PAPER_ROW_FIELDS, RUN, TABLE_NAMES
+from grasprepro.layout import RUN, TABLE_NAMES
+from grasprepro.tables import PAPER_COLUMNS, PAPER_ROW_FIELDS
 from grasprepro.yamlfile import read_yaml
 
 TABLE_KEYS = frozenset({"paper", "harness", "rows", "unnamed_rows", "columns"})

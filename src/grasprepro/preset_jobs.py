@@ -19,7 +19,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from grasprepro import GraspReproError
+from grasprepro import GraspReproError, layout
 from grasprepro.splits import SplitSettings
 
 #: The policy of simulation trials that runs no network.
@@ -59,14 +59,51 @@ def policy_kind(policy: str) -> str:
     return HEURISTIC if policy == HEURISTIC else NETWORK
 
 
+def _runs(exp: Mapping[str, Any]) -> set[tuple[str, str, str, int, int]]:
+    """(dataset, split, model, fold, seed) of one in-dataset experiment."""
+    return set(itertools.product([exp["dataset"]], exp["splits"], exp["models"], exp["folds"], exp["seeds"]))
+
+
+def _transfer_runs(exp: Mapping[str, Any]) -> set[tuple[str, str, str, int, int]]:
+    """(dataset, split, model, fold, seed) of the trainings one transfer evaluates."""
+    return set(itertools.product([exp["train_dataset"]], [exp["split"]], exp["models"], exp["folds"], exp["seeds"]))
+
+
+def _transfers(config: Mapping[str, Any]) -> list:
+    return config.get("transfer", []) or []
+
+
 def training_runs(config: Mapping[str, Any]) -> list[tuple[str, str, str, int, int]]:
-    """(dataset, split, model, fold, seed) of every training the config asks for (as the workflow lists them)."""
+    """(dataset, split, model, fold, seed) of every training the config asks for (the workflow's train jobs)."""
     runs = set()
     for exp in config["experiments"]:
-        runs |= set(itertools.product([exp["dataset"]], exp["splits"], exp["models"], exp["folds"], exp["seeds"]))
-    for exp in config.get("transfer", []) or []:
-        runs |= set(itertools.product([exp["train_dataset"]], [exp["split"]], exp["models"], exp["folds"], exp["seeds"]))
+        runs |= _runs(exp)
+    for exp in _transfers(config):
+        runs |= _transfer_runs(exp)
     return sorted(runs)
+
+
+def model_evaluations(config: Mapping[str, Any]) -> list[tuple[str, str, str, int, int, str]]:
+    """(dataset, split, model, fold, seed, evaluated dataset) of every model evaluation: each in-dataset run on its
+    own dataset, each transfer's run on the other dataset."""
+    pairs = {(*run, run[0]) for exp in config["experiments"] for run in _runs(exp)}
+    pairs |= {(*run, exp["evaluate_dataset"]) for exp in _transfers(config) for run in _transfer_runs(exp)}
+    return sorted(pairs)
+
+
+def baseline_evaluations(config: Mapping[str, Any]) -> list[tuple[str, str, int, str]]:
+    """(dataset, split, fold, evaluated dataset) of every centre baseline: one beside each evaluated fold."""
+    return sorted({(ds, split, fold, ev) for ds, split, _, fold, _, ev in model_evaluations(config)})
+
+
+def first_run(config: Mapping[str, Any], model: str, dataset: str | None = None) -> tuple[str, str, str, int, int]:
+    """(dataset, split, model, fold, seed) of the first run of `model` (on `dataset` when given): the first experiment
+    that trains it, at that experiment's first split, fold and seed (the run the timing and a CNN policy use)."""
+    for exp in config["experiments"]:
+        if model in exp["models"] and (dataset is None or exp["dataset"] == dataset):
+            return exp["dataset"], exp["splits"][0], model, int(exp["folds"][0]), int(exp["seeds"][0])
+    where = f" on {dataset}" if dataset else ""
+    raise GraspReproError(f"config: no experiment trains {model!r}{where}")
 
 
 def dataset_images(config: Mapping[str, Any], name: str) -> int:
@@ -96,19 +133,15 @@ def training_images(config: Mapping[str, Any], dataset: str, split: str, fold: i
 
 
 def evaluation_jobs(config: Mapping[str, Any]) -> list[EvaluationJob]:
-    """Every model evaluation and centre baseline the workflow runs (``evaluation_summaries`` in common.smk)."""
+    """Every model evaluation and centre baseline the workflow runs (``evaluation_summaries`` in common.smk), named
+    as their benchmark files (:data:`grasprepro.layout.EVALUATE_JOB`, :data:`~grasprepro.layout.BASELINE_JOB`)."""
     jobs: dict[str, EvaluationJob] = {}
-    pairs = [(exp["dataset"], split, model, fold, seed, exp["dataset"]) for exp in config["experiments"]
-             for split, model, fold, seed in itertools.product(exp["splits"], exp["models"], exp["folds"], exp["seeds"])]
-    pairs += [(exp["train_dataset"], exp["split"], model, fold, seed, exp["evaluate_dataset"])
-              for exp in config.get("transfer", []) or []
-              for model, fold, seed in itertools.product(exp["models"], exp["folds"], exp["seeds"])]
-    for ds, split, model, fold, seed, ev in pairs:
+    for ds, split, model, fold, seed, ev in model_evaluations(config):
         images = evaluated_images(config, ds, split, fold, ev)
         fmt = config["datasets"][ev]["format"]
-        name = f"{ds}_{split}_{model}_fold{fold}_seed{seed}_{ev}"
+        name = layout.EVALUATE_JOB.format(dataset=ds, split=split, model=model, fold=fold, seed=seed, eval_dataset=ev)
         jobs[name] = EvaluationJob(name, "model", ev, fmt, images, model)
-        baseline = f"baseline_{ds}_{split}_fold{fold}_{ev}"
+        baseline = layout.BASELINE_JOB.format(dataset=ds, split=split, fold=fold, eval_dataset=ev)
         jobs[baseline] = EvaluationJob(baseline, "baseline", ev, fmt, images)
     return [jobs[name] for name in sorted(jobs)]
 
@@ -117,7 +150,8 @@ def simulation_jobs(config: Mapping[str, Any]) -> list[SimulationJob]:
     """Every simulation chunk: policy x number of objects x chunk (the last chunk may hold fewer trials)."""
     block = config["simulation"]
     trials, size = int(block["trials"]), int(block["chunk"])
-    return [SimulationJob(f"{policy}_n{objects}_chunk{chunk}", policy, int(objects), min(size, trials - chunk * size))
+    return [SimulationJob(layout.SIMULATE_JOB.format(policy=policy, objects=objects, chunk=chunk), policy, int(objects),
+                          min(size, trials - chunk * size))
             for policy, objects, chunk in itertools.product(block["policies"], block["objects"], range(-(-trials // size)))]
 
 

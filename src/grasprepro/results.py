@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import json
 import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Sequence
@@ -32,10 +31,11 @@ from typing import Any, Iterable, Sequence
 import numpy as np
 import pandas as pd
 
-from grasprepro import GraspReproError
-from grasprepro.evaluation import BASELINE, PROTOCOL_IOU
-from grasprepro.evaluation import PROTOCOLS as EVAL_PROTOCOLS  # public | exact | foreground (this module's PROTOCOLS: checkpoint × part)
+from grasprepro import GraspReproError, layout
+from grasprepro.evaluation_summary import EvaluationSummary, load_summary
+from grasprepro.layout import METRICS_COLUMNS, RUN
 from grasprepro.metrics import wilson_interval
+from grasprepro.protocol import PROTOCOL_IOU, PROTOCOLS
 from grasprepro.provenance import Provenance, derived_weights_origin
 from grasprepro.seeds import SeedAccuracy, SeedSummary, seed_summary
 
@@ -52,7 +52,6 @@ ACCURACY_COLUMNS = (
 )
 #: A row's evaluation protocol is the evaluation's headline one, or one reported beside it (``also_protocols``).
 PROTOCOL_ROLES = ("headline", "sensitivity")
-METRICS_COLUMNS = ("epoch", "train_loss", "val_loss", "val_accuracy", "val_correct", "val_n")
 SIMULATION_TEXTS = ("policy", "policy_architecture", "policy_scale", "prov_train_datasets", "prov_weights",
                     "prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit")
 SIMULATION_REQUIRED = ("n_objects", "trials", "attempts", "successes", "success_rate", "ci_low", "ci_high",
@@ -72,53 +71,40 @@ def _dataset_of(provenance: Provenance, role: str, path: str) -> Any:
     return found[0]
 
 
-def _protocol_results(summary: dict, path: str) -> list[tuple[str, str, dict]]:
-    """(protocol, role, results) of a summary: its headline protocol's results, then each in ``sensitivity``."""
-    protocol = summary.get("protocol")
-    if protocol not in EVAL_PROTOCOLS:
-        raise GraspReproError(f"{path}: evaluation summary's protocol must be one of {list(EVAL_PROTOCOLS)}, got {protocol!r}")
-    extra = summary.get("sensitivity") or {}
-    unknown = sorted(set(extra) - set(EVAL_PROTOCOLS)) + ([protocol] if protocol in extra else [])
-    if unknown:
-        raise GraspReproError(f"{path}: sensitivity names protocol(s) {unknown} (expected others of {list(EVAL_PROTOCOLS)})")
-    return [(protocol, "headline", summary["results"])] + [(p, "sensitivity", extra[p]) for p in EVAL_PROTOCOLS if p in extra]
-
-
-def accuracy_rows(summary: dict, path: str = "<summary>") -> list[dict]:
+def accuracy_rows(summary: EvaluationSummary, path: str = "<summary>") -> list[dict]:
     """The accuracy.csv rows of one evaluation (or baseline) summary: one per protocol × checkpoint × part.
 
     ``accuracy`` is the protocol's verdict: the exact polygon IoU under ``exact``, the public code's
     raster IoU under ``public`` (``accuracy_raster`` is the raster IoU under either)."""
-    for key in ("run", "eval_dataset", "results", "provenance", "view", "metric", "protocol"):
-        if key not in summary:
-            raise GraspReproError(f"{path}: evaluation summary lacks {key!r} (written by an older grasprepro?)")
-    run = summary["run"]
-    baseline = run["model"] == BASELINE
-    spec = summary["model_spec"]
+    if summary.run is None:
+        raise GraspReproError(f"{path}: evaluation summary has no run (a standalone checkpoint's, not the workflow's)")
+    run = summary.run
+    spec = summary.model_spec
     rows = []
-    for protocol, role, results in _protocol_results(summary, path):
+    for protocol, role, results in summary.protocol_results():
         for checkpoint, parts in results.items():
-            provenance = Provenance.from_dict(summary["provenance"][checkpoint], f"{path}: provenance.{checkpoint}")
+            provenance = Provenance.from_dict(summary.provenance[checkpoint], f"{path}: provenance.{checkpoint}")
             train, evaluated = _dataset_of(provenance, "train", path), _dataset_of(provenance, "evaluate", path)
             for part, r in parts.items():
                 verdict = r[PROTOCOL_IOU[protocol]]
                 rows.append({
-                    "train_dataset": run["dataset"], "split": run["split"], "split_mode": run["split_mode"],
-                    "fold": run["fold"], "seed": run["seed"], "model": run["model"], "eval_dataset": summary["eval_dataset"],
-                    "transfer": summary["eval_dataset"] != run["dataset"],
-                    "architecture": BASELINE_ARCHITECTURE if baseline else spec["name"], "description": summary["description"],
+                    "train_dataset": run.dataset, "split": run.split, "split_mode": run.split_mode,
+                    "fold": run.fold, "seed": run.seed, "model": run.model, "eval_dataset": summary.eval_dataset,
+                    "transfer": summary.eval_dataset != run.dataset,
+                    "architecture": BASELINE_ARCHITECTURE if summary.is_baseline else spec["name"],
+                    "description": summary.description,
                     "model_spec": "" if spec is None else json.dumps(spec, sort_keys=True),
-                    "parameters": summary["parameters"], "parameters_full_width": summary["parameters_full_width"],
-                    "checkpoint": checkpoint, "epoch": summary["best_epoch"] if checkpoint == "best" else summary["epochs"],
+                    "parameters": summary.parameters, "parameters_full_width": summary.parameters_full_width,
+                    "checkpoint": checkpoint, "epoch": summary.best_epoch if checkpoint == "best" else summary.epochs,
                     "part": part, "n": r["n"], "correct": verdict["correct"], "accuracy": verdict["accuracy"],
                     "ci95_lo": verdict["ci95"][0], "ci95_hi": verdict["ci95"][1],
                     "correct_raster": r["raster"]["correct"], "accuracy_raster": r["raster"]["accuracy"],
                     "train_format": train.format, "eval_format": evaluated.format, "train_source": train.source,
                     "eval_source": evaluated.source, "train_images": train.images, "eval_images": evaluated.images,
-                    "eval_crop_size": summary["view"]["crop_size"], "input_size": summary["view"]["input_size"],
-                    "width_target": summary["width_target"] or "",
-                    "min_distance": summary["post"]["min_distance"] if summary["post"] else "",
-                    "metric": json.dumps(summary["metric"], sort_keys=True), "protocol": protocol, "protocol_role": role,
+                    "eval_crop_size": summary.view["crop_size"], "input_size": summary.view["input_size"],
+                    "width_target": summary.width_target or "",
+                    "min_distance": summary.post["min_distance"] if summary.post else "",
+                    "metric": json.dumps(summary.metric, sort_keys=True), "protocol": protocol, "protocol_role": role,
                     **provenance.flat(),
                 })
     return rows
@@ -214,7 +200,7 @@ def load_accuracy(path: str | Path) -> pd.DataFrame:
     out["transfer"] = _booleans(frame, path, "transfer")
     out["checkpoint"] = _choices(frame, path, "checkpoint", CHECKPOINTS)
     out["part"] = _choices(frame, path, "part", PARTS)
-    out["protocol"] = _choices(frame, path, "protocol", EVAL_PROTOCOLS)
+    out["protocol"] = _choices(frame, path, "protocol", PROTOCOLS)
     out["protocol_role"] = _choices(frame, path, "protocol_role", PROTOCOL_ROLES)
     for column in ("fold", "seed", "epoch", "parameters", "parameters_full_width", "train_images", "eval_images",
                    "eval_crop_size", "input_size"):
@@ -240,16 +226,9 @@ def load_accuracy(path: str | Path) -> pd.DataFrame:
     return out
 
 
-RUN_PATH = re.compile(r"train/(?P<dataset>[^/]+)/(?P<split>[^/]+)/(?P<model>[^/]+)/fold(?P<fold>\d+)/seed(?P<seed>\d+)/metrics\.csv$")
-
-
 def run_identity(path: str | Path) -> dict:
-    """(dataset, split, model, fold, seed) from ``.../train/<ds>/<split>/<model>/fold<f>/seed<s>/metrics.csv``."""
-    match = RUN_PATH.search(Path(path).as_posix())
-    if match is None:
-        raise GraspReproError(f"{path}: not a run's metrics file: expected .../train/<dataset>/<split>/<model>/fold<f>/seed<s>/metrics.csv")
-    found = match.groupdict()
-    return {**found, "fold": int(found["fold"]), "seed": int(found["seed"])}
+    """(dataset, split, model, fold, seed) from a run's metrics file path (:data:`grasprepro.layout.METRICS`)."""
+    return layout.METRICS.parse(path, "a run's metrics file")
 
 
 def load_training_metrics(paths: Sequence[str | Path]) -> pd.DataFrame:
@@ -278,21 +257,16 @@ def load_per_image(paths: Sequence[str | Path]) -> pd.DataFrame:
     """Every per-image evaluation CSV, with the run identity from the summary JSON beside it."""
     frames = []
     for path in map(Path, paths):
-        summary_path = path.with_suffix(".json")
-        try:
-            summary = json.loads(summary_path.read_text())
-        except (OSError, json.JSONDecodeError) as error:
-            raise GraspReproError(f"{summary_path}: cannot read the summary beside {path} ({error})") from None
-        missing = [k for k in ("run", "eval_dataset") if k not in summary] if isinstance(summary, dict) else ["run"]
-        if missing:
-            raise GraspReproError(f"{summary_path}: evaluation summary lacks {missing} (written by an older grasprepro?)")
+        summary = load_summary(layout.summary_of(path))
         frame = _read_csv(path, ("image_id", "protocol", "correct", "correct_raster", "checkpoint", "split"), "per-image results")
-        frame = frame[frame["protocol"] == summary.get("protocol")]  # the headline protocol's verdicts
+        frame = frame[frame["protocol"] == summary.protocol]  # the headline protocol's verdicts
         if frame.empty:
-            raise GraspReproError(f"{path}: no per-image rows under the summary's protocol {summary.get('protocol')!r}")
-        run = summary["run"]
-        frame = frame.assign(train_dataset=run["dataset"], split_name=run["split"], fold=run["fold"], seed=run["seed"],
-                             model=run["model"], eval_dataset=summary["eval_dataset"], part=frame["split"],
+            raise GraspReproError(f"{path}: no per-image rows under the summary's protocol {summary.protocol!r}")
+        run = summary.run
+        if run is None:
+            raise GraspReproError(f"{layout.summary_of(path)}: evaluation summary has no run (a standalone checkpoint's)")
+        frame = frame.assign(train_dataset=run.dataset, split_name=run.split, fold=run.fold, seed=run.seed,
+                             model=run.model, eval_dataset=summary.eval_dataset, part=frame["split"],
                              correct=_booleans(frame, path, "correct"), source=str(path))
         frames.append(frame.drop(columns="split").rename(columns={"split_name": "split"}))
     columns = ["image_id", "correct", "checkpoint", "part", "train_dataset", "split", "fold", "seed", "model", "eval_dataset"]
@@ -380,7 +354,7 @@ def load_simulation(path: str | Path) -> pd.DataFrame:
 
 def load_simulation_paired(path: str | Path) -> pd.DataFrame:
     """Read the paired simulation tests strictly (``PAIRED_COLUMNS``): rows of status 'run', or one 'not run' row."""
-    from grasprepro.simulation.paired import PAIRED_COLUMNS, PAIRED_COUNTS, PAIRED_TEXTS, RUN
+    from grasprepro.simulation.paired import PAIRED_COLUMNS, PAIRED_COUNTS, PAIRED_TEXTS
 
     path = Path(path)
     frame = _read_csv(path, PAIRED_COLUMNS, "paired simulation tests")
@@ -449,10 +423,10 @@ def pooled_accuracy(rows: pd.DataFrame) -> PooledAccuracy:
 
 
 GROUP_KEYS = ["train_dataset", "eval_dataset", "split", "model", "protocol"]
-#: (checkpoint, part) behind each protocol column; "val_best" is the paper's protocol.
-PROTOCOLS = {"val_best": ("best", "val"), "val_last": ("last", "val"), "test_best": ("best", "test"),
+#: (checkpoint, part) behind each scoring's columns; "val_best" is the paper's protocol.
+SCORINGS = {"val_best": ("best", "val"), "val_last": ("last", "val"), "test_best": ("best", "test"),
              "test_last": ("last", "test")}
-PROTOCOL_LABELS = {
+SCORING_LABELS = {
     "val_best": "best-on-val checkpoint scored on the val fold that selected it (the paper's protocol)",
     "val_last": "last-epoch checkpoint on the val fold",
     "test_best": "best-on-val checkpoint on the held-out test split",
@@ -483,7 +457,7 @@ def _single(values: pd.Series) -> str | None:
 #: :func:`accuracy_by_seed` (``<field>``): the summary of :func:`grasprepro.seeds.seed_summary`.
 SEED_SUMMARY_FIELDS = ("seed_mean_pct", "seed_sd_pct", "seed_min_pct", "seed_max_pct", "seed_range_pct",
                        "seed_widest_wilson_pct", "seed_spread_exceeds")
-#: One row per group (GROUP_KEYS) x scoring (a key of PROTOCOLS) x seed.
+#: One row per group (GROUP_KEYS) x scoring (a key of SCORINGS) x seed.
 SEED_COLUMNS = (*GROUP_KEYS, "scoring", "seed", "runs", "correct", "n", "accuracy_pct", "ci95_lo_pct", "ci95_hi_pct",
                 "seeds", *SEED_SUMMARY_FIELDS)
 
@@ -511,7 +485,7 @@ def accuracy_by_seed(accuracy: pd.DataFrame) -> pd.DataFrame:
     group's across-seed summary beside (the same in every seed's row)."""
     rows = []
     for keys, group in accuracy.groupby(GROUP_KEYS, sort=True):
-        for scoring, (checkpoint, part) in PROTOCOLS.items():
+        for scoring, (checkpoint, part) in SCORINGS.items():
             selected = _protocol_rows(group, checkpoint, part)
             if selected.empty:
                 continue
@@ -548,14 +522,14 @@ def accuracy_by_protocol(accuracy: pd.DataFrame) -> pd.DataFrame:
             torch_versions=_distinct(group["prov_torch"]), harness_versions=_distinct(group["prov_harness"]),
             metric=first["metric"],
         )
-        for protocol, (checkpoint, part) in PROTOCOLS.items():
+        for scoring, (checkpoint, part) in SCORINGS.items():
             selected = _protocol_rows(group, checkpoint, part)
             pooled = pooled_accuracy(selected) if len(selected) else None
             for name in ("runs", "mean_pct", "std_pct", "pooled_pct", "ci95_lo_pct", "ci95_hi_pct", "n"):
-                record[f"{protocol}_{name}"] = getattr(pooled, name) if pooled else math.nan
-            record[f"{protocol}_seeds"] = int(selected["seed"].nunique()) if len(selected) else math.nan
+                record[f"{scoring}_{name}"] = getattr(pooled, name) if pooled else math.nan
+            record[f"{scoring}_seeds"] = int(selected["seed"].nunique()) if len(selected) else math.nan
             summary = seed_summary(seed_accuracies(selected)) if len(selected) else None
-            record.update(_summary_fields(summary, f"{protocol}_"))
+            record.update(_summary_fields(summary, f"{scoring}_"))
         record["selection_gap_pct"] = record["val_best_mean_pct"] - record["test_best_mean_pct"]
         record["last_vs_best_val_pct"] = record["val_best_mean_pct"] - record["val_last_mean_pct"]
         rows.append(record)
@@ -616,13 +590,13 @@ def discover_inputs(results: str | Path) -> TableInputs:
     """The inputs under a results folder: accuracy.csv (required), every run's metrics.csv, timing JSONs,
     the simulation summary and the per-image CSVs (each optional)."""
     results = Path(results)
-    simulation = results / "simulation" / "summary.csv"
-    paired = results / "simulation" / "paired.csv"
-    per_image = sorted(results.glob("train/*/*/*/fold*/seed*/eval-*.csv")) + sorted(results.glob("baseline/*/*/fold*/eval-*.csv"))
+    simulation = results / layout.SIMULATION_SUMMARY.format()
+    paired = results / layout.SIMULATION_PAIRED.format()
+    per_image = sorted(results.glob(layout.RUN_PER_IMAGE.glob())) + sorted(results.glob(layout.BASELINE_PER_IMAGE.glob()))
     return TableInputs(
-        accuracy=results / "evaluate" / "accuracy.csv",
-        metrics=tuple(sorted(results.glob("train/*/*/*/fold*/seed*/metrics.csv"))),
-        timing=tuple(sorted((results / "timing").glob("*/*.json"))),
+        accuracy=results / layout.ACCURACY.format(),
+        metrics=tuple(sorted(results.glob(layout.METRICS.glob()))),
+        timing=tuple(sorted(results.glob(layout.TIMING.glob()))),
         simulation=simulation if simulation.exists() else None,
         per_image=tuple(per_image),
         simulation_paired=paired if paired.exists() else None,

@@ -21,6 +21,7 @@ import torch
 from grasprepro.checkpoints import TrainedModel
 from grasprepro.datasets.sample import GraspSample
 from grasprepro.evaluation import MetricSettings, accuracy_summary, protocol_preparer, score_batch
+from grasprepro.evaluation_summary import EvaluationSummary
 from grasprepro.inference import GraspPredictor
 from grasprepro.provenance import DatasetRef, Provenance
 from grasprepro.sample_store import chunks
@@ -85,20 +86,24 @@ def split_by_protocol(by_checkpoint: Mapping[str, Mapping[str, dict]], metric: M
     return headline, others
 
 
-def summary_block(trained: TrainedModel, view: ViewSettings, metric: MetricSettings) -> dict:
-    """The entries every evaluation summary has about the model and how it was judged."""
-    return {
-        "model_spec": trained.spec.as_dict(), "description": trained.spec.label,
-        "parameters": trained.spec.parameters(), "parameters_full_width": trained.spec.full_width_parameters(),
-        "metric": metric.metric_dict(), "protocol": metric.protocol, "also_protocols": list(metric.also_protocols),
-        "view": {**view.as_dict(), "resize_factor": view.resize_factor, "training_crop_size": trained.view.crop_size},
-        "post": trained.post.as_dict(), "width_target": trained.width_target,
-    }
+def evaluation_summary(trained: TrainedModel, view: ViewSettings, metric: MetricSettings, eval_dataset: str,
+                       results: dict, sensitivity: dict, provenance: dict, *, best_epoch: int | None,
+                       epochs: int | None, checkpoint_path: str | None) -> EvaluationSummary:
+    """The summary of an evaluation of `trained` (the last checkpoint scored: its run, model and decoder) at `view`."""
+    return EvaluationSummary(
+        run=trained.identity, eval_dataset=eval_dataset, model_spec=trained.spec.as_dict(),
+        description=trained.spec.label, parameters=trained.spec.parameters(),
+        parameters_full_width=trained.spec.full_width_parameters(), metric=metric.metric_dict(),
+        protocol=metric.protocol, also_protocols=metric.also_protocols,
+        view={**view.as_dict(), "resize_factor": view.resize_factor, "training_crop_size": trained.view.crop_size},
+        post=trained.post.as_dict(), width_target=trained.width_target, best_epoch=best_epoch, epochs=epochs,
+        results=results, sensitivity=sensitivity, provenance=provenance, checkpoint_path=checkpoint_path,
+    )
 
 
 def print_results(label: str, results: Mapping[str, Mapping[str, dict]], metric: MetricSettings) -> list[str]:
     """One line per protocol and part: n, the protocol's accuracy and both IoU rules'."""
-    from grasprepro.evaluation import PROTOCOL_IOU
+    from grasprepro.protocol import PROTOCOL_IOU
 
     lines = []
     for protocol, parts in results.items():

@@ -43,16 +43,14 @@ from grasprepro.audit_results import CLAIM_FORMATS, NOT_RUN, claim_matches, rows
 from grasprepro.claims import Claim
 from grasprepro.comparability import rehearsal_label
 from grasprepro.models.spec import FAMILY_LABELS
-from grasprepro.results import BASELINE_ARCHITECTURE, GROUP_KEYS, PROTOCOLS, SEED_SUMMARY_FIELDS, LoadedResults
+from grasprepro.layout import RUN, TABLE_NAMES
+from grasprepro.results import BASELINE_ARCHITECTURE, GROUP_KEYS, SCORINGS, SEED_SUMMARY_FIELDS, LoadedResults
 from grasprepro.seeds import DETECT_ALPHA, DETECT_POWER, SPREAD_FLAG, SPREAD_RULE
 
-RUN = "run"
 INVALID = "invalid timing"  # the bench's figures contradicted each other (timing.timing_problems)
 SYNTHETIC = "synthetic"
 REAL = "real"
 NO_DATA = "none"  # a row that no dataset fed: the geometric heuristic's simulation trials
-TABLE_NAMES = ("table2", "table3", "table3_multi", "table4", "table5", "table5_paired", "selection_bias", "paired_tests",
-               "protocol_sensitivity", "seeds")
 REHEARSAL_NOTE = (
     "REHEARSAL: these rows come from a rehearsal of a preset (grasprepro rehearsal): its DAG on synthetic stand-ins "
     "of the datasets at minimal budgets. They show the protocol runs end to end; the audit gives them no verdict."
@@ -345,7 +343,7 @@ def _provenance_fields(group: dict) -> dict:
             "harness_versions": group["harness_versions"]}
 
 
-ACCURACY_CSV_FIELDS = [f"{p}_{s}" for p in PROTOCOLS for s in ("mean_pct", "std_pct", "runs", "n", "ci95_lo_pct", "ci95_hi_pct")]
+ACCURACY_CSV_FIELDS = [f"{p}_{s}" for p in SCORINGS for s in ("mean_pct", "std_pct", "runs", "n", "ci95_lo_pct", "ci95_hi_pct")]
 
 
 def _accuracy_row(group: dict) -> dict:
@@ -644,7 +642,6 @@ def _comparison_claims(claims: Sequence[Claim]) -> list[Claim]:
 def table5_paired(results: LoadedResults, claims: Sequence[Claim]) -> PaperTable:
     """Every two CNN policies on the same scenes per number of objects: McNemar on trials, CMH on attempts."""
     from grasprepro.comparability import SIMULATOR_WORDS
-    from grasprepro.simulation.paired import RUN as PAIRED_RUN
 
     linked = _comparison_claims(claims)
     verdict = f"{NOT_COMPARABLE}: {SIMULATOR_WORDS}" if linked else ""
@@ -652,8 +649,7 @@ def table5_paired(results: LoadedResults, claims: Sequence[Claim]) -> PaperTable
     if paired is None:
         rows = [_not_run_row(n_objects=math.nan)]
     else:
-        rows = [{**r, "data": data_label(r["prov_synthetic"]) if r["status"] == PAIRED_RUN else "",
-                 "status": RUN if r["status"] == PAIRED_RUN else r["status"],
+        rows = [{**r, "data": data_label(r["prov_synthetic"]) if r["status"] == RUN else "",
                  "claim_ids": _ids(linked), "verdict": verdict} for r in paired.to_dict("records")]
     columns = [
         Column("data", lambda r: r["data"]),
@@ -699,7 +695,7 @@ def selection_bias_table(results: LoadedResults) -> PaperTable:
         Column("split", lambda r: r["split"]),
         Column("model", lambda r: r["architecture"]),
         Column("runs", lambda r: fmt_count(r["runs"])),
-        *_accuracy_columns(list(PROTOCOLS)),
+        *_accuracy_columns(list(SCORINGS)),
         Column("gap (val - test)", lambda r: fmt_number(r.get("selection_gap_pct")), reproduced=True),
     ]
     note = ("Selection bias: the paper reports the best validation accuracy over all epochs, which selects on the numbers "
@@ -819,7 +815,7 @@ SCORING_LABELS = {"val_best": "best-on-val, val", "val_last": "last epoch, val",
 
 
 def seeds_table(results: LoadedResults) -> PaperTable:
-    """One row per dataset pair x split x model x evaluation protocol x scoring (a PROTOCOLS key) x seed: that
+    """One row per dataset pair x split x model x evaluation protocol x scoring (a SCORINGS key) x seed: that
     seed's accuracy and Wilson 95% interval, with the group's across-seed summary beside."""
     rows = []
     seeds = results.seeds

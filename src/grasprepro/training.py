@@ -45,16 +45,12 @@ from grasprepro.evaluation import (MAP_NAMES, MetricSettings, grasp_loss, prepar
                                    score_examples)
 from grasprepro.grasp import WIDTH_TARGETS
 from grasprepro.inference import GraspPredictor
+from grasprepro.layout import BEST_FILE, LAST_FILE, METRICS_COLUMNS, METRICS_FILE, RUN_FILES
+from grasprepro.recipe import RECIPE_KEYS
 from grasprepro.sample_store import ByteBudget, CachedSequence, check_ids, prepared
 from grasprepro.transforms import Example, prepare_example, random_augmentation
 
-METRIC_COLUMNS = ["epoch", "train_loss", "val_loss", "val_accuracy", "val_correct", "val_n"]
-OUTPUTS = ("best.pt", "last.pt", "metrics.csv")
 PROGRESS = "progress"
-#: Keys of the config's ``training`` block that are the recipe (the others: width_mult goes to the
-#: model spec, input_size to the view, peak_distance to the decoder, resources to the scheduler).
-RECIPE_KEYS = ("epochs", "batches_per_epoch", "batch_size", "lr", "lr_schedule", "augment", "bf16", "channels_last",
-               "width_target")
 #: Values of the recipe's ``lr_schedule``.
 LR_SCHEDULES = ("constant", "onecycle")
 
@@ -178,13 +174,13 @@ def train_step(model: torch.nn.Module, optimizer: torch.optim.Optimizer, x: torc
 
 def _write_metrics(rows: list[dict], path: Path) -> None:
     with atomic_path(path) as tmp:
-        pd.DataFrame(rows, columns=METRIC_COLUMNS).to_csv(tmp, index=False, float_format="%.8g")
+        pd.DataFrame(rows, columns=list(METRICS_COLUMNS)).to_csv(tmp, index=False, float_format="%.8g")
 
 
 def _resume_source(out: Path) -> Path | None:
     """Where to resume from: an interrupted run's ``progress/``, else a finished run's own files, else nowhere."""
     for folder in (out / PROGRESS, out):
-        if (folder / "last.pt").exists():
+        if (folder / LAST_FILE).exists():
             return folder
     return None
 
@@ -195,7 +191,7 @@ def _resume(out: Path, model: torch.nn.Module, optimizer: torch.optim.Optimizer,
     source = _resume_source(out)
     if source is None:
         return 1, [], -math.inf
-    last = source / "last.pt"
+    last = source / LAST_FILE
     data = load_checkpoint(last, map_location="cpu")
     header = trained.header()
     for key in ("spec", "view", "post", "width_target"):
@@ -210,12 +206,12 @@ def _resume(out: Path, model: torch.nn.Module, optimizer: torch.optim.Optimizer,
     torch.set_rng_state(data["torch_rng"])
     if torch.cuda.is_available() and data.get("cuda_rng") is not None:
         torch.cuda.set_rng_state_all(data["cuda_rng"])
-    rows = pd.read_csv(source / "metrics.csv").to_dict("records") if (source / "metrics.csv").exists() else []
+    rows = pd.read_csv(source / METRICS_FILE).to_dict("records") if (source / METRICS_FILE).exists() else []
     rows = [r for r in rows if r["epoch"] <= int(data["epoch"])]
     best = max((r["val_accuracy"] for r in rows), default=-math.inf)
     if source == out:  # extending a finished run: carry its files into progress/
         (out / PROGRESS).mkdir(exist_ok=True)
-        for name in OUTPUTS:
+        for name in RUN_FILES:
             if (out / name).exists():
                 shutil.copy2(out / name, out / PROGRESS / name)
     return int(data["epoch"]) + 1, rows, best
@@ -233,7 +229,7 @@ def _resumable_settings(settings: TrainSettings) -> dict:
 
 def _publish(out: Path) -> None:
     """Move the finished run's files from ``progress/`` to the run folder, then drop ``progress/``."""
-    for name in OUTPUTS:
+    for name in RUN_FILES:
         os.replace(out / PROGRESS / name, out / name)
     shutil.rmtree(out / PROGRESS)
 
@@ -292,17 +288,17 @@ def train(trained: TrainedModel, train_samples: Sequence[GraspSample], val_sampl
         })
         if accuracy > best:
             best = accuracy
-            save_checkpoint(work / "best.pt", trained, model, epoch=epoch)
-        save_checkpoint(work / "last.pt", trained, model, epoch=epoch, optimizer=optimizer.state_dict(),
+            save_checkpoint(work / BEST_FILE, trained, model, epoch=epoch)
+        save_checkpoint(work / LAST_FILE, trained, model, epoch=epoch, optimizer=optimizer.state_dict(),
                         scheduler=scheduler.state_dict() if scheduler is not None else None,
                         torch_rng=torch.get_rng_state(), settings=_resumable_settings(settings),
                         cuda_rng=torch.cuda.get_rng_state_all() if device == "cuda" else None)
-        _write_metrics(rows, work / "metrics.csv")
+        _write_metrics(rows, work / METRICS_FILE)
         print(f"epoch {epoch}/{settings.epochs}: train_loss {rows[-1]['train_loss']:.4f} val_loss {rows[-1]['val_loss']:.4f} "
               f"val_acc {accuracy:.3f} ({rows[-1]['val_correct']}/{len(per_image)})", flush=True)
-    if all((work / name).exists() for name in OUTPUTS):
+    if all((work / name).exists() for name in RUN_FILES):
         _publish(out)
-    return pd.DataFrame(rows, columns=METRIC_COLUMNS)
+    return pd.DataFrame(rows, columns=list(METRICS_COLUMNS))
 
 
 def training_throughput(trained: TrainedModel, samples: list[GraspSample], settings: Sequence[TrainSettings],

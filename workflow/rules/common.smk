@@ -1,16 +1,14 @@
 # Helpers shared by the rules: paths and parameters derived from the config.
 # Every config value is read through C (grasprepro.workflow.ConfigReader), which records what the rules
 # read; tests/test_config_reaches_commands.py fails when a preset holds a key no rule passes on.
-import itertools
 import os
 
+from grasprepro import GraspReproError, layout, preset_jobs
 from grasprepro.download import load_manifest
-from grasprepro.evaluation import BASELINE
 from grasprepro.job_resources import RESOURCES_KEY, job_resources, metric_keys
 from grasprepro.models.spec import ModelSpec
+from grasprepro.recipe import RECIPE_KEYS
 from grasprepro.sample_store import cache_mb
-from grasprepro.tables import TABLE_NAMES
-from grasprepro.training import RECIPE_KEYS
 from grasprepro.workflow import ConfigReader, json_arg
 
 C = ConfigReader(config)
@@ -23,6 +21,24 @@ CLAIMS = "paper_tables/claims.yaml"
 # Data and training are the long chain every evaluation, timing and CNN-policy trial waits for: the scheduler starts
 # them before jobs that could wait (the heuristic's simulation chunks), which then fill the cores training leaves idle.
 CRITICAL_PATH = 10
+
+
+# ---------------------------------------------------------------- paths (grasprepro.layout owns every pattern)
+
+
+def result(pattern, **fields):
+    """The path of `pattern` (a grasprepro.layout.Pattern) under this preset's results folder, its fields filled in."""
+    return f"{RESULTS}/{pattern.format(**fields)}"
+
+
+def wildcards(pattern):
+    """`pattern` under this preset's results folder with its fields left as the rule's wildcards."""
+    return f"{RESULTS}/{pattern.template}"
+
+
+def job_file(folder, pattern, suffix):
+    """A job's log or benchmark file: `folder` (LOGS or BENCH, with the rule's subfolder), the job's name as wildcards."""
+    return f"{folder}/{pattern.template}{suffix}"
 
 
 # ---------------------------------------------------------------- datasets
@@ -81,10 +97,6 @@ def dataset_ready(ds):
     return f"resources/datasets/{folder}/depth_manifest.csv" if dataset_format(ds) == "cornell" else source_marker(folder)
 
 
-def record(ds):
-    return f"{RESULTS}/datasets/{ds}.json"
-
-
 def synth_args(wildcards):
     """`grasprepro synth` options from the dataset's `synthetic` block (the whole block is passed on)."""
     ds = dataset_of_folder(wildcards.folder)
@@ -97,10 +109,6 @@ def synth_args(wildcards):
 
 
 # ---------------------------------------------------------------- splits, models, runs
-
-
-def split_dir(ds, split):
-    return f"{RESULTS}/splits/{ds}/{split}"
 
 
 def split_folds(split):
@@ -144,8 +152,10 @@ def train_cache_mb(resources):
     return cache_mb(resources.mem_mb)
 
 
-def run_dir(ds, split, model, fold, seed):
-    return f"{RESULTS}/train/{ds}/{split}/{model}/fold{fold}/seed{seed}"
+def run_file(pattern, run):
+    """A file of one training run (dataset, split, model, fold, seed): a pattern under layout.RUN_DIR."""
+    ds, split, model, fold, seed = run
+    return result(pattern, dataset=ds, split=split, model=model, fold=fold, seed=seed)
 
 
 def experiments():
@@ -178,46 +188,32 @@ def check_config_references():
 check_config_references()
 
 
+def runs_config():
+    """The experiments and transfers as grasprepro.preset_jobs lists their runs (each read through C)."""
+    return {"experiments": experiments(), "transfer": transfers()}
+
+
 def experiment_runs():
     """(dataset, split, model, fold, seed) of every training run the config asks for."""
-    runs = []
-    for exp in experiments():
-        runs += itertools.product([exp["dataset"]], exp["splits"], exp["models"], exp["folds"], exp["seeds"])
-    for exp in transfers():
-        runs += itertools.product([exp["train_dataset"]], [exp["split"]], exp["models"], exp["folds"], exp["seeds"])
-    return sorted(set(runs))
-
-
-def in_dataset_runs():
-    runs = []
-    for exp in experiments():
-        runs += itertools.product([exp["dataset"]], exp["splits"], exp["models"], exp["folds"], exp["seeds"])
-    return sorted(set(runs))
+    return preset_jobs.training_runs(runs_config())
 
 
 def evaluation_summaries():
     """Summary files of every evaluation: in-dataset runs, transfers, and the centre baseline beside them."""
-    files = [f"{run_dir(*run)}/eval-{run[0]}.json" for run in in_dataset_runs()]
-    baselines = {(ds, split, fold, ds) for ds, split, _, fold, _ in in_dataset_runs()}
-    for exp in transfers():
-        for model, fold, seed in itertools.product(exp["models"], exp["folds"], exp["seeds"]):
-            files.append(f"{run_dir(exp['train_dataset'], exp['split'], model, fold, seed)}/eval-{exp['evaluate_dataset']}.json")
-            baselines.add((exp["train_dataset"], exp["split"], fold, exp["evaluate_dataset"]))
-    files += [f"{RESULTS}/baseline/{ds}/{split}/fold{fold}/eval-{ev}.json" for ds, split, fold, ev in sorted(baselines)]
+    files = [result(layout.RUN_SUMMARY, dataset=ds, split=split, model=model, fold=fold, seed=seed, eval_dataset=ev)
+             for ds, split, model, fold, seed, ev in preset_jobs.model_evaluations(runs_config())]
+    files += [result(layout.BASELINE_SUMMARY, dataset=ds, split=split, fold=fold, eval_dataset=ev)
+              for ds, split, fold, ev in preset_jobs.baseline_evaluations(runs_config())]
     return sorted(set(files))
 
 
 def per_image_files():
-    return [f.replace(".json", ".csv") for f in evaluation_summaries()]
+    return [str(layout.per_image_of(f)) for f in evaluation_summaries()]
 
 
 def first_run(model, dataset=None):
-    """The first run of `model` (on `dataset` when given): its experiment's first split, fold and seed."""
-    for exp in experiments():
-        if model in exp["models"] and (dataset is None or exp["dataset"] == dataset):
-            return run_dir(exp["dataset"], exp["splits"][0], model, exp["folds"][0], exp["seeds"][0])
-    where = f" on {dataset}" if dataset else ""
-    raise ValueError(f"config: no experiment trains {model!r}{where}")
+    """The first run of `model` (on `dataset` when given), as grasprepro.preset_jobs.first_run finds it."""
+    return preset_jobs.first_run(runs_config(), model, dataset)
 
 
 # ---------------------------------------------------------------- timing
@@ -234,7 +230,7 @@ def timing_cases():
 
 
 def timing_files():
-    return [f"{RESULTS}/timing/{ds}/{model}.json" for ds, model in timing_cases()]
+    return [result(layout.TIMING, dataset=ds, model=model) for ds, model in timing_cases()]
 
 
 # ---------------------------------------------------------------- simulation
@@ -249,8 +245,8 @@ def policy_checkpoint(policy):
     if policy == "heuristic":
         return None
     try:
-        return f"{first_run(policy)}/best.pt"
-    except ValueError:
+        return run_file(layout.BEST, first_run(policy))
+    except GraspReproError:
         raise ValueError(f"config: simulation.policies: {policy!r} is neither 'heuristic' nor a model trained by an experiment")
 
 
@@ -272,13 +268,13 @@ def chunk_trials(chunk):
     return min(size, C.get("simulation", "trials") - chunk * size)
 
 
-def simulation_chunks(suffix):
-    return expand(f"{RESULTS}/simulation/{{policy}}/n{{objects}}/chunk{{chunk}}.{suffix}", policy=policies(),
-                  objects=C.get("simulation", "objects"), chunk=range(n_chunks()))
+def simulation_chunks(pattern):
+    """Every chunk's file of `pattern` (layout.CHUNK_TRIALS, CHUNK_ATTEMPTS or CHUNK_SETUP)."""
+    return expand(wildcards(pattern), policy=policies(), objects=C.get("simulation", "objects"), chunk=range(n_chunks()))
 
 
 # ---------------------------------------------------------------- targets
 
 
 def all_targets():
-    return [f"{RESULTS}/evaluate/accuracy.csv", f"{RESULTS}/simulation/summary.csv", *timing_files(), f"{RESULTS}/audit.md"]
+    return [result(layout.ACCURACY), result(layout.SIMULATION_SUMMARY), *timing_files(), result(layout.AUDIT_MD)]

@@ -72,7 +72,7 @@ rule dataset_record:
     input:
         lambda wc: dataset_ready(wc.dataset),
     output:
-        f"{RESULTS}/datasets/{{dataset}}.json",
+        wildcards(layout.RECORD),
     params:
         block=lambda wc: json_arg(C.block("datasets", wc.dataset)),
         root=lambda wc: dataset_root(wc.dataset),
@@ -94,9 +94,9 @@ rule dataset_record:
 
 rule splits:
     input:
-        record=f"{RESULTS}/datasets/{{dataset}}.json",
+        record=wildcards(layout.RECORD),
     output:
-        directory(f"{RESULTS}/splits/{{dataset}}/{{split}}"),
+        directory(wildcards(layout.SPLITS)),
     params:
         split=lambda wc: json_arg(C.block("splits", wc.split)),
     log:

@@ -4,21 +4,21 @@
 
 rule evaluate:
     input:
-        best=f"{RESULTS}/train/{{dataset}}/{{split}}/{{model}}/fold{{fold}}/seed{{seed}}/best.pt",
-        last=f"{RESULTS}/train/{{dataset}}/{{split}}/{{model}}/fold{{fold}}/seed{{seed}}/last.pt",
-        splits=f"{RESULTS}/splits/{{dataset}}/{{split}}",
-        record=f"{RESULTS}/datasets/{{eval_dataset}}.json",
+        best=wildcards(layout.BEST),
+        last=wildcards(layout.LAST),
+        splits=wildcards(layout.SPLITS),
+        record=result(layout.RECORD, dataset="{eval_dataset}"),
     output:
-        summary=f"{RESULTS}/train/{{dataset}}/{{split}}/{{model}}/fold{{fold}}/seed{{seed}}/eval-{{eval_dataset}}.json",
-        per_image=f"{RESULTS}/train/{{dataset}}/{{split}}/{{model}}/fold{{fold}}/seed{{seed}}/eval-{{eval_dataset}}.csv",
+        summary=wildcards(layout.RUN_SUMMARY),
+        per_image=wildcards(layout.RUN_PER_IMAGE),
     params:
         images=lambda wc, input: f"--splits {input.splits} --fold {wc.fold}" if wc.eval_dataset == wc.dataset else "--all-images",
         run=lambda wc, input: os.path.dirname(input.best),
         metric=metric_json(),
     log:
-        f"{LOGS}/evaluate/{{dataset}}_{{split}}_{{model}}_fold{{fold}}_seed{{seed}}_{{eval_dataset}}.log",
+        job_file(f"{LOGS}/evaluate", layout.EVALUATE_JOB, ".log"),
     benchmark:
-        f"{BENCH}/evaluate/{{dataset}}_{{split}}_{{model}}_fold{{fold}}_seed{{seed}}_{{eval_dataset}}.tsv"
+        job_file(f"{BENCH}/evaluate", layout.EVALUATE_JOB, ".tsv")
     conda:
         "../../envs/grasprepro.yaml"
     threads: 1
@@ -32,20 +32,20 @@ rule evaluate:
 
 rule baseline:
     input:
-        train_record=f"{RESULTS}/datasets/{{dataset}}.json",
-        splits=f"{RESULTS}/splits/{{dataset}}/{{split}}",
-        record=f"{RESULTS}/datasets/{{eval_dataset}}.json",
+        train_record=wildcards(layout.RECORD),
+        splits=wildcards(layout.SPLITS),
+        record=result(layout.RECORD, dataset="{eval_dataset}"),
     output:
-        summary=f"{RESULTS}/baseline/{{dataset}}/{{split}}/fold{{fold}}/eval-{{eval_dataset}}.json",
-        per_image=f"{RESULTS}/baseline/{{dataset}}/{{split}}/fold{{fold}}/eval-{{eval_dataset}}.csv",
+        summary=wildcards(layout.BASELINE_SUMMARY),
+        per_image=wildcards(layout.BASELINE_PER_IMAGE),
     params:
         other=lambda wc, input: "" if wc.eval_dataset == wc.dataset else f"--dataset {input.record}",
         input_size=C.get("training", "input_size"),
         metric=metric_json(),
     log:
-        f"{LOGS}/evaluate/baseline_{{dataset}}_{{split}}_fold{{fold}}_{{eval_dataset}}.log",
+        job_file(f"{LOGS}/evaluate", layout.BASELINE_JOB, ".log"),
     benchmark:
-        f"{BENCH}/evaluate/baseline_{{dataset}}_{{split}}_fold{{fold}}_{{eval_dataset}}.tsv"
+        job_file(f"{BENCH}/evaluate", layout.BASELINE_JOB, ".tsv")
     conda:
         "../../envs/grasprepro.yaml"
     threads: 1
@@ -62,7 +62,7 @@ rule collect_accuracy:
     input:
         evaluation_summaries(),
     output:
-        report(f"{RESULTS}/evaluate/accuracy.csv", caption="../report/accuracy.rst", category="Evaluation"),
+        report(result(layout.ACCURACY), caption="../report/accuracy.rst", category="Evaluation"),
     log:
         f"{LOGS}/evaluate/collect.log",
     benchmark:

@@ -5,9 +5,9 @@ rule simulate_chunk:
     input:
         lambda wc: policy_inputs(wc.policy),
     output:
-        trials=f"{RESULTS}/simulation/{{policy}}/n{{objects}}/chunk{{chunk}}.csv",
-        attempts=f"{RESULTS}/simulation/{{policy}}/n{{objects}}/chunk{{chunk}}.attempts.csv",
-        setup=f"{RESULTS}/simulation/{{policy}}/n{{objects}}/chunk{{chunk}}.setup.json",
+        trials=wildcards(layout.CHUNK_TRIALS),
+        attempts=wildcards(layout.CHUNK_ATTEMPTS),
+        setup=wildcards(layout.CHUNK_SETUP),
     params:
         policy=lambda wc: policy_arg(wc.policy),
         scale=C.get("simulation", "policy_scale"),
@@ -15,9 +15,9 @@ rule simulate_chunk:
         trials=lambda wc: chunk_trials(int(wc.chunk)),
         first=lambda wc: int(wc.chunk) * C.get("simulation", "chunk"),
     log:
-        f"{LOGS}/simulation/{{policy}}_n{{objects}}_chunk{{chunk}}.log",
+        job_file(f"{LOGS}/simulation", layout.SIMULATE_JOB, ".log"),
     benchmark:
-        f"{BENCH}/simulation/{{policy}}_n{{objects}}_chunk{{chunk}}.tsv"
+        job_file(f"{BENCH}/simulation", layout.SIMULATE_JOB, ".tsv")
     conda:
         "../../envs/grasprepro.yaml"
     threads: 1
@@ -33,13 +33,13 @@ rule simulate_chunk:
 rule simulate_summary:
     input:
         checkpoints=[c for p in policies() for c in policy_inputs(p)],
-        trials=simulation_chunks("csv"),
-        attempts=simulation_chunks("attempts.csv"),
-        setups=simulation_chunks("setup.json"),
+        trials=simulation_chunks(layout.CHUNK_TRIALS),
+        attempts=simulation_chunks(layout.CHUNK_ATTEMPTS),
+        setups=simulation_chunks(layout.CHUNK_SETUP),
     output:
-        summary=report(f"{RESULTS}/simulation/summary.csv", caption="../report/simulation.rst", category="Simulation"),
+        summary=report(result(layout.SIMULATION_SUMMARY), caption="../report/simulation.rst", category="Simulation"),
         figures=report(
-            directory(f"{RESULTS}/simulation/scenes"),
+            directory(result(layout.SIMULATION_SCENES)),
             patterns=["{name}.png"],
             caption="../report/simulation_scene.rst",
             category="Simulation",
@@ -61,11 +61,11 @@ rule simulate_summary:
 
 rule simulate_paired:
     input:
-        trials=simulation_chunks("csv"),
-        attempts=simulation_chunks("attempts.csv"),
-        setups=simulation_chunks("setup.json"),
+        trials=simulation_chunks(layout.CHUNK_TRIALS),
+        attempts=simulation_chunks(layout.CHUNK_ATTEMPTS),
+        setups=simulation_chunks(layout.CHUNK_SETUP),
     output:
-        paired=f"{RESULTS}/simulation/paired.csv",
+        paired=result(layout.SIMULATION_PAIRED),
     log:
         f"{LOGS}/simulation/paired.log",
     benchmark:

@@ -4,63 +4,44 @@
 
 def tables_metrics_files():
     """Every training run's per-epoch metrics (the training-curves figure)."""
-    return [f"{run_dir(*run)}/metrics.csv" for run in experiment_runs()]
+    return [run_file(layout.METRICS, run) for run in experiment_runs()]
+
+
+def table_outputs():
+    """Each table's CSV (in the report, captioned by workflow/report/<name>.rst) and LaTeX, then every table's notes
+    (layout.TABLE_NAMES)."""
+    outputs = {}
+    for name in layout.TABLE_NAMES:
+        outputs[name] = report(result(layout.TABLE_CSV, name=name), caption=f"../report/{name}.rst", category="Paper tables")
+        outputs[f"{name}_tex"] = result(layout.TABLE_TEX, name=name)
+    return {**outputs, **{f"{name}_notes": result(layout.TABLE_NOTES, name=name) for name in layout.TABLE_NAMES}}
+
+
+def figure_outputs():
+    """Each figure's PNG (in the report, captioned by workflow/report/fig_<name>.rst) and PDF (layout.FIGURE_NAMES)."""
+    outputs = {}
+    for name in layout.FIGURE_NAMES:
+        for fmt in layout.FIGURE_FORMATS:
+            path = result(layout.FIGURE, name=name, format=fmt)
+            shown = fmt == layout.FIGURE_FORMATS[0]
+            outputs[f"{name}_{fmt}"] = report(path, caption=f"../report/fig_{name}.rst", category="Figures") if shown else path
+    return outputs
 
 
 rule paper_tables:
     input:
-        accuracy=f"{RESULTS}/evaluate/accuracy.csv",
+        accuracy=result(layout.ACCURACY),
         metrics=tables_metrics_files(),
         timing=timing_files(),
         per_image=per_image_files(),
-        simulation=f"{RESULTS}/simulation/summary.csv",
-        simulation_paired=f"{RESULTS}/simulation/paired.csv",
+        simulation=result(layout.SIMULATION_SUMMARY),
+        simulation_paired=result(layout.SIMULATION_PAIRED),
         claims=CLAIMS,
     output:
-        table2=report(f"{RESULTS}/paper_tables/table2.csv", caption="../report/table2.rst", category="Paper tables"),
-        table2_tex=f"{RESULTS}/paper_tables/table2.tex",
-        table3=report(f"{RESULTS}/paper_tables/table3.csv", caption="../report/table3.rst", category="Paper tables"),
-        table3_tex=f"{RESULTS}/paper_tables/table3.tex",
-        table3_multi=report(
-            f"{RESULTS}/paper_tables/table3_multi.csv", caption="../report/table3_multi.rst", category="Paper tables"
-        ),
-        table3_multi_tex=f"{RESULTS}/paper_tables/table3_multi.tex",
-        table4=report(f"{RESULTS}/paper_tables/table4.csv", caption="../report/table4.rst", category="Paper tables"),
-        table4_tex=f"{RESULTS}/paper_tables/table4.tex",
-        table5=report(f"{RESULTS}/paper_tables/table5.csv", caption="../report/table5.rst", category="Paper tables"),
-        table5_tex=f"{RESULTS}/paper_tables/table5.tex",
-        table5_paired=report(
-            f"{RESULTS}/paper_tables/table5_paired.csv", caption="../report/table5_paired.rst", category="Paper tables"
-        ),
-        table5_paired_tex=f"{RESULTS}/paper_tables/table5_paired.tex",
-        selection_bias=report(
-            f"{RESULTS}/paper_tables/selection_bias.csv", caption="../report/selection_bias.rst", category="Paper tables"
-        ),
-        selection_bias_tex=f"{RESULTS}/paper_tables/selection_bias.tex",
-        paired=report(f"{RESULTS}/paper_tables/paired_tests.csv", caption="../report/paired_tests.rst", category="Paper tables"),
-        paired_tex=f"{RESULTS}/paper_tables/paired_tests.tex",
-        sensitivity=report(
-            f"{RESULTS}/paper_tables/protocol_sensitivity.csv", caption="../report/protocol_sensitivity.rst",
-            category="Paper tables",
-        ),
-        sensitivity_tex=f"{RESULTS}/paper_tables/protocol_sensitivity.tex",
-        seeds=report(f"{RESULTS}/paper_tables/seeds.csv", caption="../report/seeds.rst", category="Paper tables"),
-        seeds_tex=f"{RESULTS}/paper_tables/seeds.tex",
-        notes=expand(f"{RESULTS}/paper_tables/{{name}}.notes.txt", name=TABLE_NAMES),
-        accuracy_kernels=report(
-            f"{RESULTS}/figures/accuracy_kernels.png", caption="../report/fig_accuracy_kernels.rst", category="Figures"
-        ),
-        accuracy_kernels_pdf=f"{RESULTS}/figures/accuracy_kernels.pdf",
-        timing=report(f"{RESULTS}/figures/timing.png", caption="../report/fig_timing.rst", category="Figures"),
-        timing_pdf=f"{RESULTS}/figures/timing.pdf",
-        simulation=report(f"{RESULTS}/figures/simulation.png", caption="../report/fig_simulation.rst", category="Figures"),
-        simulation_pdf=f"{RESULTS}/figures/simulation.pdf",
-        training_curves=report(
-            f"{RESULTS}/figures/training_curves.png", caption="../report/fig_training_curves.rst", category="Figures"
-        ),
-        training_curves_pdf=f"{RESULTS}/figures/training_curves.pdf",
-        audit_csv=report(f"{RESULTS}/audit.csv", caption="../report/audit.rst", category="Audit"),
-        audit_md=report(f"{RESULTS}/audit.md", caption="../report/audit.rst", category="Audit"),
+        **table_outputs(),
+        **figure_outputs(),
+        audit_csv=report(result(layout.AUDIT_CSV), caption="../report/audit.rst", category="Audit"),
+        audit_md=report(result(layout.AUDIT_MD), caption="../report/audit.rst", category="Audit"),
     params:
         out=RESULTS,
         rehearsal="--rehearsal" if C.get("rehearsal", default=False) else "",

@@ -4,11 +4,11 @@
 
 rule bench:
     input:
-        checkpoint=lambda wc: f"{first_run(wc.model, wc.dataset)}/best.pt",
-        record=f"{RESULTS}/datasets/{{dataset}}.json",
+        checkpoint=lambda wc: run_file(layout.BEST, first_run(wc.model, wc.dataset)),
+        record=wildcards(layout.RECORD),
         claims=CLAIMS,
     output:
-        report(f"{RESULTS}/timing/{{dataset}}/{{model}}.json", caption="../report/timing.rst", category="Timing",
+        report(wildcards(layout.TIMING), caption="../report/timing.rst", category="Timing",
                labels={"dataset": "{dataset}", "model": "{model}"}),
     params:
         repeats=C.get("timing", "repeats"),

@@ -3,13 +3,13 @@
 
 rule train:
     input:
-        record=f"{RESULTS}/datasets/{{dataset}}.json",
-        splits=f"{RESULTS}/splits/{{dataset}}/{{split}}",
+        record=wildcards(layout.RECORD),
+        splits=wildcards(layout.SPLITS),
     output:
-        best=f"{RESULTS}/train/{{dataset}}/{{split}}/{{model}}/fold{{fold}}/seed{{seed}}/best.pt",
-        last=f"{RESULTS}/train/{{dataset}}/{{split}}/{{model}}/fold{{fold}}/seed{{seed}}/last.pt",
+        best=wildcards(layout.BEST),
+        last=wildcards(layout.LAST),
         metrics=report(
-            f"{RESULTS}/train/{{dataset}}/{{split}}/{{model}}/fold{{fold}}/seed{{seed}}/metrics.csv",
+            wildcards(layout.METRICS),
             caption="../report/training_metrics.rst",
             category="Training",
             subcategory="{dataset} {split}",
@@ -24,9 +24,9 @@ rule train:
         out=lambda wc, output: os.path.dirname(output.best),
         cache_mb=lambda wc, resources: train_cache_mb(resources),
     log:
-        f"{LOGS}/train/{{dataset}}_{{split}}_{{model}}_fold{{fold}}_seed{{seed}}.log",
+        job_file(f"{LOGS}/train", layout.TRAIN_JOB, ".log"),
     benchmark:
-        f"{BENCH}/train/{{dataset}}_{{split}}_{{model}}_fold{{fold}}_seed{{seed}}.tsv"
+        job_file(f"{BENCH}/train", layout.TRAIN_JOB, ".tsv")
     conda:
         "../../envs/grasprepro.yaml"
     priority: CRITICAL_PATH

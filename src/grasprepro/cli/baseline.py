@@ -12,7 +12,6 @@ image under every protocol), so the memory it needs does not grow with the numbe
 from __future__ import annotations
 
 import argparse
-import json
 from typing import TYPE_CHECKING, Mapping, Sequence
 
 if TYPE_CHECKING:
@@ -28,7 +27,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--train-dataset", required=True, help="record JSON of the training dataset (its train part gives the opening)")
     p.add_argument("--splits", required=True, help="split folder of the training dataset")
     p.add_argument("--fold", type=int, required=True)
-    p.add_argument("--seed", type=int, default=0, help="seed of the runs it is compared with (recorded only)")
     p.add_argument("--input-size", type=int, required=True, help="network input side the models use")
     p.add_argument("--dataset", help="record JSON of the dataset to score (default: the training dataset's val/test parts)")
     p.add_argument("--metric-json", required=True, help="the rectangle metric as JSON")
@@ -43,8 +41,10 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.atomic import atomic_path, write_text_atomic
     from grasprepro.cli._options import json_block
     from grasprepro.dataset_record import load_record
-    from grasprepro.evaluation import BASELINE, PROTOCOL_IOU, MetricSettings, median_opening
-    from grasprepro.provenance import Provenance
+    from grasprepro.evaluation import MetricSettings, median_opening
+    from grasprepro.evaluation_summary import BASELINE, EvaluationSummary
+    from grasprepro.protocol import PROTOCOL_IOU
+    from grasprepro.provenance import Provenance, RunIdentity
     from grasprepro.sample_store import ByteBudget, SampleStore
     from grasprepro.splits import ids_of, load_fold
     from grasprepro.transforms import ViewSettings, prepare_example
@@ -69,21 +69,21 @@ def run(args: argparse.Namespace) -> int:
     samples = {part: SampleStore(index, ids, ByteBudget(0)) for part, ids in parts.items()}
     by_protocol, frames = score_baseline(samples, view, opening, metric)
     results = by_protocol[metric.protocol]
-    summary = {
-        "run": {"dataset": train_record.name, "split": split["name"], "split_mode": split["mode"], "fold": args.fold,
-                "seed": args.seed, "model": BASELINE},
-        "eval_dataset": record.name, "model_spec": None,
-        "description": f"centre grasp, horizontal, opening {opening:.1f} px (median of the fold's training rectangles)",
-        "parameters": 0, "parameters_full_width": 0, "best_epoch": 0, "epochs": 0, "metric": metric.metric_dict(),
-        "protocol": metric.protocol, "also_protocols": list(metric.also_protocols),
-        "sensitivity": {p: by_protocol[p] for p in metric.also_protocols},
-        "view": {**view.as_dict(), "resize_factor": view.resize_factor, "training_crop_size": train_record.crop_size},
-        "post": None, "width_target": None, "results": results,
-        "provenance": {"none": Provenance.here((train_ref, eval_ref), weights="none (no network)").as_dict()},
-    }
+    summary = EvaluationSummary(
+        # no network, so no seed: the baseline records seed 0 beside the runs of every seed
+        run=RunIdentity(train_record.name, split["name"], split["mode"], args.fold, 0, BASELINE),
+        eval_dataset=record.name, model_spec=None,
+        description=f"centre grasp, horizontal, opening {opening:.1f} px (median of the fold's training rectangles)",
+        parameters=0, parameters_full_width=0, best_epoch=0, epochs=0, metric=metric.metric_dict(),
+        protocol=metric.protocol, also_protocols=metric.also_protocols,
+        sensitivity={p: by_protocol[p] for p in metric.also_protocols},
+        view={**view.as_dict(), "resize_factor": view.resize_factor, "training_crop_size": train_record.crop_size},
+        post=None, width_target=None, results=results,
+        provenance={"none": Provenance.here((train_ref, eval_ref), weights="none (no network)").as_dict()},
+    )
     with atomic_path(args.per_image) as tmp:
         pd.concat(frames).to_csv(tmp, index=False, float_format="%.6g")
-    write_text_atomic(args.summary, json.dumps(summary, indent=2) + "\n")
+    write_text_atomic(args.summary, summary.to_json())
     for part, r in results["none"].items():
         print(f"baseline {part:4s} protocol={metric.protocol} n={r['n']} accuracy={r[PROTOCOL_IOU[metric.protocol]]['accuracy']:.3f}")
     return 0

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -14,21 +13,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     import pandas as pd
 
-    from grasprepro import GraspReproError
     from grasprepro.atomic import atomic_path
+    from grasprepro.evaluation_summary import load_summary
     from grasprepro.results import ACCURACY_COLUMNS, accuracy_rows
 
     rows = []
     for path in args.summaries:
-        try:
-            summary = json.loads(Path(path).read_text())
-        except (OSError, json.JSONDecodeError) as error:
-            raise GraspReproError(f"{path}: cannot read evaluation summary ({error})") from None
-        rows += accuracy_rows(summary, path)
+        rows += accuracy_rows(load_summary(path), path)
     frame = pd.DataFrame(rows, columns=list(ACCURACY_COLUMNS))
     with atomic_path(args.out) as tmp:
         frame.to_csv(tmp, index=False, float_format="%.6g")

@@ -12,7 +12,6 @@ protocol, so the memory it needs does not grow with their number.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 #: The rectangle metric a standalone evaluation uses unless --metric-json says otherwise (the paper's).
@@ -21,7 +20,7 @@ SPLIT_PARTS = ("train", "val", "test")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from grasprepro.evaluation import PROTOCOLS
+    from grasprepro.protocol import PROTOCOLS
 
     p = subparsers.add_parser("evaluate", help="score a run's best.pt and last.pt, or any one checkpoint, on a dataset",
                               description=__doc__.splitlines()[0])
@@ -47,7 +46,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _metric(args: argparse.Namespace):
     from grasprepro import GraspReproError
     from grasprepro.cli._options import json_block
-    from grasprepro.evaluation import PROTOCOLS, MetricSettings
+    from grasprepro.evaluation import MetricSettings
+    from grasprepro.protocol import PROTOCOLS
 
     if args.metric_json is not None:
         if args.protocol or args.also_protocol:
@@ -104,9 +104,10 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.atomic import atomic_path, write_text_atomic
     from grasprepro.checkpoints import load_model
     from grasprepro.dataset_record import load_record
+    from grasprepro.layout import BEST_FILE, LAST_FILE, summary_of
     from grasprepro.sample_store import ByteBudget, SampleStore
-    from grasprepro.scoring import (evaluation_provenance, evaluation_view, print_results, score_checkpoints,
-                                    split_by_protocol, summary_block)
+    from grasprepro.scoring import (evaluation_provenance, evaluation_summary, evaluation_view, print_results,
+                                    score_checkpoints, split_by_protocol)
 
     metric = _metric(args)
     record = load_record(args.dataset)
@@ -117,11 +118,11 @@ def run(args: argparse.Namespace) -> int:
         if args.summary is None:
             raise GraspReproError("--run needs --summary")
         parts, eval_ref = _run_parts(args, index, record)
-        paths = {"best": Path(args.run) / "best.pt", "last": Path(args.run) / "last.pt"}
+        paths = {"best": Path(args.run) / BEST_FILE, "last": Path(args.run) / LAST_FILE}
     else:
         parts, eval_ref = _checkpoint_parts(args, index, record)
         paths = {"checkpoint": Path(args.checkpoint)}
-    summary_path = args.summary or str(Path(args.per_image).with_suffix(".json"))
+    summary_path = args.summary or str(summary_of(args.per_image))
     samples = {part: SampleStore(index, ids, ByteBudget(0)) for part, ids in parts.items()}
     checkpoints, provenance, epochs = {}, {}, {}
     for label, path in paths.items():
@@ -135,18 +136,14 @@ def run(args: argparse.Namespace) -> int:
     by_checkpoint, label_frames = score_checkpoints(checkpoints, samples, metric)
     frames = [f.assign(checkpoint=label) for label in checkpoints for f in label_frames[label]]
     results, sensitivity = split_by_protocol(by_checkpoint, metric)
-    summary = {
-        "run": trained.identity.as_dict() if trained.identity else None, "eval_dataset": record.name,
-        "checkpoint_path": None if args.run is not None else str(args.checkpoint),
-        **summary_block(trained, view, metric),
-        "best_epoch": epochs.get("best"), "epochs": epochs.get("last", epochs.get("checkpoint")),
-        "results": results, "sensitivity": sensitivity, "provenance": provenance,
-    }
-    if args.run is not None and (summary["best_epoch"] is None or summary["epochs"] is None):
-        raise GraspReproError(f"{args.run}: best.pt or last.pt records no epoch (not made by `grasprepro train`)")
+    summary = evaluation_summary(trained, view, metric, record.name, results, sensitivity, provenance,
+                                 best_epoch=epochs.get("best"), epochs=epochs.get("last", epochs.get("checkpoint")),
+                                 checkpoint_path=None if args.run is not None else str(args.checkpoint))
+    if args.run is not None and (summary.best_epoch is None or summary.epochs is None):
+        raise GraspReproError(f"{args.run}: {BEST_FILE} or {LAST_FILE} records no epoch (not made by `grasprepro train`)")
     with atomic_path(args.per_image) as tmp:
         pd.concat(frames).to_csv(tmp, index=False, float_format="%.6g")
-    write_text_atomic(summary_path, json.dumps(summary, indent=2) + "\n")
+    write_text_atomic(summary_path, summary.to_json())
     for label, per_protocol in by_checkpoint.items():
         print("\n".join(print_results(label, per_protocol, metric)))
     if args.run is None:

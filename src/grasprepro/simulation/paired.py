@@ -23,12 +23,12 @@ import itertools
 import pandas as pd
 
 from grasprepro import GraspReproError
+from grasprepro.layout import RUN
 from grasprepro.metrics import cochran_mantel_haenszel, exact_mcnemar_p
 from grasprepro.simulation.policy import HEURISTIC
 
 #: The trial's identity within one policy: its scene.
 SCENE_KEY = ["n_objects", "seed", "trial"]
-RUN = "run"
 NOT_RUN_NEEDS_TWO = "not run: needs two CNN policies"
 PAIRED_COLUMNS = [
     "status", "n_objects", "policy_a", "policy_b", "architecture_a", "architecture_b",
