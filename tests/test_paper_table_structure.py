@@ -11,7 +11,6 @@ when one row of the inputs is taken away. No training, no network.
 from __future__ import annotations
 
 import copy
-import re
 from dataclasses import replace
 from pathlib import Path
 
@@ -20,12 +19,12 @@ import pytest
 import yaml
 
 import resultfiles as rf
-from grasprepro import GraspReproError
+from grasprepro import GraspReproError, layout
 from grasprepro.audit import NOT_CHECKABLE, NOT_COMPARABLE, audit_data_free, merge_audit_rows
 from grasprepro.audit_results import as_rehearsal, audit_data_backed
 from grasprepro.claims import load_claims
 from grasprepro.cli import main
-from grasprepro.figures import FIGURE_NAMES
+from grasprepro.layout import FIGURE_NAMES
 from grasprepro.paper_structure import load_structure, quotes_missing_from_text, read_rendered, structure_gaps
 from grasprepro.rehearsal import rehearsal_config
 from grasprepro.evaluation_summary import BASELINE
@@ -208,12 +207,14 @@ def test_the_figures_and_the_audit_render(rendered, claims):
 
 
 def test_the_html_report_shows_every_paper_table(structure):
-    """`snakemake --report` shows the files the rule marks report(...): each paper table's CSV, with its caption."""
+    """`snakemake --report` shows the files the rule marks report(...): each table's CSV and each figure's PNG (the
+    rule makes them from layout.TABLE_NAMES and FIGURE_NAMES), each with its caption."""
     rule = (ROOT / "workflow" / "rules" / "tables.smk").read_text()
+    assert 'outputs[name] = report(result(layout.TABLE_CSV, name=name), caption=f"../report/{name}.rst"' in rule
+    assert 'report(path, caption=f"../report/fig_{name}.rst"' in rule and "shown = fmt == layout.FIGURE_FORMATS[0]" in rule
+    assert layout.FIGURE_FORMATS[0] == "png"
     for table in structure:
-        csv = re.escape(f'report(f"{{RESULTS}}/paper_tables/{table.harness}.csv",')
-        found = re.search(csv + r'\s*caption="\.\./report/([^"]+)"', rule)
-        assert found, table.harness
-        assert (ROOT / "workflow" / "report" / found[1]).read_text().strip(), found[1]
+        assert table.harness in layout.TABLE_NAMES, table.harness
+        assert (ROOT / "workflow" / "report" / f"{table.harness}.rst").read_text().strip(), table.harness
     for name in FIGURE_NAMES:
-        assert re.search(r"report\(\s*" + re.escape(f'f"{{RESULTS}}/figures/{name}.png"'), rule), name
+        assert (ROOT / "workflow" / "report" / f"fig_{name}.rst").read_text().strip(), name

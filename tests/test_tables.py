@@ -646,12 +646,12 @@ def test_cli_with_explicit_inputs_and_without_any(tmp_path, capsys):
 
 
 def test_rule_declares_every_output():
+    """The rule's outputs come from the layout's table and figure names (not retyped), each with its report caption."""
     rule = (ROOT / "workflow" / "rules" / "tables.smk").read_text()
-    for name in TABLE_NAMES:
-        assert f"paper_tables/{name}.csv" in rule and f"paper_tables/{name}.tex" in rule, name
-    for name in FIGURE_NAMES:
-        assert f"figures/{name}.png" in rule and f"figures/{name}.pdf" in rule, name
-    for caption in re.findall(r'caption="\.\./report/([^"]+)"', rule):
+    assert "for name in layout.TABLE_NAMES:" in rule and "for name in layout.FIGURE_NAMES:" in rule
+    assert 'caption=f"../report/{name}.rst"' in rule and 'caption=f"../report/fig_{name}.rst"' in rule
+    captions = [f"{name}.rst" for name in TABLE_NAMES] + [f"fig_{name}.rst" for name in FIGURE_NAMES]
+    for caption in captions + re.findall(r'caption="\.\./report/([^"]+)"', rule):
         assert (ROOT / "workflow" / "report" / caption).exists(), caption
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from grasprepro.cli._options import add_model_options
+from grasprepro.recipe import RECIPE_KEYS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -15,8 +16,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--out", required=True, help="run folder")
     p.add_argument("--model-key", required=True, help="the model's name in the config (recorded in the checkpoint)")
     add_model_options(p)
-    p.add_argument("--recipe-json", required=True, help="the recipe as JSON: epochs, batches_per_epoch, batch_size, lr, "
-                   "lr_schedule, augment, bf16 (auto | true | false), channels_last, width_target (public | scale150)")
+    p.add_argument("--recipe-json", required=True, help=f"the recipe as JSON: {', '.join(RECIPE_KEYS)} "
+                   "(bf16: auto | true | false; width_target: public | scale150)")
     p.add_argument("--input-size", type=int, required=True, help="network input side in pixels")
     p.add_argument("--peak-distance", choices=("public", "scaled"), required=True,
                    help="decoder peak distance: public = 20 px at any size, scaled = 20 * input / 224")
