@@ -27,7 +27,6 @@ from grasprepro.inference import (
     read_depth,
 )
 from grasprepro.metrics import grasp_correct
-from grasprepro.models import build_model
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
 from grasprepro.provenance import Provenance
@@ -364,7 +363,7 @@ def test_cuda_predictor_matches_cpu() -> None:
 
 def test_fused_heads_give_the_same_maps() -> None:
     torch.manual_seed(0)
-    model = build_model("grattnet", width_mult=0.25).eval()
+    model = ModelSpec("grattnet", width_mult=0.25).build().eval()
     x = torch.randn(2, 4, 32, 32)
     with torch.no_grad():
         before = model(x)
@@ -373,7 +372,7 @@ def test_fused_heads_give_the_same_maps() -> None:
     assert isinstance(fused.heads, FusedHeads)
     for b, a in zip(before, after):
         torch.testing.assert_close(a, b, rtol=1e-5, atol=1e-5)
-    gg = build_model("ggcnn", width_mult=0.5)
+    gg = ModelSpec("ggcnn", width_mult=0.5).build()
     assert fuse_heads(gg) is gg and not isinstance(getattr(gg, "heads", None), FusedHeads)
 
 

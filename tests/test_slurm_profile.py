@@ -231,14 +231,16 @@ def test_the_small_presets_keep_their_evaluation_resources(tmp_path):
 
 
 def test_evaluation_resources_name_a_bad_key_and_grow_with_the_images():
-    from grasprepro import GraspReproError
-    from grasprepro.job_resources import allowance, job_resources
+    import jsonschema
+
+    from grasprepro.job_resources import job_resources
 
     config = yaml.safe_load((ROOT / "config" / "paper.yaml").read_text())
-    with pytest.raises(GraspReproError, match=r"evaluation.resources.*unknown keys of evaluate \['seconds'\]"):
-        allowance({"evaluate": {"seconds": 3}}, "evaluate")
-    with pytest.raises(GraspReproError, match=r"unknown rules \['bench'\]"):
-        allowance({"bench": {}}, "evaluate")
+    schema = yaml.safe_load((ROOT / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    for bad, word in [({"evaluate": {"seconds": 3}}, "'seconds'"), ({"bench": {}}, "'bench'"),
+                      ({"evaluate": {"mem_mb": 10}}, "100")]:  # the schema checks the block where the workflow starts
+        with pytest.raises(jsonschema.ValidationError, match=word):
+            jsonschema.validate({**config, "evaluation": {**config["evaluation"], "resources": bad}}, schema)
     block = {"evaluate": {"runtime": 30, "s_per_image": 6.0}}
     cornell = job_resources(config, block, "evaluate", "cornell", "image-5fold", 0, "cornell")
     jacquard = job_resources(config, block, "evaluate", "jacquard", "public-order", 0, "jacquard")

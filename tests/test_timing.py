@@ -19,7 +19,6 @@ from grasprepro.dataset_record import DatasetRecord
 from grasprepro.datasets import images
 from grasprepro.grasp import GraspRectangle
 from grasprepro.inference import GraspPredictor, load_image_pair
-from grasprepro.models import build_model
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
 from grasprepro.provenance import DatasetRef, Provenance
@@ -97,7 +96,7 @@ def test_time_calls_cycles_through_files_and_keeps_results(tmp_path) -> None:
 
 @pytest.mark.parametrize(("name", "kwargs", "gflop"), [("grcnn", {}, 22.04), ("grattnet", {"kernels": (3, 7), "variant": "paper"}, 28.00)])
 def test_count_gflop_matches_published_figures(name: str, kwargs: dict, gflop: float) -> None:
-    model = build_model(name, **kwargs).to("meta").eval()
+    model = ModelSpec(name, **kwargs).build().to("meta").eval()
     assert count_gflop(model, torch.empty(1, 4, 224, 224, device="meta")) == pytest.approx(gflop, abs=0.01)
 
 
@@ -163,7 +162,7 @@ def test_top_grasp_agreement() -> None:
 
 
 def test_calibrate_batchnorm_sets_statistics_and_keeps_momentum() -> None:
-    model = build_model("grcnn", width_mult=0.25).eval()
+    model = ModelSpec("grcnn", width_mult=0.25).build().eval()
     x = torch.randn(4, 4, 32, 32) * 3 + 1
     calibrate_batchnorm(model, x)
     first = model.encoder[0][1]
@@ -316,7 +315,7 @@ def test_bench_times_a_checkpoint_on_its_dataset_at_the_datasets_crop(tmp_path) 
 
 def test_cli_bench_writes_json(tmp_path, capsys) -> None:
     out = tmp_path / "grattnet.json"
-    code = main(["bench", "--model", "grattnet", "--kernels", "3,7", "--variant", "paper", "--width-mult", "0.25",
+    code = main(["bench", "--model-spec", '{"name": "grattnet", "kernels": [3, 7], "variant": "paper", "width_mult": 0.25}',
                  "--size", "32", "--repeats", "1", "--warmup", "0", "--no-profile", "--no-fast", "--ceiling-size", "64", "--out", str(out)])
     assert code == 0
     data = json.loads(out.read_text())
@@ -324,16 +323,19 @@ def test_cli_bench_writes_json(tmp_path, capsys) -> None:
     assert "re-implemented public evaluation loop" in capsys.readouterr().out
 
 
+GRCNN, GRATTNET = '{"name": "grcnn"}', '{"name": "grattnet"}'
+
+
 @pytest.mark.parametrize(
     ("argv", "words"),
     [
-        (["--model", "grcnn", "--kernels", "3,7"], ["kernels", "grattnet only"]),
-        (["--model", "grattnet", "--repeats", "0"], ["--repeats", ">= 1"]),
-        (["--model", "grattnet", "--size", "abc"], ["--size", "integer"]),
-        (["--model", "grcnn", "--dataset", "/nonexistent/record.json"], ["/nonexistent/record.json", "missing"]),
-        (["--checkpoint", "/x.pt", "--model", "grcnn"], ["--checkpoint fixes the architecture"]),
+        (["--model-spec", '{"name": "grcnn", "kernels": [3, 7]}'], ["kernels", "grattnet only"]),
+        (["--model-spec", GRATTNET, "--repeats", "0"], ["--repeats", ">= 1"]),
+        (["--model-spec", GRATTNET, "--size", "abc"], ["--size", "integer"]),
+        (["--model-spec", GRCNN, "--dataset", "/nonexistent/record.json"], ["/nonexistent/record.json", "missing"]),
+        (["--checkpoint", "/x.pt", "--model-spec", GRCNN], ["--checkpoint fixes the architecture"]),
         (["--checkpoint", "/nonexistent/model.pt"], ["/nonexistent/model.pt"]),
-        ([], ["--checkpoint", "--model"]),
+        ([], ["--checkpoint", "--model-spec"]),
     ],
 )
 def test_cli_bench_errors_are_one_clear_line(tmp_path, capsys, argv: list[str], words: list[str]) -> None:
@@ -346,7 +348,7 @@ def test_cli_bench_errors_are_one_clear_line(tmp_path, capsys, argv: list[str], 
 
 @pytest.mark.skipif(torch.cuda.is_available(), reason="a GPU is present")
 def test_cli_bench_cuda_without_gpu_is_a_clear_error(tmp_path, capsys) -> None:
-    assert main(["bench", "--model", "grcnn", "--device", "cuda", "--out", str(tmp_path / "x.json")]) == 2
+    assert main(["bench", "--model-spec", GRCNN, "--device", "cuda", "--out", str(tmp_path / "x.json")]) == 2
     assert "cuda" in capsys.readouterr().err
 
 

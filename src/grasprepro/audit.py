@@ -28,6 +28,7 @@ from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path, write_text_atomic
 from grasprepro.claims import DATA_FREE_CHECKS, Claim
 from grasprepro.metrics import exact_mcnemar_p, wilson_interval
+from grasprepro.models.spec import GRATTNET_VARIANTS
 
 CONSISTENT = "consistent"
 INCONSISTENT = "inconsistent"
@@ -42,7 +43,8 @@ VERDICTS = (CONSISTENT, INCONSISTENT, NOT_CHECKABLE, NOT_COMPARABLE, NOT_CLAIMED
 SYNTHETIC_WHY = "reproduced on synthetic data: shows the pipeline runs, not a reproduction of the paper's number"
 DATA_BACKED_CHECKS = ("accuracy", "timing", "simulation")
 PARAM_ROUNDING_RULES = ("nearest", "truncate")
-VARIANT_BLOCKS = {"paper": 5, "released": 3}
+#: Residual blocks of each GR-AttNet variant (its preset in grasprepro.models.spec).
+VARIANT_BLOCKS = {variant: preset.residual_blocks for variant, preset in GRATTNET_VARIANTS.items()}
 PAIRED_ALPHA = 0.05
 #: An audit row's basis: counted from the model definition, recomputed from the paper's printed numbers,
 #: measured by this run (data, timing, simulation), or none (nothing was run).

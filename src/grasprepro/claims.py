@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from grasprepro import GraspReproError
-from grasprepro.models.spec import ARCHITECTURES
+from grasprepro.models.spec import ARCHITECTURES, GRATTNET_VARIANTS
 from grasprepro.provenance import WEIGHTS_ORIGINS
 from grasprepro.splits import SPLIT_MODES
 from grasprepro.yamlfile import read_yaml
@@ -33,7 +33,8 @@ DATASETS = frozenset({"cornell", "jacquard", "multi-cornell", "simulation", "-"}
 MEASURES = frozenset({"pipeline", "kernel"})
 DEVICE_CLASSES = frozenset({"gpu", "cpu"})
 UNITS = frozenset({"percent", "ms", "params", "count"})
-VARIANTS = frozenset({"paper", "released"})
+#: GR-AttNet variants a claim may name (grasprepro.models.spec owns them).
+VARIANTS = frozenset(GRATTNET_VARIANTS)
 BOUNDS = frozenset({"lower", "upper"})
 
 REQUIRED_KEYS = ("id", "table", "quantity", "model", "dataset", "claimed", "unit", "source", "checks", "number")

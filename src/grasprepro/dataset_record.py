@@ -25,7 +25,6 @@ from grasprepro import GraspReproError
 from grasprepro.atomic import write_text_atomic
 from grasprepro.provenance import SOURCES, DatasetRef, file_sha256
 
-FORMATS = ("cornell", "jacquard", "multi")
 DEPTH_KINDS = ("perfect", "stereo")
 BLOCK_KEYS = ("format", "source", "manifest_name", "crop_size", "jacquard_depth", "expected_images", "min_images",
               "expected_rectangles", "subset", "metres_per_pixel", "synthetic", "folder")
@@ -74,6 +73,8 @@ class DatasetRecord:
 
 def check_block(name: str, block: Mapping[str, Any]) -> None:
     """The config block of one dataset: known keys, consistent with its format and source (errors name the key)."""
+    from grasprepro.datasets import FORMATS
+
     where = f"config: datasets.{name}"
     unknown = sorted(set(block) - set(BLOCK_KEYS))
     if unknown:

@@ -31,6 +31,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from grasprepro.atomic import atomic_path  # noqa: E402
 from grasprepro.claims import Claim  # noqa: E402
+from grasprepro.datasets import FORMATS as DATASET_FORMATS  # noqa: E402
 from grasprepro.audit_results import CLAIM_FORMATS, NOT_RUN, claim_matches, spec_of  # noqa: E402
 from grasprepro.models.spec import ModelSpec  # noqa: E402
 from grasprepro.results import ARCHITECTURE_ORDER, LoadedResults  # noqa: E402
@@ -99,7 +100,7 @@ def accuracy_kernels_figure(results: LoadedResults, claims: Sequence[Claim]) -> 
     if part.empty:
         return message_figure(title, f"no GR-AttNet runs: {NOT_RUN}")
     synthetic = bool(part["synthetic"].any())
-    formats = [f for f in ("cornell", "jacquard", "multi") if (part["eval_format"] == f).any()]
+    formats = [f for f in DATASET_FORMATS if (part["eval_format"] == f).any()]
     fig = Figure(figsize=(5.5 * len(formats), 4.5), layout="constrained")
     axes = fig.subplots(1, len(formats), squeeze=False)[0]
     width = 0.8 / len(PROTOCOL_STYLE)

@@ -36,21 +36,12 @@ RULES = tuple(DEFAULTS)
 KEYS = ("mem_mb", "runtime", "s_per_image")
 
 
-def allowance(block: Mapping[str, Any] | None, rule: str, where: str = "config: evaluation.resources") -> dict[str, float]:
-    """The rule's ``mem_mb``, ``runtime`` and ``s_per_image``: the block's entry over :data:`DEFAULTS`."""
+def allowance(block: Mapping[str, Any] | None, rule: str) -> dict[str, float]:
+    """The rule's ``mem_mb``, ``runtime`` and ``s_per_image``: the block's entry over :data:`DEFAULTS` (the config
+    schema has checked the block's rules, keys and ranges; tests/test_model_vocabularies.py ties it to RULES and KEYS)."""
     if rule not in DEFAULTS:
-        raise GraspReproError(f"{where}: unknown rule {rule!r}; expected one of {list(RULES)}")
-    block = block or {}
-    unknown_rules = sorted(set(block) - set(RULES))
-    entry = block.get(rule) or {}
-    unknown = sorted(set(entry) - set(KEYS))
-    if unknown_rules or unknown:
-        raise GraspReproError(f"{where}: expected rules {list(RULES)} with keys {list(KEYS)} "
-                              f"(unknown rules {unknown_rules}, unknown keys of {rule} {unknown})")
-    values = {**DEFAULTS[rule], **entry}
-    if values["mem_mb"] < 100 or values["runtime"] < 1 or values["s_per_image"] < 0:
-        raise GraspReproError(f"{where}.{rule}: mem_mb must be >= 100, runtime >= 1 and s_per_image >= 0, got {values}")
-    return values
+        raise GraspReproError(f"evaluation resources: unknown rule {rule!r}; expected one of {list(RULES)}")
+    return {**DEFAULTS[rule], **((block or {}).get(rule) or {})}
 
 
 def images_read(config: Mapping[str, Any], rule: str, dataset: str, split: str, fold: int, eval_dataset: str) -> int:

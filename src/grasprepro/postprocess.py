@@ -29,14 +29,12 @@ import numpy as np
 from scipy import ndimage
 
 from grasprepro import GraspReproError
-from grasprepro.grasp import GraspRectangle
+from grasprepro.grasp import WIDTH_SCALE, GraspRectangle
 
 #: GR-ConvNet's minimum distance between peaks, in pixels, published for a 224-pixel input.
 PEAK_DISTANCE_224 = 20
 #: GR-ConvNet's quality threshold for a peak.
 PEAK_THRESHOLD = 0.2
-#: The public post-processing multiplies the width map by this many pixels.
-WIDTH_DECODE_SCALE = 150.0
 PEAK_DISTANCE_RULES = ("public", "scaled")
 #: skimage's (and scipy's) default truncation of the Gaussian kernel, in standard deviations.
 GAUSSIAN_TRUNCATE = 4.0
@@ -58,7 +56,7 @@ class PostSettings:
 
     min_distance: int = PEAK_DISTANCE_224
     threshold: float = PEAK_THRESHOLD
-    width_scale: float = WIDTH_DECODE_SCALE
+    width_scale: float = WIDTH_SCALE  # the x150 of the public post-processing (grasprepro.grasp owns it)
     quality_sigma: float = 2.0
     angle_sigma: float = 2.0
     width_sigma: float = 1.0

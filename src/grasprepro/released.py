@@ -30,8 +30,7 @@ from typing import Any, Callable
 import torch
 
 from grasprepro import GraspReproError
-from grasprepro.models.blocks import scaled_channels
-from grasprepro.models.spec import ModelSpec
+from grasprepro.models.spec import ModelSpec, scaled_channels
 from grasprepro.postprocess import PostSettings
 from grasprepro.provenance import Provenance, file_sha256
 

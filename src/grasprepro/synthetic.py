@@ -31,11 +31,10 @@ import yaml
 
 from grasprepro import GraspReproError, __version__
 from grasprepro.atomic import atomic_path, write_text_atomic
-from grasprepro.datasets import cornell, images, jacquard, multi, rectfiles
+from grasprepro.datasets import FORMATS, cornell, images, jacquard, multi, rectfiles
 from grasprepro.grasp import GraspRectangle, wrap_angle
 from grasprepro.scene import N_RANDOM_URDFS, Camera, ObjectSpec, add_table, connect, drop_objects, render, sample_object_spec
 
-SYNTH_FORMATS = ("cornell", "jacquard", "multi")
 #: Written to ``synthetic.yaml``; bump it whenever the same settings would write different files.
 GENERATOR_VERSION = "grasprepro-synth/2"
 #: The largest jaw opening (metres) of the gripper the labels assume, as in the simulation.
@@ -158,8 +157,8 @@ def bad_grasps(mask: np.ndarray) -> list[GraspRectangle]:
 
 def check_settings(settings: SynthSettings) -> None:
     """Refuse settings the generator cannot honour, naming the setting."""
-    if settings.format not in SYNTH_FORMATS:
-        raise GraspReproError(f"unknown synthetic format {settings.format!r}; expected one of {', '.join(SYNTH_FORMATS)}")
+    if settings.format not in FORMATS:
+        raise GraspReproError(f"unknown synthetic format {settings.format!r}; expected one of {', '.join(FORMATS)}")
     if settings.n_images < 1:
         raise GraspReproError(f"synthetic dataset needs at least one image, got n={settings.n_images}")
     if settings.format == "cornell" and CORNELL_FIRST_ID + settings.n_images - 1 > 9999:

@@ -1,7 +1,7 @@
 """`grasprepro bench`: time a model's forward pass, full pipeline and the reference-style pipeline.
 
 The workflow times a trained checkpoint on its dataset's own images (``--checkpoint`` and
-``--dataset``, a dataset record). By hand, ``--model-spec`` / ``--model`` times an untrained
+``--dataset``, a dataset record). By hand, ``--model-spec`` times an untrained
 network (on ``--dataset`` images, or on image files the bench writes itself). Writes one JSON
 file (atomically) with the timings, the targets checked and a provenance block; prints a summary.
 """
@@ -31,9 +31,9 @@ def settings_from_args(args: argparse.Namespace):
 
     spec = model_spec_from_args(args)
     if args.checkpoint is not None and spec is not None:
-        raise GraspReproError("--checkpoint fixes the architecture: drop --model-spec/--model")
+        raise GraspReproError("--checkpoint fixes the architecture: drop --model-spec")
     if args.checkpoint is None and spec is None:
-        raise GraspReproError("give --checkpoint PATH, or --model-spec JSON / --model NAME for an untrained network")
+        raise GraspReproError("give --checkpoint PATH, or --model-spec JSON for an untrained network")
     targets = None if args.targets_json is None else TimingTargets.from_config(
         json_block(args.targets_json, "--targets-json"), args.claims)
     return BenchSettings(
@@ -125,8 +125,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "jacquard the image side, else --size)")
     parser.add_argument("--repeats", default="20", help="timed repeats per row (default 20)")
     parser.add_argument("--warmup", default="3", help="untimed warm-up calls per row (default 3)")
-    parser.add_argument("--format", choices=("cornell", "jacquard", "multi"), default="cornell",
-                        help="file types and size of the bench-written images (without --dataset)")
+    parser.add_argument("--format", default="cornell", help="a dataset format (grasprepro.datasets.FORMATS): file types "
+                        "and size of the bench-written images (without --dataset)")
     parser.add_argument("--seed", default="0", help="seed of the bench-written images and the untrained weights")
     parser.add_argument("--threads", default=None, help="torch intra-op threads (default: torch's)")
     parser.add_argument("--targets-json", default=None, help="the config's timing.targets as JSON (needs --claims)")

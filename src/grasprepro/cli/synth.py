@@ -7,7 +7,7 @@ import argparse
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("synth", help="render a synthetic dataset (PyBullet) in a native format")
-    p.add_argument("--format", required=True, choices=["cornell", "jacquard", "multi"])
+    p.add_argument("--format", required=True, help="a dataset format (grasprepro.datasets.FORMATS: cornell, ...)")
     p.add_argument("--n", type=int, required=True, help="number of images")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--seed", type=int, default=0)

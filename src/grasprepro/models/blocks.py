@@ -13,11 +13,6 @@ from torch import nn
 GraspMaps = tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]
 
 
-def scaled_channels(base: int, width_mult: float) -> int:
-    """`base` channels scaled by `width_mult`, rounded to the nearest integer, at least 1."""
-    return max(1, int(round(base * width_mult)))
-
-
 class ConvBnRelu(nn.Sequential):
     """Conv2d (with bias) -> BatchNorm2d -> ReLU."""
 

@@ -8,26 +8,14 @@ so the output size always equals the input size (300 needs no padding).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import torch
 import torch.nn.functional as F
 from torch import nn
 
 from grasprepro.models.blocks import GraspMaps, crop_padding, pad_to_multiple, xavier_init
+from grasprepro.models.spec import GGCNNConfig
 
 INPUT_MULTIPLE = 12  # strides 3 * 2 * 2
-
-
-@dataclass(frozen=True)
-class GGCNNConfig:
-    """GG-CNN hyper-parameters (defaults: the published network)."""
-
-    in_channels: int = 1
-    filters: tuple[int, int, int] = (32, 16, 8)
-    kernels: tuple[int, int, int] = (9, 5, 3)
-    strides: tuple[int, int, int] = (3, 2, 2)
-    paddings: tuple[int, int, int] = (3, 2, 1)
 
 
 class GGCNN(nn.Module):

@@ -16,28 +16,14 @@ outputs cropped back, as GG-CNN does, so the output size equals the input size (
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import torch
 import torch.nn.functional as F
 from torch import nn
 
 from grasprepro.models.blocks import GraspMaps, crop_padding, pad_to_multiple, xavier_init
+from grasprepro.models.spec import GGCNN2Config
 
 INPUT_MULTIPLE = 4  # two 2x2 max pools
-
-
-@dataclass(frozen=True)
-class GGCNN2Config:
-    """GG-CNN2 hyper-parameters (defaults: the published network).
-
-    ``filters``: the first two conv pairs, the dilated convs, the convs after upsampling.
-    """
-
-    in_channels: int = 1
-    filters: tuple[int, int, int, int] = (16, 16, 32, 16)
-    dilated_kernel: int = 5
-    dilations: tuple[int, int] = (2, 4)
 
 
 def conv(c_in: int, c_out: int, kernel: int, dilation: int = 1) -> nn.Conv2d:

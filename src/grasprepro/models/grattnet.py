@@ -36,8 +36,6 @@ truncated (2,864,516 rounds to 2.9M). ``released`` has 3 residual blocks (2,273,
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import torch
 import torch.nn.functional as F
 from torch import nn
@@ -53,31 +51,9 @@ from grasprepro.models.blocks import (
     pad_to_multiple,
     xavier_init,
 )
+from grasprepro.models.spec import GATES, SQUEEZE_ACTIVATIONS, GRAttNetConfig
 
 INPUT_MULTIPLE = 4
-GATES = ("softmax", "sigmoid")
-VARIANTS = ("paper", "released")
-VARIANT_RESIDUAL_BLOCKS = {"paper": 5, "released": 3}
-VARIANT_DROPOUT = {"paper": 0.1, "released": 0.0}
-VARIANT_RELU_AFTER_SUM = {"paper": False, "released": True}
-VARIANT_SQUEEZE_ACTIVATION = {"paper": "relu", "released": "none"}
-SQUEEZE_ACTIVATIONS = ("relu", "none")
-
-
-@dataclass(frozen=True)
-class GRAttNetConfig:
-    """GR-AttNet hyper-parameters (defaults: the paper's 3x3+7x7 network)."""
-
-    in_channels: int = 4
-    width: int = 32
-    kernels: tuple[int, ...] = (3, 7)
-    residual_blocks: int = 5
-    dropout: float = 0.1
-    gate: str = "softmax"
-    squeeze_min: int = 32  # d = max(squeeze_min, channels // squeeze_ratio)
-    squeeze_ratio: int = 16
-    squeeze_activation: str = "relu"  # "relu" (paper variant, assumed) or "none" (the stored released body)
-    relu_after_sum: bool = False  # residual blocks: relu(x + f(x)) as the released network.py
 
 
 class SelectiveKernelAttention(nn.Module):

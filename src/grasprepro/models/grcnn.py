@@ -7,8 +7,6 @@ other sizes are zero-padded up to a multiple of 4 and the outputs cropped back.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import torch
 from torch import nn
 
@@ -22,18 +20,9 @@ from grasprepro.models.blocks import (
     pad_to_multiple,
     xavier_init,
 )
+from grasprepro.models.spec import GRConvNetConfig
 
 INPUT_MULTIPLE = 4  # two stride-2 convolutions
-
-
-@dataclass(frozen=True)
-class GRConvNetConfig:
-    """GR-CNN hyper-parameters (defaults: the published network)."""
-
-    in_channels: int = 4
-    width: int = 32
-    residual_blocks: int = 5
-    dropout: float = 0.1
 
 
 class GRConvNet(nn.Module):
