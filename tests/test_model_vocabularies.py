@@ -85,3 +85,16 @@ def test_specs_and_model_configs_need_no_torch():
             "print('torch' in sys.modules)\n")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "False"
+
+
+def test_a_preset_read_outside_the_workflow_is_checked_by_the_schema(tmp_path, capsys):
+    """`grasprepro cost` reads presets itself: the schema checks their keys there too, naming the key."""
+    from grasprepro.cli import main
+
+    config = yaml.safe_load((ROOT / "config" / "tiny.yaml").read_text())
+    model = next(iter(config["models"]))
+    config["models"][model]["depth"] = 3
+    (tmp_path / "bad.yaml").write_text(yaml.safe_dump(config))
+    assert main(["cost", str(tmp_path / "bad.yaml"), "--overheads", "none"]) == 2
+    err = capsys.readouterr().err
+    assert f"models.{model}" in err and "'depth'" in err

@@ -13,11 +13,14 @@ from __future__ import annotations
 import atexit
 import json
 import os
+from pathlib import Path
 from typing import Any, Iterator, Mapping
 
 from grasprepro import GraspReproError
 
 TRACE_ENV = "GRASPREPRO_CONFIG_TRACE"
+#: The config schema the Snakefile validates every preset with, where the workflow starts.
+SCHEMA = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
 Path_ = tuple[str, ...]
 
 
@@ -100,6 +103,20 @@ class ConfigReader:
     def write_trace(self, target: str) -> None:
         with open(target, "w") as handle:
             json.dump({"read": sorted(dotted(p) for p in self.read), "unread": self.unread()}, handle, indent=1)
+
+
+def validate_preset(config: Mapping[str, Any], where: str) -> None:
+    """Check a preset read outside the workflow against the workflow's config schema (the one check of its keys);
+    the error names the file and the key."""
+    import jsonschema
+
+    from grasprepro.yamlfile import read_yaml
+
+    try:
+        jsonschema.validate(config, read_yaml(SCHEMA, "config schema"))
+    except jsonschema.ValidationError as error:
+        key = ".".join(map(str, error.absolute_path)) or "(top level)"
+        raise GraspReproError(f"{where}: {key}: {error.message}") from None
 
 
 def json_arg(value: Any) -> str:

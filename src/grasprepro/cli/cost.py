@@ -24,10 +24,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from grasprepro.cost import preset_cost
     from grasprepro.overheads import read_overheads
+    from grasprepro.workflow import validate_preset
     from grasprepro.yamlfile import read_yaml
 
     overheads = None if args.overheads == "none" else read_overheads(args.overheads)
     configs = [read_yaml(path, "preset") for path in args.configs]
+    for path, config in zip(args.configs, configs):
+        validate_preset(config, path)
     costs = [preset_cost(config, args.tflops) for config in configs]
     print(f"{'preset':12s} {'trainings':>9s} {'PFLOP':>9s} {'GPU-hours (est.)':>17s}  per model")
     for cost in costs:

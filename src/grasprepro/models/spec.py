@@ -219,7 +219,6 @@ class ModelSpec:
         object.__setattr__(self, "kernels", preset.kernels if self.kernels is None else tuple(self.kernels))
         object.__setattr__(self, "gate", preset.gate if self.gate is None else self.gate)
         self.config()  # checks the kernels and the gate
-        object.__setattr__(self, "kernels", tuple(int(k) for k in self.kernels))
 
     # -- construction and serialisation --
 
