@@ -30,6 +30,12 @@ def test_the_schema_lists_the_owners_vocabularies():
     assert tuple(dataset["format"]["enum"]) == FORMATS
 
 
+def test_the_timing_bench_knows_every_format():
+    from grasprepro.timing import IMAGE_FORMATS  # a second list of the formats, until timing.py imports the owner's
+
+    assert IMAGE_FORMATS == FORMATS
+
+
 def test_the_schema_checks_the_evaluation_resources_keys():
     """The schema is the one check of evaluation.resources (grasprepro.job_resources owns its rules and keys)."""
     block = SCHEMA["properties"]["evaluation"]["properties"]["resources"]
