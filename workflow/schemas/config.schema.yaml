@@ -32,7 +32,7 @@ properties:
       additionalProperties: false
       required: [format, source, crop_size]
       properties:
-        format: {enum: [cornell, jacquard, multi]}
+        format: {enum: [cornell, jacquard, multi]}  # grasprepro.datasets.FORMATS (tests/test_model_vocabularies.py)
         source: {enum: [synthetic, download, manual]}
         crop_size: {type: integer, minimum: 16}
         jacquard_depth: {enum: [perfect, stereo]}
@@ -76,10 +76,10 @@ properties:
       additionalProperties: false
       required: [name]
       properties:
-        name: {enum: [grcnn, grattnet, ggcnn, ggcnn2]}    # grasprepro.models.spec.ARCHITECTURES
+        name: {enum: [grcnn, grattnet, ggcnn, ggcnn2]}    # grasprepro.models.spec.ARCHITECTURES (tested)
         kernels: {type: array, items: {type: integer}, minItems: 2}
-        variant: {enum: [paper, released]}
-        gate: {enum: [softmax, sigmoid]}
+        variant: {enum: [paper, released]}               # grasprepro.models.spec.VARIANTS (tested)
+        gate: {enum: [softmax, sigmoid]}                 # grasprepro.models.spec.GATES (tested)
         width_mult: {type: number, exclusiveMinimum: 0}
         input_size: {type: integer, minimum: 32}      # this model's own (GG-CNN: 300, as its public code)
         width_target: {enum: [public, scale150]}      # this model's own (GG-CNN: scale150 = clip(0, 150) / 150)
