@@ -33,6 +33,7 @@ from grasprepro.postprocess import PostSettings
 from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance
 from grasprepro.evaluation import BASELINE
 from grasprepro.results import ACCURACY_COLUMNS, accuracy_rows
+from grasprepro.simulation.policy import HEURISTIC_WEIGHTS
 
 METRIC = {"num_grasps": 1, "iou_threshold": 0.25, "max_angle_deg": 30.0}
 SPLIT, SPLIT_MODE = "image-5fold", "image"
@@ -286,7 +287,6 @@ def write_timing(results: Path, model: str, forward: float, pipeline: float, ref
         "model": label or model, "architecture": spec.name, "description": spec.label, "spec": spec.as_dict(),
         "parameters": full, "checkpoint": "best.pt" if trained else None, "weights": weights,
         "trained_on": train.name if trained and train is not None else None,
-        "device": device, "device_name": prov.device_name, "torch_version": TORCHES[device], "dtype": "float32",
         "input_size": input_size, "input_shape": [1, 1 if spec.channels == "depth" else 4, input_size, input_size],
         "crop_size": 224, "post": PostSettings().as_dict(), "batch": 1, "warmup": 3, "repeats": 20, "images": source,
         "gflop": forward_gflop(spec, input_size), "forward_ms_median": forward, "forward_ms_p90": forward * 1.1,
@@ -311,8 +311,8 @@ def policy_record(architecture: str, train: Dataset | None, model: str | None = 
     if architecture == "heuristic":
         return {"policy_source": "heuristic", "policy_architecture": "heuristic", "policy_spec": None,
                 "policy_scale": None,
-                "provenance": {"datasets": [], "weights": "none (geometric heuristic)", "synthetic": False},
-                "runs": [provenance((), weights="none (geometric heuristic)").as_dict()]}
+                "provenance": provenance((), weights=HEURISTIC_WEIGHTS).as_dict(),
+                "runs": [provenance((), weights=HEURISTIC_WEIGHTS).as_dict()]}
     spec = spec or (MODELS[model][0] if model else ModelSpec(architecture))
     prov = provenance((train.ref("train"),), weights=weights_of(model or architecture, train, 0, 0))
     return {"policy_source": "best.pt", "policy_architecture": spec.name, "policy_spec": spec.as_dict(),

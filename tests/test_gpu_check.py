@@ -61,7 +61,7 @@ class FakeMachine:
         files = _written(argv) if self.write else {}
         if "bench" in argv and "--out" in files:
             files["--out"].parent.mkdir(parents=True, exist_ok=True)
-            files["--out"].write_text(json.dumps({"device_name": FAKE_GPU.name, "forward_ms_median": 1.25,
+            files["--out"].write_text(json.dumps({"provenance": {"device_name": FAKE_GPU.name}, "forward_ms_median": 1.25,
                                                   "pipeline_ms_median": 2.5, "reference_pipeline_ms_median": 25.0,
                                                   "speedup_vs_reference": 10.0, "valid": True}))
         if "--jobs-out" in files:

@@ -1,4 +1,4 @@
-"""Tests for the production inference pipeline (grasprepro.inference) and the reference-style pipeline."""
+"""Tests for the production inference pipeline (grasprepro.predictor) and the reference-style pipeline."""
 
 from __future__ import annotations
 
@@ -14,18 +14,11 @@ from grasprepro import GraspReproError
 from grasprepro.checkpoints import TrainedModel, save_checkpoint
 from grasprepro.datasets import images
 from grasprepro.grasp import WIDTH_SCALE, GraspRectangle, angle_difference
-from grasprepro.inference import (
-    FusedHeads,
-    GraspPolicy,
-    GraspPredictor,
-    fold_batchnorm,
-    fuse_heads,
-    image_center,
-    inference_view,
-    load_image_pair,
-    load_policy,
-    read_depth,
-)
+from grasprepro.crops import image_center, inference_view
+from grasprepro.datasets.images import load_image_pair, read_depth
+from grasprepro.fuse import FusedHeads, fold_batchnorm, fuse_heads
+from grasprepro.predictor import GraspPredictor
+from grasprepro.simulation.cnn_policy import GraspPolicy, load_policy
 from grasprepro.metrics import grasp_correct
 from grasprepro.models import build_model
 from grasprepro.models.spec import ModelSpec
@@ -411,7 +404,7 @@ def test_decode_maps_recovers_planted_grasps() -> None:
 
 
 def test_policy_crop_centres_on_what_stands_above_the_table():
-    from grasprepro.inference import objects_center
+    from grasprepro.foreground import objects_center
 
     depth = np.full((480, 640), 0.55, np.float32)
     assert objects_center(depth) is None
@@ -420,7 +413,7 @@ def test_policy_crop_centres_on_what_stands_above_the_table():
 
 
 def test_policy_crops_one_region_per_object_above_the_table():
-    from grasprepro.inference import region_centers
+    from grasprepro.foreground import region_centers
 
     depth = np.full((480, 640), 0.55, np.float32)
     assert region_centers(depth) == []

@@ -18,7 +18,8 @@ from grasprepro.checkpoints import TrainedModel, load_model, save_checkpoint
 from grasprepro.datasets.sample import GraspSample
 from grasprepro.evaluation import MetricSettings, score_examples
 from grasprepro.grasp import GraspRectangle, transform_corners
-from grasprepro.inference import GraspPolicy, GraspPredictor
+from grasprepro.predictor import GraspPredictor
+from grasprepro.simulation.cnn_policy import GraspPolicy
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
 from grasprepro.provenance import Provenance

@@ -14,7 +14,7 @@ from grasprepro.cli.baseline import score_baseline
 from grasprepro.datasets import open_dataset
 from grasprepro.datasets.convert import convert_all
 from grasprepro.evaluation import MetricSettings, accuracy_summary, centre_baseline, prepare_examples, score_examples
-from grasprepro.inference import GraspPredictor
+from grasprepro.predictor import GraspPredictor
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
 from grasprepro.provenance import Provenance

@@ -199,7 +199,7 @@ def test_cli_runs_chunks_and_summarises_them(tmp_path):
     # where the trials ran: the simulation run's own provenance block, carried into the summary
     from grasprepro.provenance import Provenance, git_commit
 
-    run = Provenance.from_dict(json.loads((tmp_path / "n1_c0.setup.json").read_text())["run_provenance"])
+    run = Provenance.from_dict(json.loads((tmp_path / "n1_c0.setup.json").read_text())["provenance"])
     assert run.device == "cpu" and run.torch_version == torch.__version__ and not run.datasets
     assert summary.loc[0, "prov_device"] == "cpu" and summary.loc[0, "prov_torch"] == torch.__version__
     assert summary.loc[0, "prov_commit"] == git_commit() == run.git_commit
@@ -227,13 +227,10 @@ def test_summary_counts_failures_and_rates():
     assert (0.5 - half, 0.5 + half) == pytest.approx((0.1500, 0.8500), abs=1e-4)
 
 
-def test_checkpoint_policy_without_inference_module_is_a_clear_error(tmp_path):
-    checkpoint = tmp_path / "model.pt"
-    checkpoint.write_bytes(b"not used")
-    try:
-        import grasprepro.inference  # noqa: F401
-    except ImportError:
-        with pytest.raises(GraspReproError, match="grasprepro.inference"):
-            make_policy(str(checkpoint))
-    with pytest.raises(GraspReproError):
+def test_checkpoint_policy_errors_name_the_file(tmp_path):
+    with pytest.raises(GraspReproError, match="missing.pt: no such checkpoint"):
         make_policy(str(tmp_path / "missing.pt"))
+    garbage = tmp_path / "model.pt"
+    garbage.write_bytes(b"not a checkpoint")
+    with pytest.raises(GraspReproError, match="model.pt"):
+        make_policy(str(garbage))

@@ -18,7 +18,8 @@ from grasprepro.cli import main
 from grasprepro.dataset_record import DatasetRecord
 from grasprepro.datasets import images
 from grasprepro.grasp import GraspRectangle
-from grasprepro.inference import GraspPredictor, load_image_pair
+from grasprepro.datasets.images import load_image_pair
+from grasprepro.predictor import GraspPredictor
 from grasprepro.models import build_model
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
@@ -45,7 +46,7 @@ from grasprepro.timing import (
 )
 
 CUDA = pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device")
-REQUIRED_KEYS = ("forward_ms_median", "pipeline_ms_median", "reference_pipeline_ms_median", "gflop", "device", "dtype")
+REQUIRED_KEYS = ("forward_ms_median", "pipeline_ms_median", "reference_pipeline_ms_median", "gflop", "provenance")
 TINY = dict(spec=ModelSpec("grattnet", width_mult=0.25), size=32, repeats=2, warmup=1, ceiling_size=128)
 
 
@@ -111,9 +112,9 @@ def test_profile_operators_lists_convolutions() -> None:
 
 def test_environment_records_versions_and_threads() -> None:
     record = environment(torch.device("cpu"))
-    assert record["torch_version"] == torch.__version__
-    assert record["threads"] == torch.get_num_threads()
-    assert record["device"] == "cpu" and record["device_name"]
+    assert record["threads"] == torch.get_num_threads() and record["cpu_name"]
+    # what the provenance block records (device, its name, torch, CPU capability) is not repeated here
+    assert not {"device", "device_name", "torch_version", "cpu_capability"} & set(record)
 
 
 @pytest.mark.parametrize(("fmt", "shape"), [("cornell", (480, 640)), ("jacquard", (1024, 1024)), ("multi", (480, 640))])
@@ -182,7 +183,8 @@ def test_bench_records_every_row(tmp_path) -> None:
                                  targets=TimingTargets.from_config(CONFIG_TARGETS, "paper_tables/claims.yaml")))
     for key in REQUIRED_KEYS:
         assert key in result
-    assert result["device"] == "cpu" and result["dtype"] == "float32" and result["input_size"] == 32
+    assert result["provenance"]["device"] == "cpu" and result["provenance"]["dtype"] == "float32"
+    assert result["input_size"] == 32 and not {"device", "device_name", "dtype", "torch_version"} & set(result)
     assert result["images"]["source"] == "synthetic" and result["images"]["shape"] == [480, 640]
     provenance = Provenance.from_dict(result["provenance"])
     assert provenance.synthetic and not provenance.trained and provenance.weights == "untrained"
@@ -353,5 +355,5 @@ def test_cli_bench_cuda_without_gpu_is_a_clear_error(tmp_path, capsys) -> None:
 @CUDA
 def test_bench_on_cuda_uses_events(tmp_path) -> None:
     result = bench(BenchSettings(**{**TINY, "device": "cuda"}))
-    assert result["device"] == "cuda" and result["cuda_version"]
+    assert result["provenance"]["device"] == "cuda" and result["cuda_version"]
     assert result["forward_ms_median"] > 0 and result["fast_pipeline_ms_median"] > 0

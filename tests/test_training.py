@@ -11,7 +11,7 @@ from grasprepro import GraspReproError
 from grasprepro.checkpoints import TrainedModel, load_checkpoint, load_model
 from grasprepro.datasets import open_dataset
 from grasprepro.evaluation import MetricSettings, centre_baseline, score_examples
-from grasprepro.inference import GraspPredictor
+from grasprepro.predictor import GraspPredictor
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
 from grasprepro.provenance import Provenance

@@ -189,7 +189,7 @@ def score_examples(predictor, examples: Sequence[Example], metric: MetricSetting
                    with_loss: bool = False) -> tuple[pd.DataFrame, float | None]:
     """Per-image results (and, with `with_loss`, the mean loss against the examples' targets).
 
-    `predictor` is a :class:`grasprepro.inference.GraspPredictor`; one forward per batch gives
+    `predictor` is a :class:`grasprepro.predictor.GraspPredictor`; one forward per batch gives
     both the decoded grasps and the loss.
     """
     rows, total = [], 0.0

@@ -4,7 +4,7 @@ Depth is in metres everywhere in the harness (:class:`~grasprepro.datasets.sampl
 converted point clouds, Jacquard's TIFFs, the multi-object set's millimetre PNGs scaled by the loaders, the
 simulator's frames), nearer surfaces smaller. The table is the farthest surface the overhead camera sees
 (95th depth percentile); the foreground is every pixel at least ``min_height`` metres nearer. The simulation
-policy crops on it (:class:`grasprepro.inference.GraspPolicy`) and so does the ``foreground`` evaluation
+policy crops on it (:class:`grasprepro.simulation.cnn_policy.GraspPolicy`) and so does the ``foreground`` evaluation
 protocol (:func:`grasprepro.transforms.foreground_center`).
 """
 

@@ -321,7 +321,7 @@ def bench_summary(part: Part, settings: CheckSettings) -> list[str]:
              "|---|---|---|---|---|---|---|"]
     for path in part.outputs:
         r = json.loads(path.read_text())
-        cells = [path.stem, r.get("device_name", "?")] + [_ms(r.get(key)) for key in (
+        cells = [path.stem, r["provenance"]["device_name"]] + [_ms(r.get(key)) for key in (
             "forward_ms_median", "pipeline_ms_median", "reference_pipeline_ms_median")]
         speedup = r.get("speedup_vs_reference")
         cells += ["" if speedup is None else f"{speedup:.2f}x", "yes" if r.get("valid") else

@@ -139,3 +139,27 @@ def choose_bf16(setting: object, device: str = "cpu", where: str = "training.bf1
         print(f"warning: {where}: bf16 asked for on a device without native bf16 ({support.reason}); "
               f"it runs emulated, {slowdown}", file=sys.stderr, flush=True)
     return PrecisionChoice(requested, True, "bf16 asked for; " + support.reason)
+
+
+#: The compute dtypes by name.
+DTYPES = {"float32": torch.float32, "bfloat16": torch.bfloat16}
+
+
+def resolve_device(device: str | torch.device) -> torch.device:
+    """A torch device; asking for CUDA where there is none is a clear error."""
+    device = torch.device(device)
+    if device.type == "cuda" and not torch.cuda.is_available():
+        raise GraspReproError("device 'cuda' requested but torch.cuda.is_available() is False (no GPU or a CPU-only torch)")
+    if device.type not in ("cpu", "cuda"):
+        raise GraspReproError(f"unsupported device {str(device)!r}; use cpu or cuda")
+    return device
+
+
+def resolve_dtype(dtype: str) -> torch.dtype:
+    """``"float32"`` or ``"bfloat16"`` as a torch dtype."""
+    if dtype not in DTYPES:
+        raise GraspReproError(f"unknown dtype {dtype!r}; choose one of {', '.join(DTYPES)}")
+    return DTYPES[dtype]
+
+
+# ---------------------------------------------------------------------------- the predictor

@@ -1,10 +1,10 @@
 """One checkpoint on one RGB-D image: the maps, the top-k grasps, a figure and a JSON of the rectangles.
 
 What GR-ConvNet's ``run_offline.py`` shows, through the harness's one inference path: the image is
-read as the dataset readers read it (:func:`grasprepro.inference.load_image_pair`: Cornell/Jacquard
+read as the dataset readers read it (:func:`grasprepro.datasets.images.load_image_pair`: Cornell/Jacquard
 TIFF in metres or 16-bit PNG in millimetres), cropped around its centre at the checkpoint's crop
 (or ``crop_size``), resized to its input size, and decoded with its decoder settings
-(:class:`~grasprepro.inference.GraspPredictor`).
+(:class:`~grasprepro.predictor.GraspPredictor`).
 """
 
 from __future__ import annotations
@@ -18,7 +18,8 @@ import numpy as np
 
 from grasprepro.atomic import atomic_path, write_text_atomic
 from grasprepro.grasp import GraspRectangle
-from grasprepro.inference import GraspPredictor, load_image_pair
+from grasprepro.datasets.images import load_image_pair
+from grasprepro.predictor import GraspPredictor
 from grasprepro.postprocess import smooth_maps
 from grasprepro.transforms import View, transform_grasps
 

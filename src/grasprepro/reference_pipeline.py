@@ -19,7 +19,7 @@ scikit-image puts it, with a round trip numpy → torch → numpy per image:
 
 The crop's top-left corner is ``round(centre - (crop - 1) / 2)``, kept inside the image, so
 that for ``crop_size == input_size`` it sees exactly the pixels of
-:func:`grasprepro.inference.inference_view`.
+:func:`grasprepro.crops.inference_view`.
 """
 
 from __future__ import annotations

@@ -58,8 +58,8 @@ SIMULATION_TEXTS = ("policy", "policy_architecture", "policy_scale", "prov_train
 SIMULATION_REQUIRED = ("n_objects", "trials", "attempts", "successes", "success_rate", "ci_low", "ci_high",
                        "trial_successes", "trial_success_rate", "slippage", "occlusion", "recognition",
                        "prov_synthetic", *SIMULATION_TEXTS)
-TIMING_REQUIRED = ("model", "dataset", "spec", "forward_ms_median", "pipeline_ms_median", "gflop", "device", "dtype",
-                   "images", "provenance")
+TIMING_REQUIRED = ("model", "dataset", "spec", "forward_ms_median", "pipeline_ms_median", "gflop", "images",
+                   "provenance")
 
 
 # --------------------------------------------------------------------------- accuracy.csv from the summaries

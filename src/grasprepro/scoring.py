@@ -21,7 +21,7 @@ import torch
 from grasprepro.checkpoints import TrainedModel
 from grasprepro.datasets.sample import GraspSample
 from grasprepro.evaluation import MetricSettings, accuracy_summary, protocol_preparer, score_batch
-from grasprepro.inference import GraspPredictor
+from grasprepro.predictor import GraspPredictor
 from grasprepro.provenance import DatasetRef, Provenance
 from grasprepro.sample_store import chunks
 from grasprepro.transforms import ViewSettings

@@ -40,305 +40,36 @@ from __future__ import annotations
 import json
 import math
 import os
-import platform
 import tempfile
-import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Sequence
 
 import cv2
 import numpy as np
 import torch
-from torch.utils.flop_counter import FlopCounterMode
 
 from grasprepro import GraspReproError
 from grasprepro.atomic import write_text_atomic
 from grasprepro.checkpoints import load_model
-from grasprepro.datasets import cornell, images, jacquard, multi
+from grasprepro.datasets import images
+from grasprepro.crops import prepare_input
+from grasprepro.datasets.images import load_image_pair
 from grasprepro.grasp import GraspRectangle
-from grasprepro.inference import DTYPES, GraspPredictor, load_image_pair, prepare_input, resolve_device
+from grasprepro.host import CpuShare, environment
 from grasprepro.metrics import grasp_correct
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
-from grasprepro.precision import bf16_support
-from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance, cpu_name
-from grasprepro.reference_pipeline import reference_predict_files
+from grasprepro.precision import DTYPES, bf16_support, resolve_device
+from grasprepro.predictor import GraspPredictor
+from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance
+from grasprepro.timers import (ImagePair, count_gflop, forward_timer, matmul_ceiling_gflops, pipeline_timer,
+                               profile_operators, reference_timer, run_interleaved, stage_samples, stages_timer,
+                               summarize)
 from grasprepro.transforms import ViewSettings
 
 IMAGE_FORMATS = ("cornell", "jacquard", "multi")
 SYNTHETIC_SHAPES = {"cornell": (480, 640), "multi": (480, 640), "jacquard": (1024, 1024)}
-ImagePair = tuple[Path | None, Path]
-
-
-# ---------------------------------------------------------------------------- statistics
-
-
-def summarize(samples_ms: Sequence[float]) -> dict:
-    """n, median, p10, p90, p99, min, max and mean of timings in milliseconds."""
-    values = np.asarray(samples_ms, dtype=np.float64)
-    if values.size == 0:
-        raise ValueError("no timing samples")
-    p10, p50, p90, p99 = np.percentile(values, [10, 50, 90, 99])
-    return {"n": int(values.size), "median_ms": float(p50), "p10_ms": float(p10), "p90_ms": float(p90), "p99_ms": float(p99),
-            "min_ms": float(values.min()), "max_ms": float(values.max()), "mean_ms": float(values.mean())}
-
-
-def synchronize(device: torch.device) -> None:
-    """Wait for queued GPU work (no-op on CPU)."""
-    if device.type == "cuda":
-        torch.cuda.synchronize(device)
-
-
-# ---------------------------------------------------------------------------- timers
-
-
-#: One timed sample: repeat index -> (milliseconds, what the call returned).
-Timer = Callable[[int], tuple[float, object]]
-
-
-def forward_timer(predictor: GraspPredictor, x_batch: np.ndarray) -> Timer:
-    """A timer of the forward pass alone, on an input already on the device.
-
-    CUDA: CUDA events recorded around the call, read after a device synchronisation.
-    CPU: ``perf_counter`` around the call (the predictor runs under ``inference_mode``).
-    """
-    x = predictor.to_tensor(x_batch)
-    if predictor.device.type == "cuda":
-        def sample(_: int) -> tuple[float, object]:
-            start, end = torch.cuda.Event(enable_timing=True), torch.cuda.Event(enable_timing=True)
-            start.record()
-            predictor.forward(x)
-            end.record()
-            torch.cuda.synchronize(predictor.device)
-            return float(start.elapsed_time(end)), None
-        return sample
-
-    def sample_cpu(_: int) -> tuple[float, object]:
-        began = time.perf_counter()
-        predictor.forward(x)
-        return (time.perf_counter() - began) * 1000.0, None
-    return sample_cpu
-
-
-def files_timer(run: Callable[[Path | None, Path], list[GraspRectangle]], pairs: Sequence[ImagePair],
-                device: torch.device = torch.device("cpu")) -> Timer:
-    """A timer of ``run(rgb_path, depth_path)`` on image pair ``i % len(pairs)``, wall clock up to the rectangles."""
-    if not pairs:
-        raise GraspReproError("no image files to time the pipeline on")
-
-    def sample(i: int) -> tuple[float, object]:
-        rgb_path, depth_path = pairs[i % len(pairs)]
-        began = time.perf_counter()
-        grasps = run(rgb_path, depth_path)
-        synchronize(device)
-        return (time.perf_counter() - began) * 1000.0, grasps
-    return sample
-
-
-def pipeline_timer(predictor: GraspPredictor, pairs: Sequence[ImagePair], num_grasps: int = 1) -> Timer:
-    """A timer from the image files on disk to grasp rectangles in native image coordinates."""
-    return files_timer(lambda rgb, depth: predictor.predict_files(rgb, depth, num_grasps=num_grasps), pairs, predictor.device)
-
-
-def reference_timer(model: torch.nn.Module, spec: ModelSpec, view: ViewSettings, device: torch.device,
-                    pairs: Sequence[ImagePair], num_grasps: int = 1) -> Timer:
-    """A timer of the reference-style pipeline (float32, contiguous, the model as given)."""
-    return files_timer(lambda rgb, depth: reference_predict_files(model, spec, view, rgb, depth, num_grasps=num_grasps,
-                                                                  device=device), pairs, device)
-
-
-def run_interleaved(timers: dict[str, Timer], warmup: int = 3, repeats: int = 20) -> dict[str, tuple[list[float], list]]:
-    """Warm every timer up, then take the repeats round-robin (row 1, row 2, ..., row 1, ...).
-
-    Interleaving spreads any slow spell of the machine over all rows alike, so the rows stay
-    comparable. Returns, per row, the milliseconds and the results of repeats 0..repeats-1.
-    """
-    for timer in timers.values():
-        for i in range(warmup):
-            timer(i)
-    out: dict[str, tuple[list[float], list]] = {name: ([], []) for name in timers}
-    for i in range(repeats):
-        for name, timer in timers.items():
-            ms, result = timer(i)
-            out[name][0].append(ms)
-            out[name][1].append(result)
-    return out
-
-
-def time_forward(predictor: GraspPredictor, x_batch: np.ndarray, warmup: int = 3, repeats: int = 20) -> list[float]:
-    """Milliseconds of the forward pass alone (see :func:`forward_timer`)."""
-    return run_interleaved({"forward": forward_timer(predictor, x_batch)}, warmup, repeats)["forward"][0]
-
-
-def time_calls(run: Callable[[Path | None, Path], list[GraspRectangle]], pairs: Sequence[ImagePair],
-               warmup: int = 3, repeats: int = 20, device: torch.device = torch.device("cpu")) -> tuple[list[float], list[list[GraspRectangle]]]:
-    """Milliseconds of ``run(rgb_path, depth_path)`` per image (pairs cycled), and its results for repeat i."""
-    return run_interleaved({"run": files_timer(run, pairs, device)}, warmup, repeats)["run"]
-
-
-STAGES = ("read", "prepare", "forward", "decode")
-
-
-def stages_timer(predictor: GraspPredictor, pairs: Sequence[ImagePair]) -> Timer:
-    """A timer of the pipeline split into its stages: returns the total and, as its result, ms per stage."""
-    needs_rgb = predictor.spec.channels != "depth"
-
-    def sample(i: int) -> tuple[float, object]:
-        rgb_path, depth_path = pairs[i % len(pairs)]
-        marks = [time.perf_counter()]
-        rgb, depth = load_image_pair(rgb_path if needs_rgb else None, depth_path)
-        marks.append(time.perf_counter())
-        x, view = predictor.prepare(rgb, depth)
-        marks.append(time.perf_counter())
-        q, c, s, w = predictor.predict_maps(x[None])
-        synchronize(predictor.device)
-        marks.append(time.perf_counter())
-        predictor.decode((q[0], c[0], s[0], w[0]), view)
-        marks.append(time.perf_counter())
-        per_stage = {name: (t1 - t0) * 1000.0 for name, t0, t1 in zip(STAGES, marks, marks[1:])}
-        return (marks[-1] - marks[0]) * 1000.0, per_stage
-    return sample
-
-
-def stage_samples(results: list[dict[str, float]]) -> dict[str, list[float]]:
-    """Per-stage milliseconds from a stages timer's results."""
-    return {name: [r[name] for r in results] for name in STAGES}
-
-
-def profile_operators(predictor: GraspPredictor, x_batch: np.ndarray, repeats: int = 3, top: int = 12) -> list[dict]:
-    """Per-operator self time of the forward pass (torch profiler), largest first, per forward."""
-    from torch.profiler import ProfilerActivity, profile
-
-    x = predictor.to_tensor(x_batch)
-    predictor.forward(x)
-    synchronize(predictor.device)
-    activities = [ProfilerActivity.CPU] + ([ProfilerActivity.CUDA] if predictor.device.type == "cuda" else [])
-    with profile(activities=activities) as prof:
-        for _ in range(repeats):
-            predictor.forward(x)
-        synchronize(predictor.device)
-    on_gpu = predictor.device.type == "cuda"
-    events = [e for e in prof.key_averages() if (e.self_device_time_total if on_gpu else e.self_cpu_time_total) > 0]
-    self_us = [(e.self_device_time_total if on_gpu else e.self_cpu_time_total) for e in events]
-    total = sum(self_us) or 1.0
-    rows = sorted(zip(events, self_us), key=lambda pair: -pair[1])[:top]
-    return [{"operator": e.key, "calls_per_forward": e.count / repeats, "self_ms_per_forward": us / 1000.0 / repeats,
-             "percent": 100.0 * us / total} for e, us in rows]
-
-
-def count_gflop(model: torch.nn.Module, x: torch.Tensor) -> float:
-    """GFLOP of one forward pass of `model` on `x` (torch's flop counter; a multiply-add is 2 FLOP)."""
-    with FlopCounterMode(display=False) as counter, torch.inference_mode():
-        model(x)
-    return counter.get_total_flops() / 1e9
-
-
-def matmul_ceiling_gflops(device: torch.device, dtype: torch.dtype, n: int = 2048, repeats: int = 5) -> float:
-    """Achieved GFLOP/s of an n x n matrix product in `dtype`: a measured ceiling for the conv layers."""
-    a = torch.randn(n, n, device=device).to(dtype)
-    b = torch.randn(n, n, device=device).to(dtype)
-    with torch.inference_mode():
-        torch.mm(a, b)
-        synchronize(device)
-        began = time.perf_counter()
-        for _ in range(repeats):
-            torch.mm(a, b)
-        synchronize(device)
-    seconds = (time.perf_counter() - began) / repeats
-    return 2.0 * n**3 / seconds / 1e9
-
-
-# ---------------------------------------------------------------------------- environment
-
-
-def cpu_flags(wanted: tuple[str, ...] = ("avx2", "avx512f", "avx512_bf16", "amx_bf16", "amx_tile", "avx512_fp16")) -> dict[str, bool]:
-    """Which of the `wanted` instruction-set flags /proc/cpuinfo lists."""
-    try:
-        text = Path("/proc/cpuinfo").read_text()
-    except OSError:
-        return {}
-    flags = next((line.split(":", 1)[1].split() for line in text.splitlines() if line.startswith("flags")), [])
-    return {flag: flag in flags for flag in wanted}
-
-
-def environment(device: torch.device) -> dict:
-    """Hardware and software record: device name, versions, threads, CPU capabilities."""
-    record = {
-        "device": device.type,
-        "device_name": torch.cuda.get_device_name(device) if device.type == "cuda" else cpu_name(),
-        "torch_version": torch.__version__,
-        "cuda_version": torch.version.cuda,
-        "cudnn_version": torch.backends.cudnn.version() if device.type == "cuda" else None,
-        "threads": torch.get_num_threads(),
-        "interop_threads": torch.get_num_interop_threads(),
-        "opencv_threads": cv2.getNumThreads(),
-        "cpu_count": os.cpu_count(),
-        "cpu_name": cpu_name(),
-        "cpu_capability": torch.backends.cpu.get_cpu_capability(),
-        "cpu_flags": cpu_flags(),
-        "mkldnn_bf16_supported": bool(torch.ops.mkldnn._is_mkldnn_bf16_supported()) if hasattr(torch.ops.mkldnn, "_is_mkldnn_bf16_supported") else None,
-        "python_version": platform.python_version(),
-        "numpy_version": np.__version__,
-        "opencv_version": cv2.__version__,
-        "platform": platform.platform(),
-    }
-    return record
-
-
-class CpuShare:
-    """How much CPU other processes used while a block ran (from /proc/stat and this process's own CPU time).
-
-    ``other_percent`` is their busy time as a share of all cores over the block: near 0 on a
-    quiet machine; large values mean the timings were taken under contention. ``steal_percent``
-    is the time the hypervisor gave this VM's cores to others (the ``steal`` column).
-    """
-
-    def __enter__(self) -> "CpuShare":
-        self.other_percent: float | None = None
-        self.steal_percent: float | None = None
-        self._start = (_busy_seconds(), _own_cpu_seconds(), time.perf_counter(), _steal_seconds())
-        return self
-
-    def __exit__(self, *exc) -> None:
-        busy0, own0, wall0, steal0 = self._start
-        busy1, own1, wall1, steal1 = _busy_seconds(), _own_cpu_seconds(), time.perf_counter(), _steal_seconds()
-        if busy0 is None or busy1 is None or wall1 <= wall0:
-            return
-        capacity = (wall1 - wall0) * (os.cpu_count() or 1)
-        self.other_percent = max(0.0, 100.0 * ((busy1 - busy0) - (own1 - own0)) / capacity)
-        if steal0 is not None and steal1 is not None:
-            self.steal_percent = 100.0 * (steal1 - steal0) / capacity
-
-
-def _cpu_line() -> list[int] | None:
-    """The machine-wide ``cpu`` line of /proc/stat in clock ticks (Linux), or None elsewhere."""
-    try:
-        return [int(v) for v in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]]
-    except (OSError, ValueError):
-        return None
-
-
-def _busy_seconds() -> float | None:
-    """Non-idle CPU seconds of this machine's guests and processes since boot (steal excluded)."""
-    fields = _cpu_line()
-    if fields is None:
-        return None
-    busy = sum(fields[:3]) + sum(fields[5:7])  # user, nice, system, irq, softirq
-    return busy / os.sysconf("SC_CLK_TCK")
-
-
-def _steal_seconds() -> float | None:
-    """CPU seconds the hypervisor has given this VM's cores to others since boot."""
-    fields = _cpu_line()
-    if fields is None or len(fields) < 8:
-        return None
-    return fields[7] / os.sysconf("SC_CLK_TCK")
-
-
-def _own_cpu_seconds() -> float:
-    times = os.times()
-    return times.user + times.system
 
 
 # ---------------------------------------------------------------------------- image files
@@ -407,20 +138,12 @@ def write_synthetic_pairs(folder: str | os.PathLike, n: int, fmt: str = "cornell
 def dataset_pairs(record, limit: int) -> list[ImagePair]:
     """Up to `limit` (RGB, depth) file pairs of a dataset (its record), in index order; Jacquard's depth kind as recorded."""
     index = record.open()
-    root = record.root
     pairs: list[ImagePair] = []
     for image_id in index.ids[:limit]:
-        if record.format == "cornell":
-            pair = (cornell.path_of(root, image_id, "r.png"), cornell.path_of(root, image_id, "d.tiff"))
-        elif record.format == "jacquard":
-            kind = record.jacquard_depth or "perfect"
-            pair = (jacquard.path_of(root, image_id, "RGB.png"), jacquard.path_of(root, image_id, f"{kind}_depth.tiff"))
-        else:
-            rgb_path, depth_path, _ = multi.paths_of(root, image_id)
-            pair = (rgb_path, depth_path)
+        pair = index.image_files(image_id)
         for path in pair:
             if not Path(path).exists():
-                raise GraspReproError(f"{path}: missing (needed to time image {image_id} of {root})")
+                raise GraspReproError(f"{path}: missing (needed to time image {image_id} of {record.root})")
         pairs.append(pair)
     return pairs
 
@@ -652,7 +375,6 @@ def _bench_rows(settings: BenchSettings, device: torch.device, timed: TimedModel
         "trained_on": timed.trained_on,
         "load_average_before": os.getloadavg()[0],
         **environment(device),
-        "dtype": settings.dtype,
         "channels_last": False,
         "input_size": view.input_size,
         "input_shape": list(x_batch.shape),

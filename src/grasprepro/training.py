@@ -44,7 +44,7 @@ from grasprepro.datasets.sample import GraspSample
 from grasprepro.evaluation import (MAP_NAMES, MetricSettings, grasp_loss, prepare_examples, protocol_preparer,
                                    score_examples)
 from grasprepro.grasp import WIDTH_TARGETS
-from grasprepro.inference import GraspPredictor
+from grasprepro.predictor import GraspPredictor
 from grasprepro.sample_store import ByteBudget, CachedSequence, check_ids, prepared
 from grasprepro.transforms import Example, prepare_example, random_augmentation
 

@@ -66,8 +66,9 @@ def summary_lines(result: dict) -> list[str]:
     lines = [] if result["valid"] else [
         "INVALID timing, not used by the tables or the audit: " + "; ".join(result["invalid_reasons"])
         + f" (load average {result['load_average_before']:.1f} before, {result['load_average_after']:.1f} after)"]
-    lines += [f"{result['description']} ({result['weights'][:19]}) on {result['device_name']} ({result['device']}, "
-             f"{result['threads']} threads, torch {result['torch_version']}), crop {result['crop_size']} -> input "
+    where_run = result["provenance"]
+    lines += [f"{result['description']} ({result['weights'][:19]}) on {where_run['device_name']} ({where_run['device']}, "
+             f"{result['threads']} threads, torch {where_run['torch_version']}), crop {result['crop_size']} -> input "
              f"{result['input_size']}x{result['input_size']}, {result['repeats']} repeats, images: {where} "
              f"({images['source']}, {images['shape'][1]}x{images['shape'][0]})",
              f"  GFLOP/forward {result['gflop']:.2f}; forward {_spread(result, 'forward')} "

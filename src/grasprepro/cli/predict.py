@@ -21,7 +21,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from grasprepro import GraspReproError
-    from grasprepro.inference import GraspPredictor
+    from grasprepro.predictor import GraspPredictor
     from grasprepro.prediction import draw_prediction, predict_image, prediction_json, write_prediction_json
 
     if args.num_grasps < 1:

@@ -70,7 +70,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     from grasprepro.simulation.environment import setup_record
     from grasprepro.simulation.execute import ExecutionConfig
     from grasprepro.simulation.figure import trial_scene_figure
-    from grasprepro.simulation.policy import make_policy, policy_provenance, run_provenance
+    from grasprepro.simulation.policy import describe_policy, make_policy, policy_provenance
     from grasprepro.simulation.summary import attempts_path_for
     from grasprepro.simulation.trials import run_trials
 
@@ -88,8 +88,8 @@ def run_simulate(args: argparse.Namespace) -> int:
     setup_out = Path(args.setup_out) if args.setup_out else out.with_name(f"{out.stem}.setup.json")
     with atomic_path(attempts_out) as tmp:
         attempts.to_csv(tmp, index=False)
-    described = policy_provenance(args.policy, args.policy_scale)
-    setup = {"policy": name, "policy_source": args.policy, **described, "run_provenance": run_provenance(described),
+    setup = {"policy": name, "policy_source": args.policy, **describe_policy(args.policy, args.policy_scale),
+             "provenance": policy_provenance(args.policy).as_dict(),
              "objects": args.objects, "seed": args.seed, "first_trial": args.first_trial, "trials": args.trials,
              **setup_record(camera, config)}
     write_text_atomic(setup_out, json.dumps(setup, indent=2) + "\n")

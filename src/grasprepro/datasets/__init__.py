@@ -51,6 +51,17 @@ class DatasetIndex:
             raise GraspReproError(f"{self.object_source}: no object id for image {missing[0]}{more}")
         return {i: self.objects[i] for i in self.ids}
 
+    def image_files(self, image_id: str) -> tuple[Path, Path]:
+        """The RGB and depth files of one image, as its format lays them out (Jacquard: the index's depth kind)."""
+        if image_id not in self._known:
+            raise GraspReproError(f"{self.root}: no image {image_id!r} in this {self.format} dataset")
+        if self.format == "cornell":
+            return cornell.image_files(self.root, image_id)
+        if self.format == "jacquard":
+            return jacquard.image_files(self.root, image_id, self.jacquard_depth)
+        files = (self.files or {}).get(image_id) or multi.paths_of(self.root, image_id)
+        return files.rgb, files.depth
+
     def load(self, image_id: str) -> GraspSample:
         """One image of the index."""
         if image_id not in self._known:

@@ -227,16 +227,22 @@ def _object_id(root: str | Path, image_id: str, object_ids: dict[str, str] | Non
     return object_ids[image_id]
 
 
+def image_files(root: str | Path, image_id: str) -> tuple[Path, Path]:
+    """The RGB file and the converted depth TIFF of one image."""
+    return path_of(root, image_id, "r.png"), path_of(root, image_id, "d.tiff")
+
+
 def load_sample(root: str | Path, image_id: str, object_ids: dict[str, str] | None = None) -> GraspSample:
     """One Cornell image with its converted depth (``pcdXXXXd.tiff``, made by the convert rule) and rectangles.
 
     `object_ids` is the z.txt mapping, or None when the dataset has none: the sample's
     ``object_id`` is then the image id (each image stands for itself).
     """
-    rgb = images.read_rgb(path_of(root, image_id, "r.png"))
-    depth = images.read_depth_tiff(path_of(root, image_id, "d.tiff"))
+    rgb_path, depth_path = image_files(root, image_id)
+    rgb = images.read_rgb(rgb_path)
+    depth = images.read_depth_tiff(depth_path)
     if depth.shape != rgb.shape[:2]:
-        raise GraspReproError(f"{path_of(root, image_id, 'd.tiff')}: depth {depth.shape} does not match RGB {rgb.shape[:2]}")
+        raise GraspReproError(f"{depth_path}: depth {depth.shape} does not match RGB {rgb.shape[:2]}")
     positives = rectfiles.read_corner_grasps(path_of(root, image_id, "cpos.txt"))
     negatives = rectfiles.read_corner_grasps(path_of(root, image_id, "cneg.txt")).grasps
     if not positives.grasps:

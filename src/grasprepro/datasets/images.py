@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import cv2
@@ -82,3 +83,52 @@ def inpaint_depth(depth: np.ndarray, missing: np.ndarray | None = None) -> np.nd
     mask = cv2.copyMakeBorder(missing.astype(np.uint8), 1, 1, 1, 1, cv2.BORDER_DEFAULT)
     result = cv2.inpaint(padded, mask, 1, cv2.INPAINT_NS)[1:-1, 1:-1] * scale
     return np.where(missing, result, depth).astype(np.float32)  # valid pixels exactly as given
+
+
+DEPTH_MM_SUFFIXES = (".png",)
+DEPTH_TIFF_SUFFIXES = (".tiff", ".tif")
+DEPTH_PCD_SUFFIXES = (".txt", ".pcd")  # Cornell's ASCII point clouds (pcdXXXX.txt)
+
+
+def read_depth(path: str | os.PathLike, inpaint: bool = True) -> np.ndarray:
+    """Depth in metres (float32): a float32 TIFF in metres, a 16-bit PNG in millimetres, or a Cornell PCD
+    (``pcdXXXX.txt``, converted as the dataset's ``convert_cornell_depth`` rule does).
+
+    With `inpaint`, missing pixels (zero, negative, NaN) are filled as the dataset loaders do;
+    an image without holes is returned as read, without a copy.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix in DEPTH_TIFF_SUFFIXES:
+        depth = read_depth_tiff(path)
+    elif suffix in DEPTH_MM_SUFFIXES:
+        raw = read_gray(path)
+        if raw.dtype != np.uint16:
+            raise GraspReproError(f"{path}: expected 16-bit depth in millimetres, got {raw.dtype}")
+        depth = raw.astype(np.float32) * np.float32(1e-3)
+    elif suffix in DEPTH_PCD_SUFFIXES:
+        from grasprepro.datasets.cornell import pcd_to_depth, read_pcd
+
+        depth = pcd_to_depth(read_pcd(path), source=str(path))
+    else:
+        raise GraspReproError(f"{path}: unknown depth file type {suffix!r} (expected .tiff in metres, 16-bit .png in mm "
+                              "or a Cornell PCD .txt)")
+    if inpaint:
+        missing = ~(depth > 0)  # also true for NaN
+        if missing.any():
+            depth = inpaint_depth(depth, missing)
+    return depth
+
+
+def load_image_pair(rgb_path: str | os.PathLike | None, depth_path: str | os.PathLike, inpaint: bool = True) -> tuple[np.ndarray | None, np.ndarray]:
+    """Read one RGB image (uint8 HxWx3, RGB order; None when `rgb_path` is None) and its depth (metres)."""
+    depth = read_depth(depth_path, inpaint)
+    if rgb_path is None:
+        return None, depth
+    rgb = read_rgb(rgb_path)
+    if rgb.shape[:2] != depth.shape:
+        raise GraspReproError(f"{depth_path}: depth {depth.shape} does not match RGB {rgb.shape[:2]} of {rgb_path}")
+    return rgb, depth
+
+
+# ---------------------------------------------------------------------------- views

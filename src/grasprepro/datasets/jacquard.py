@@ -104,13 +104,19 @@ def read_grasp_file(path: str | Path) -> tuple[list[GraspRectangle], int]:
     return parse_grasps(read_annotation_text(path), str(path))
 
 
+def image_files(root: str | Path, image_id: str, depth_kind: str = "perfect") -> tuple[Path, Path]:
+    """The RGB file and the depth TIFF of `depth_kind` (perfect | stereo) of one image."""
+    check_depth_kind(depth_kind)
+    return path_of(root, image_id, "RGB.png"), path_of(root, image_id, f"{depth_kind}_depth.tiff")
+
+
 def load_sample(root: str | Path, image_id: str, depth_kind: str = "perfect") -> GraspSample:
     """One Jacquard image; `depth_kind` is ``perfect`` or ``stereo`` (its invalid pixels, −1, inpainted)."""
-    check_depth_kind(depth_kind)
-    rgb = images.read_rgb(path_of(root, image_id, "RGB.png"))
-    depth = images.read_depth_tiff(path_of(root, image_id, f"{depth_kind}_depth.tiff"))
+    rgb_path, depth_path = image_files(root, image_id, depth_kind)
+    rgb = images.read_rgb(rgb_path)
+    depth = images.read_depth_tiff(depth_path)
     if depth.shape != rgb.shape[:2] or depth.shape[0] != depth.shape[1]:
-        raise GraspReproError(f"{path_of(root, image_id, 'RGB.png')}: Jacquard images must be square and match their depth")
+        raise GraspReproError(f"{rgb_path}: Jacquard images must be square and match their depth")
     grasp_path = path_of(root, image_id, "grasps.txt")
     grasps, dropped = read_grasp_file(grasp_path)
     if not grasps:

@@ -8,12 +8,11 @@ A policy implements :class:`Policy`. Two kinds exist:
   its minor axis (PCA of the region's pixels) with a jaw opening of the region's
   minor extent plus a margin on each side. Regions that fit the gripper come
   first, the highest (least likely to be under something) first among them.
-* a checkpoint: a trained network, loaded by ``grasprepro.inference.load_policy``.
+* a checkpoint: a trained network, loaded by :func:`grasprepro.simulation.cnn_policy.load_policy`.
 """
 
 from __future__ import annotations
 
-import importlib
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +23,7 @@ import numpy as np
 
 from grasprepro import GraspReproError
 from grasprepro.grasp import GraspRectangle, wrap_angle
+from grasprepro.provenance import Provenance
 from grasprepro.scene import Camera
 from grasprepro.simulation.robot import GRIPPER_MAX_OPENING
 
@@ -139,20 +139,12 @@ def fill_holes(mask: np.ndarray) -> np.ndarray:
 
 
 def load_checkpoint_policy(path: str | Path, scale: str = "metric") -> Policy:
-    """A trained network's policy, through ``grasprepro.inference.load_policy`` (`scale`: metric | pixels)."""
+    """A trained network's policy (:func:`~grasprepro.simulation.cnn_policy.load_policy`; `scale`: metric | pixels)."""
     if not Path(path).is_file():
         raise GraspReproError(f"--policy {path}: no such checkpoint file (or give 'heuristic')")
-    try:
-        inference = importlib.import_module("grasprepro.inference")
-    except ModuleNotFoundError as error:
-        if error.name != "grasprepro.inference":
-            raise
-        raise GraspReproError(
-            f"--policy {path}: checkpoint policies need the module grasprepro.inference, which this installation lacks"
-        ) from error
-    if not hasattr(inference, "load_policy"):
-        raise GraspReproError(f"--policy {path}: grasprepro.inference has no load_policy(path) function")
-    return inference.load_policy(path, scale=scale)
+    from grasprepro.simulation.cnn_policy import load_policy  # torch only for a CNN policy
+
+    return load_policy(path, scale=scale)
 
 
 def make_policy(spec: str, scale: str = "metric") -> Policy:
@@ -162,24 +154,29 @@ def make_policy(spec: str, scale: str = "metric") -> Policy:
     return load_checkpoint_policy(spec, scale)
 
 
-def run_provenance(policy: dict) -> dict:
-    """The simulation run's own provenance block: the policy's training data and weights, and where the trials ran
-    (this machine's CPU, torch, the harness's version and commit); the policy runs on the CPU."""
-    from grasprepro.provenance import DatasetRef, Provenance
-
-    datasets = [DatasetRef(**d) for d in policy["provenance"]["datasets"]]
-    return Provenance.here(datasets, weights=policy["provenance"]["weights"], device="cpu").as_dict()
+#: The weights field of the heuristic policy's provenance: it has no network.
+HEURISTIC_WEIGHTS = "none (geometric heuristic)"
 
 
-def policy_provenance(spec: str, scale: str) -> dict:
-    """What a policy is, as recorded beside its trials: architecture, weights, training data, scale."""
+def describe_policy(spec: str, scale: str) -> dict:
+    """What a policy is, as recorded beside its trials: architecture, model spec, crop scale (and training view)."""
     if spec == HEURISTIC:
-        return {"policy_architecture": HEURISTIC, "policy_spec": None, "policy_scale": None,
-                "provenance": {"datasets": [], "weights": "none (geometric heuristic)", "synthetic": False}}
+        return {"policy_architecture": HEURISTIC, "policy_spec": None, "policy_scale": None}
     from grasprepro.checkpoints import load_model
 
     _, trained = load_model(spec)
-    provenance = trained.provenance.as_dict()
-    provenance["weights"] = trained.weights
     return {"policy_architecture": trained.spec.name, "policy_spec": trained.spec.as_dict(), "policy_scale": scale,
-            "policy_view": trained.view.as_dict(), "provenance": provenance}
+            "policy_view": trained.view.as_dict()}
+
+
+def policy_provenance(spec: str) -> Provenance:
+    """The provenance of trials run now with the policy `spec`: the policy's weights and training data, and where
+    the trials run (this machine's CPU, torch, the harness's version and commit; the policy runs on the CPU)."""
+    if spec == HEURISTIC:
+        return Provenance.here(weights=HEURISTIC_WEIGHTS, device="cpu")
+    from grasprepro.checkpoints import load_model
+
+    _, trained = load_model(spec)
+    weights = trained.provenance
+    return Provenance.here(weights.datasets, weights=trained.weights, device="cpu",
+                           weights_origin=weights.weights_origin, weights_source=weights.weights_source)

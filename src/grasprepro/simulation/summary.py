@@ -31,7 +31,7 @@ SUMMARY_COLUMNS = [
     "policy_architecture", "policy_scale", "prov_synthetic", "prov_train_datasets", "prov_weights",
     "prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit",
 ]
-#: The simulation run's own provenance (where the trials ran), from each chunk's ``run_provenance``.
+#: The simulation run's own provenance (where the trials ran), from each chunk's ``provenance``.
 RUN_COLUMNS = {"prov_device": "device", "prov_device_name": "device_name", "prov_torch": "torch_version",
                "prov_harness": "harness_version", "prov_commit": "git_commit"}
 
@@ -91,21 +91,26 @@ def policy_records(setup_paths) -> dict[str, dict]:
     import json
 
     records: dict[str, dict] = {}
-    keys = ("policy_source", "policy_architecture", "policy_spec", "policy_scale", "provenance")
+    keys = ("policy_source", "policy_architecture", "policy_spec", "policy_scale")
     for path in map(Path, setup_paths):
         try:
             setup = json.loads(path.read_text())
         except (OSError, json.JSONDecodeError) as error:
             raise GraspReproError(f"{path}: cannot read the simulation setup ({error})") from None
-        missing = [k for k in ("policy", *keys, "run_provenance") if k not in setup]
+        missing = [k for k in ("policy", *keys, "provenance") if k not in setup]
         if missing:
             raise GraspReproError(f"{path}: setup lacks {missing} (written by an older grasprepro?)")
-        record = {k: setup[k] for k in keys}
-        known = records.setdefault(setup["policy"], {**record, "runs": []})
-        if {k: known[k] for k in keys} != record:
+        record = {**{k: setup[k] for k in keys}, **_policy_identity(setup["provenance"])}
+        known = records.setdefault(setup["policy"], {**record, "provenance": setup["provenance"], "runs": []})
+        if {k: known[k] for k in record} != record:
             raise GraspReproError(f"{path}: policy {setup['policy']!r} differs from another chunk's (checkpoint or scale)")
-        known["runs"].append(setup["run_provenance"])
+        known["runs"].append(setup["provenance"])
     return records
+
+
+def _policy_identity(provenance: dict) -> dict:
+    """What must agree between chunks of one policy: its weights and their training data (not where each ran)."""
+    return {"weights": provenance["weights"], "datasets": provenance["datasets"]}
 
 
 def _run_columns(runs: list[dict]) -> dict:
@@ -152,9 +157,10 @@ def _unrecorded(policy: str) -> dict:
     """For summaries made without setups (tests, ad hoc): the heuristic is known; a CNN policy is an error."""
     if policy != "heuristic":
         raise GraspReproError(f"policy {policy!r}: its provenance needs the chunks' setup JSONs")
-    from grasprepro.simulation.policy import policy_provenance
+    from grasprepro.simulation.policy import describe_policy, policy_provenance
 
-    return {"policy_source": "heuristic", **policy_provenance("heuristic", "metric"), "runs": []}
+    return {"policy_source": "heuristic", **describe_policy("heuristic", "metric"),
+            "provenance": policy_provenance("heuristic").as_dict(), "runs": []}
 
 
 def summarise_files(trial_csvs, attempt_csvs=None, setups=None) -> pd.DataFrame:
