@@ -25,25 +25,31 @@ from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
 from grasprepro.provenance import DatasetRef, Provenance
 from grasprepro.transforms import ViewSettings
+from grasprepro.host import CpuShare, environment
+from grasprepro.timers import count_gflop, files_timer, forward_timer, profile_operators, run_interleaved, summarize
 from grasprepro.timing import (
     BenchSettings,
     TimingTargets,
-    CpuShare,
     bench,
     calibrate_batchnorm,
-    count_gflop,
     dataset_pairs,
-    environment,
     images_with_grasps,
-    profile_operators,
-    summarize,
     synthetic_scene,
-    time_calls,
-    time_forward,
     top_grasp_agreement,
     write_json,
     write_synthetic_pairs,
 )
+
+
+def time_forward(predictor, x_batch, warmup: int = 3, repeats: int = 20) -> list[float]:
+    """Milliseconds of the forward pass alone (the bench's forward row, by itself)."""
+    return run_interleaved({"forward": forward_timer(predictor, x_batch)}, warmup, repeats)["forward"][0]
+
+
+def time_calls(run, pairs, warmup: int = 3, repeats: int = 20, device=torch.device("cpu")):
+    """Milliseconds of ``run(rgb_path, depth_path)`` per image (pairs cycled), and its results."""
+    return run_interleaved({"run": files_timer(run, pairs, device)}, warmup, repeats)["run"]
+
 
 CUDA = pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device")
 REQUIRED_KEYS = ("forward_ms_median", "pipeline_ms_median", "reference_pipeline_ms_median", "gflop", "provenance")

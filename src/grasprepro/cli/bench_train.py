@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.postprocess import PostSettings
     from grasprepro.precision import bf16_support, choose_bf16
     from grasprepro.provenance import Provenance, cpu_capability, cpu_name
-    from grasprepro.timing import count_gflop, matmul_ceiling_gflops
+    from grasprepro.timers import count_gflop, matmul_ceiling_gflops
     from grasprepro.training import TrainSettings, pick_device, training_throughput
     from grasprepro.transforms import ViewSettings
 
