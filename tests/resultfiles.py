@@ -8,7 +8,7 @@ Each writer lays its file out as the workflow does under ``results/<preset>/``:
 - ``evaluate/accuracy.csv`` from the summaries through :func:`grasprepro.results.accuracy_rows`
   (what ``grasprepro collect-accuracy`` does);
 - ``train/<ds>/<split>/<model>/fold<f>/seed<s>/metrics.csv`` (training curves);
-- ``timing/<dataset>/<model>.json`` with the keys ``grasprepro bench`` writes;
+- ``timing/<dataset>/<model>.json`` with the keys ``grasprepro time-inference`` writes;
 - ``simulation/summary.csv`` through :func:`grasprepro.simulation.summary.summarise`.
 
 Provenance blocks are built with :class:`Provenance` and :class:`DatasetRef`, so their fields are
@@ -260,7 +260,7 @@ def write_timing(results: Path, model: str, forward: float, pipeline: float, ref
                  images: Dataset | None, train: Dataset | None = CORNELL, device: str = "cuda", trained: bool = True,
                  label: str | None = None, spec: ModelSpec | None = None, input_size: int = INPUT_SIZE,
                  validity: tuple[bool, list[str]] | None = None, parameters: int | None = None) -> Path:
-    """A ``grasprepro bench`` JSON at ``timing/<dataset>/<model>.json``, its FLOPs those of `spec` at `input_size`.
+    """A ``grasprepro time-inference`` JSON at ``timing/<dataset>/<model>.json``, its FLOPs those of `spec` at `input_size`.
 
     `images`: the dataset whose files were timed (None: the bench wrote synthetic images itself);
     `train`: the dataset the timed checkpoint was trained on (ignored when untrained); `spec`: the

@@ -59,7 +59,7 @@ class FakeMachine:
         if self.fail_word is not None and self.fail_word in argv:
             return 3
         files = _written(argv) if self.write else {}
-        if "bench" in argv and "--out" in files:
+        if "time-inference" in argv and "--out" in files:
             files["--out"].parent.mkdir(parents=True, exist_ok=True)
             files["--out"].write_text(json.dumps({"provenance": {"device_name": FAKE_GPU.name}, "forward_ms_median": 1.25,
                                                   "pipeline_ms_median": 2.5, "reference_pipeline_ms_median": 25.0,
@@ -85,7 +85,7 @@ def test_with_cuda_every_part_runs_on_cuda_and_the_report_names_the_gpu(tmp_path
     assert any("rehearsal" in w and "--device cuda" in w for w in words)
     snakemake = [w for w in words if "snakemake" in w]
     assert len(snakemake) == 2 and all("--resources gpu=1" in w for w in snakemake)
-    benches = [argv for argv in machine.commands if "bench" in argv]
+    benches = [argv for argv in machine.commands if "time-inference" in argv]
     assert len(benches) == 4 and all(argv[argv.index("--device") + 1] == "cuda" for argv in benches)
     assert {argv[argv.index("--label") + 1] for argv in benches} == {"grcnn", "grattnet-3-7"}
     assert all('"width_mult":1.0' in argv[argv.index("--model-spec") + 1] for argv in benches)  # full size
@@ -99,9 +99,9 @@ def test_with_cuda_every_part_runs_on_cuda_and_the_report_names_the_gpu(tmp_path
 
 
 def test_a_failed_command_or_a_missing_file_is_a_failure_never_a_run(tmp_path):
-    outcomes, path = run_check(_settings(tmp_path), FAKE_GPU, FakeMachine(fail_word="bench"))
+    outcomes, path = run_check(_settings(tmp_path), FAKE_GPU, FakeMachine(fail_word="time-inference"))
     assert [o.status for o in outcomes] == [RAN, FAILED, RAN]
-    assert outcomes[1].detail.startswith("exit 3: python -m grasprepro bench")
+    assert outcomes[1].detail.startswith("exit 3: python -m grasprepro time-inference")
     assert not list((tmp_path / "out").glob("bench/*.json"))
     outcomes, path = run_check(_settings(tmp_path / "again"), FAKE_GPU, FakeMachine(write=False))
     assert [o.status for o in outcomes] == [FAILED, FAILED, FAILED]
@@ -140,15 +140,15 @@ def test_the_committed_rehearsal_preset_is_what_grasprepro_rehearsal_writes(tmp_
 
 def test_every_grasprepro_command_of_the_check_is_one_the_cli_accepts(tmp_path, monkeypatch):
     from grasprepro.cli import build_parser
-    from grasprepro.cli.bench import settings_from_args
+    from grasprepro.cli.time_inference import settings_from_args
     from grasprepro.gpucheck import plan
 
     monkeypatch.chdir(ROOT)
     parser = build_parser()
     commands = [argv[3:] for part in plan(_settings(tmp_path)) for argv in part.commands if argv[1:3] == ["-m", "grasprepro"]]
-    assert [words[0] for words in commands] == ["rehearsal", "job-times", *["bench"] * 4, "job-times"]
+    assert [words[0] for words in commands] == ["rehearsal", "job-times", *["time-inference"] * 4, "job-times"]
     for words in commands:
         args = parser.parse_args(words)
-        if words[0] == "bench":
+        if words[0] == "time-inference":
             bench = settings_from_args(args)
             assert (bench.device, bench.spec.width_mult, bench.targets is not None) == ("cuda", 1.0, True)

@@ -1,4 +1,4 @@
-"""Tests for the timing harness (grasprepro.timing) and `grasprepro bench`.
+"""Tests for the timing harness (grasprepro.timing) and `grasprepro time-inference`.
 
 These check what is measured and recorded, never how fast it is: speed targets are
 checked by the benchmark's own output.
@@ -266,7 +266,7 @@ def test_timing_problems_name_each_contradiction(changes: dict, words: str) -> N
 
 
 def test_an_invalid_timing_is_flagged_in_the_summary_and_in_the_tables_row(tmp_path) -> None:
-    from grasprepro.cli.bench import summary_lines
+    from grasprepro.cli.time_inference import summary_lines
     from grasprepro.results import load_timing
     from grasprepro.timing import timing_problems
 
@@ -324,7 +324,7 @@ def test_bench_times_a_checkpoint_on_its_dataset_at_the_datasets_crop(tmp_path) 
 
 def test_cli_bench_writes_json(tmp_path, capsys) -> None:
     out = tmp_path / "grattnet.json"
-    code = main(["bench", "--model", "grattnet", "--kernels", "3,7", "--variant", "paper", "--width-mult", "0.25",
+    code = main(["time-inference", "--model", "grattnet", "--kernels", "3,7", "--variant", "paper", "--width-mult", "0.25",
                  "--size", "32", "--repeats", "1", "--warmup", "0", "--no-profile", "--no-fast", "--ceiling-size", "64", "--out", str(out)])
     assert code == 0
     data = json.loads(out.read_text())
@@ -345,7 +345,7 @@ def test_cli_bench_writes_json(tmp_path, capsys) -> None:
     ],
 )
 def test_cli_bench_errors_are_one_clear_line(tmp_path, capsys, argv: list[str], words: list[str]) -> None:
-    assert main(["bench", *argv, "--out", str(tmp_path / "x.json")]) == 2
+    assert main(["time-inference", *argv, "--out", str(tmp_path / "x.json")]) == 2
     err = capsys.readouterr().err
     for word in words:
         assert word in err
@@ -354,7 +354,7 @@ def test_cli_bench_errors_are_one_clear_line(tmp_path, capsys, argv: list[str], 
 
 @pytest.mark.skipif(torch.cuda.is_available(), reason="a GPU is present")
 def test_cli_bench_cuda_without_gpu_is_a_clear_error(tmp_path, capsys) -> None:
-    assert main(["bench", "--model", "grcnn", "--device", "cuda", "--out", str(tmp_path / "x.json")]) == 2
+    assert main(["time-inference", "--model", "grcnn", "--device", "cuda", "--out", str(tmp_path / "x.json")]) == 2
     assert "cuda" in capsys.readouterr().err
 
 

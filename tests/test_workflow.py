@@ -123,7 +123,7 @@ def rule_blocks() -> dict[str, str]:
 def test_every_rule_declares_log_benchmark_env_threads_and_resources():
     """The per-rule time split of the README comes from benchmark files: every rule writes one."""
     blocks = rule_blocks()
-    assert {"train", "evaluate", "bench", "simulate_chunk", "splits", "dataset_record"} <= set(blocks)
+    assert {"train", "evaluate", "time_inference", "simulate_chunk", "splits", "dataset_record"} <= set(blocks)
     for name, body in blocks.items():
         for directive in ("log:", "benchmark:", "conda:", "threads:", "resources:"):
             assert f"    {directive}" in body, f"rule {name} lacks {directive}"

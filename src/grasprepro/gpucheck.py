@@ -5,7 +5,7 @@ Three parts, each made of this package's own commands and the workflow, run one 
 1. **rehearsal on CUDA**: ``grasprepro rehearsal PRESET --device cuda``, then Snakemake with one GPU
    (``--resources gpu=1``, every job forced), then ``grasprepro job-times`` on its benchmark files;
 2. **timing bench on CUDA**, for every (dataset, model) timing case of the preset at its full width and input size:
-   ``grasprepro bench --device cuda`` times the kernel with CUDA events, the whole pipeline and the
+   ``grasprepro time-inference --device cuda`` times the kernel with CUDA events, the whole pipeline and the
    re-implemented public evaluation loop, at the preset's repeats;
 3. **one timed epoch of full-size training**: the CUDA rehearsal's first training of one model, with the preset's
    batches per epoch (its own preset, ``<preset>-epoch-cuda``; Snakemake's benchmark file gives its time), set
@@ -144,13 +144,13 @@ def bench_cases(config: Mapping[str, Any]) -> list[dict]:
 
 
 def bench_part(settings: CheckSettings, config: Mapping[str, Any]) -> Part:
-    """Part 2: grasprepro bench on CUDA for every timing case, untrained at full size, on bench-written images."""
+    """Part 2: grasprepro time-inference on CUDA for every timing case, untrained at full size, on bench-written images."""
     commands, outputs = [], []
     targets = json.dumps(config["timing"]["targets"], separators=(",", ":"))
     for case in bench_cases(config):
         out = settings.out_dir / "bench" / f"{case['dataset']}_{case['model']}.json"
         commands.append(_grasprepro(
-            settings, "bench", "--model-spec", json.dumps(case["spec"].as_dict(), separators=(",", ":")),
+            settings, "time-inference", "--model-spec", json.dumps(case["spec"].as_dict(), separators=(",", ":")),
             "--device", "cuda", "--size", str(case["input_size"]), "--crop-size", str(case["crop_size"]),
             "--format", case["format"], "--repeats", str(config["timing"]["repeats"]), "--targets-json", targets,
             "--claims", CLAIMS, "--label", case["model"], "--out", str(out)))

@@ -11,7 +11,7 @@ rehearsal (``grasprepro rehearsal``), which fixes every job's images and trials 
 * **simulation per trial**, per policy (the heuristic, a trained network) and number of objects: the median over
   chunks of (job - process start) / trials. With one trial a chunk it carries the chunk's set-up (the policy
   loaded, PyBullet started): an upper bound for chunks of several trials;
-* **data loading per training sample** (from ``grasprepro bench-train``'s JSON, when given): its time to make
+* **data loading per training sample** (from ``grasprepro time-training``'s JSON, when given): its time to make
   one batch (crop, augmentation, target maps, on the CPU) over the batch size. The training loop makes each
   batch between two steps, so on a GPU the device waits that long. Labelled an estimate: measured at the
   bench's input size and applied at every other.

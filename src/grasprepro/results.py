@@ -7,7 +7,7 @@ Inputs, one loader each (every error names the file and the line, column or key)
   the run's identity, the evaluated view, and its provenance columns (``prov_*``);
 - the per-image CSVs beside each evaluation summary (paired tests);
 - the per-run ``metrics.csv`` files (training curves);
-- ``timing/<dataset>/<model>.json``: ``grasprepro bench`` results with their provenance block;
+- ``timing/<dataset>/<model>.json``: ``grasprepro time-inference`` results with their provenance block;
 - ``simulation/summary.csv``: grasp trials per policy and number of objects, with the policy's provenance;
 - ``simulation/paired.csv``: paired tests of two CNN policies on the same scenes
   (:mod:`grasprepro.simulation.paired` writes it).

@@ -2,7 +2,7 @@
 # its own preprocessing: kernel (forward) time against the full Python pipeline, in one run each.
 
 
-rule bench:
+rule time_inference:
     input:
         checkpoint=lambda wc: f"{first_run(wc.model, wc.dataset)}/best.pt",
         record=f"{RESULTS}/datasets/{{dataset}}.json",
@@ -26,6 +26,6 @@ rule bench:
         runtime=30,
         gpu=1 if C.get("timing", "device") == "cuda" else 0,
     shell:
-        "grasprepro bench --checkpoint {input.checkpoint} --dataset {input.record} --device {params.device}"
+        "grasprepro time-inference --checkpoint {input.checkpoint} --dataset {input.record} --device {params.device}"
         " --repeats {params.repeats} --threads {threads} --targets-json {params.targets} --claims {input.claims}"
         " --label {wildcards.model} --out {output} > {log} 2>&1"

@@ -14,7 +14,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("jobs_csv", help="the run's jobs CSV (grasprepro job-times --jobs-out)")
     p.add_argument("--preset", required=True, help="the preset that run used, e.g. its rehearsal file "
                    "(grasprepro rehearsal config/paper-core.yaml --out FILE)")
-    p.add_argument("--bench-train", default=None, help="a grasprepro bench-train JSON: its batch time gives the "
+    p.add_argument("--training-timing", default=None, help="a grasprepro time-training JSON: its batch time gives the "
                    "data loading per training sample")
     p.add_argument("--column", choices=COLUMNS, default="cpu_s", help="job seconds to use (default cpu_s: CPU seconds)")
     p.add_argument("--note", default="", help="where and how the run was made (machine, load), kept in the file")
@@ -25,8 +25,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def command_line(args: argparse.Namespace) -> str:
     """The command that writes this file again (what the file records as written_by)."""
     words = ["grasprepro", "overheads", args.jobs_csv, "--preset", args.preset]
-    if args.bench_train:
-        words += ["--bench-train", args.bench_train]
+    if args.training_timing:
+        words += ["--training-timing", args.training_timing]
     words += ["--column", args.column] + (["--note", args.note] if args.note else []) + ["--out", args.out]
     return shlex.join(words)
 
@@ -42,12 +42,12 @@ def run(args: argparse.Namespace) -> int:
 
     config = read_yaml(args.preset, "preset")
     loading = None
-    if args.bench_train:
-        with open(args.bench_train, encoding="utf-8") as handle:
-            loading = loading_from_bench_train(json.load(handle), args.bench_train)
+    if args.training_timing:
+        with open(args.training_timing, encoding="utf-8") as handle:
+            loading = loading_from_bench_train(json.load(handle), args.training_timing)
     overheads = derive_overheads(pd.read_csv(args.jobs_csv), config, args.column, loading)
     provenance = {"written_by": command_line(args), "jobs_csv": args.jobs_csv, "preset": args.preset, "preset_name": config.get("preset"),
-                  "bench_train": args.bench_train, "column": args.column, "note": args.note}
+                  "training_timing": args.training_timing, "column": args.column, "note": args.note}
     overheads = dataclasses.replace(overheads, provenance=provenance)
     write_overheads(overheads, args.out)
     print(f"process start {overheads.process_start.seconds:.2f} s ({overheads.process_start.jobs} jobs)")

@@ -1,6 +1,6 @@
 """Benchmark of the grasp trials: wall seconds per attempt and per trial for each number of objects.
 
-Run as ``python -m grasprepro.simulation.bench [--objects 1 5 10 15] [--trials 3]``.
+Run as ``python -m grasprepro.simulation.trial_times [--objects 1 5 10 15] [--trials 3]``.
 It prints the measured figures and the projected wall time of ``--projection-trials``
 trials per N (default: the paper's number of trials, claim ``t5.sim.trials`` of
 ``paper_tables/claims.yaml``) on one core and split over ``--cores`` parallel jobs.
@@ -56,7 +56,7 @@ def projected_minutes(rows: list[dict], cores: int, trials: int, key: str = "s_p
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m grasprepro.simulation.bench", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m grasprepro.simulation.trial_times", description=__doc__.splitlines()[0])
     parser.add_argument("--objects", type=int, nargs="+", default=[1, 5, 10, 15])
     parser.add_argument("--trials", type=int, default=3, help="trials per number of objects")
     parser.add_argument("--policy", default="heuristic")

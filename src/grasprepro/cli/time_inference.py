@@ -1,4 +1,4 @@
-"""`grasprepro bench`: time a model's forward pass, full pipeline and the reference-style pipeline.
+"""`grasprepro time-inference`: time a model's forward pass, full pipeline and the reference-style pipeline.
 
 The workflow times a trained checkpoint on its dataset's own images (``--checkpoint`` and
 ``--dataset``, a dataset record). By hand, ``--model-spec`` / ``--model`` times an untrained
@@ -113,7 +113,7 @@ def run_bench(args: argparse.Namespace) -> int:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `bench` subcommand."""
-    parser = subparsers.add_parser("bench", help="time forward pass, full pipeline and reference pipeline",
+    parser = subparsers.add_parser("time-inference", help="time forward pass, full pipeline and reference pipeline",
                                    description=__doc__.splitlines()[0])
     parser.add_argument("--checkpoint", default=None, help="time this trained checkpoint (the workflow's way)")
     add_model_options(parser, required=False)

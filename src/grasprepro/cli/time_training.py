@@ -1,4 +1,4 @@
-"""`grasprepro bench-train`: training throughput (samples/s and GFLOP/s) per precision and memory format.
+"""`grasprepro time-training`: training throughput (samples/s and GFLOP/s) per precision and memory format.
 
 One run on this machine, printed (and written as JSON): the figures that choose a preset's
 ``training.bf16`` / ``training.channels_last``, set beside a measured float32 matrix-product
@@ -17,7 +17,7 @@ from grasprepro.cli._options import add_model_options
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser("bench-train", help="training samples/s and GFLOP/s: float32 against bf16 (and channels-last)",
+    p = subparsers.add_parser("time-training", help="training samples/s and GFLOP/s: float32 against bf16 (and channels-last)",
                               description=__doc__.splitlines()[0])
     p.add_argument("--dataset", required=True, help="dataset record JSON whose images to train on")
     add_model_options(p)
