@@ -14,37 +14,13 @@ import pytest
 
 import resultfiles as rf
 from grasprepro import GraspReproError
-from grasprepro.audit import (
-    CONSISTENT,
-    INCONSISTENT,
-    NOT_CHECKABLE,
-    NOT_CLAIMED,
-    NOT_COMPARABLE,
-    SYNTHETIC_WHY,
-    AuditRow,
-    audit_data_free,
-    audit_paired,
-    audit_params,
-    backsolve_wilson,
-    check_value,
-    closest_wilson,
-    counts_printed_as,
-    exact_mcnemar_p,
-    largest_other_way,
-    merge_audit_rows,
-    param_counter_from_models,
-    wilson_halfwidth_pct,
-    write_audit,
-)
-from grasprepro.audit_results import (
-    NOT_RUN,
-    audit_accuracy,
-    audit_data_backed,
-    audit_paired_results,
-    audit_simulation,
-    audit_timing,
-    judge_accuracy,
-)
+from grasprepro.metrics import exact_mcnemar_p
+from grasprepro.audit.data_backed import check_value
+from grasprepro.audit.data_free import audit_data_free, audit_paired, audit_params, counts_printed_as, largest_other_way, param_counter_from_models
+from grasprepro.audit.report import merge_audit_rows, write_audit
+from grasprepro.audit.rows import AuditRow, CONSISTENT, INCONSISTENT, NOT_CHECKABLE, NOT_CLAIMED, NOT_COMPARABLE, SYNTHETIC_WHY
+from grasprepro.audit.wilson import backsolve_wilson, closest_wilson, wilson_halfwidth_pct
+from grasprepro.audit.data_backed import NOT_RUN, audit_accuracy, audit_data_backed, audit_paired_results, audit_simulation, audit_timing, judge_accuracy
 from grasprepro.comparability import timing_mismatches
 from grasprepro.claims import Claim, ImageCount, load_claims
 from grasprepro.cli import main

@@ -15,8 +15,8 @@ import pytest
 from grasprepro import GraspReproError
 
 import resultfiles as rf
-from grasprepro.audit import CONSISTENT, INCONSISTENT, NOT_COMPARABLE
-from grasprepro.audit_results import audit_simulation, audit_timing, judge_accuracy
+from grasprepro.audit.rows import CONSISTENT, INCONSISTENT, NOT_COMPARABLE
+from grasprepro.audit.data_backed import audit_simulation, audit_timing, judge_accuracy
 from grasprepro.claims import load_claims
 from grasprepro.comparability import mismatches, simulation_measured, timing_mismatches
 from grasprepro.models.spec import ModelSpec
@@ -261,7 +261,7 @@ def full_size(tmp_path_factory):
 
 
 def test_full_size_released_weights_get_exactly_the_remaining_mismatches(full_size):
-    from grasprepro.audit_results import audit_accuracy
+    from grasprepro.audit.data_backed import audit_accuracy
 
     (timed,) = [r for r in audit_timing(CLAIMS["t3.grattnet.cornell.time"], full_size)]
     t = full_size.timing.to_dict("records")[0]

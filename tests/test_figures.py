@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 import resultfiles as rf
-from grasprepro.audit_results import NOT_RUN
+from grasprepro.audit.data_backed import NOT_RUN
 from grasprepro.claims import load_claims
 from grasprepro.figures import (
     FIGURE_NAMES,

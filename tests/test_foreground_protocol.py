@@ -153,7 +153,7 @@ def with_foreground(real: LoadedResults, accuracy: float = 0.125) -> LoadedResul
 
 
 def test_a_foreground_row_is_not_comparable_with_a_public_claim(real, claims):
-    from grasprepro.audit_results import audit_data_backed, judge_accuracy
+    from grasprepro.audit.data_backed import audit_data_backed, judge_accuracy
 
     by_id = {c.id: c for c in claims}
     row = judge_accuracy(by_id["t3.grattnet.cornell.acc"], rf.matching_group(real, protocol="foreground"), "val_best")

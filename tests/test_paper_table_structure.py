@@ -21,8 +21,10 @@ import yaml
 
 import resultfiles as rf
 from grasprepro import GraspReproError
-from grasprepro.audit import NOT_CHECKABLE, NOT_COMPARABLE, audit_data_free, merge_audit_rows
-from grasprepro.audit_results import as_rehearsal, audit_data_backed
+from grasprepro.audit.data_free import audit_data_free
+from grasprepro.audit.report import merge_audit_rows
+from grasprepro.audit.rows import NOT_CHECKABLE, NOT_COMPARABLE
+from grasprepro.audit.data_backed import as_rehearsal, audit_data_backed
 from grasprepro.claims import load_claims
 from grasprepro.cli import main
 from grasprepro.figures import FIGURE_NAMES

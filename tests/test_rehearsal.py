@@ -13,8 +13,8 @@ import pytest
 import yaml
 
 from grasprepro import GraspReproError
-from grasprepro.audit import CONSISTENT, NOT_CHECKABLE, NOT_COMPARABLE, AuditRow
-from grasprepro.audit_results import NOT_RUN, as_rehearsal
+from grasprepro.audit.rows import AuditRow, CONSISTENT, NOT_CHECKABLE, NOT_COMPARABLE
+from grasprepro.audit.data_backed import NOT_RUN, as_rehearsal
 from grasprepro.cli import main
 from grasprepro.cost import training_runs
 from grasprepro.dataset_record import check_block
@@ -208,7 +208,7 @@ def test_the_paper_core_rehearsal_has_the_originals_jobs_with_synthesis_for_fetc
 def test_tables_of_a_rehearsal_say_rehearsal_in_every_row_and_the_audit_gives_no_verdict(tmp_path, capsys):
     import resultfiles as rf
 
-    from grasprepro.audit_results import audit_data_backed
+    from grasprepro.audit.data_backed import audit_data_backed
     from grasprepro.claims import load_claims
     from grasprepro.results import discover_inputs, load_results
     from grasprepro.tables import TABLE_NAMES

@@ -14,8 +14,8 @@ import pandas as pd
 import pytest
 
 import resultfiles as rf
-from grasprepro.audit import CONSISTENT, INCONSISTENT, NOT_COMPARABLE
-from grasprepro.audit_results import audit_paired_results
+from grasprepro.audit.rows import CONSISTENT, INCONSISTENT, NOT_COMPARABLE
+from grasprepro.audit.data_backed import audit_paired_results
 from grasprepro.claims import load_claims
 from grasprepro.results import SEED_COLUMNS, accuracy_by_seed, discover_inputs, load_results
 from grasprepro.seeds import (

@@ -31,7 +31,8 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from grasprepro.atomic import atomic_path  # noqa: E402
 from grasprepro.claims import Claim  # noqa: E402
-from grasprepro.audit_results import CLAIM_FORMATS, NOT_RUN, claim_matches, spec_of  # noqa: E402
+from grasprepro.claims import CLAIM_FORMATS
+from grasprepro.audit.data_backed import NOT_RUN, claim_matches, spec_of
 from grasprepro.models.spec import ModelSpec  # noqa: E402
 from grasprepro.results import ARCHITECTURE_ORDER, LoadedResults  # noqa: E402
 

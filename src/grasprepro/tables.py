@@ -27,19 +27,9 @@ from typing import Any, Callable, Iterable, Sequence
 import pandas as pd
 
 from grasprepro.atomic import atomic_path, write_text_atomic
-from grasprepro.audit import (
-    ARCHITECTURE,
-    ARITHMETIC,
-    BACK_SOLVED,
-    CONSISTENT,
-    INCONSISTENT,
-    MEASURED,
-    NO_BASIS,
-    NOT_COMPARABLE,
-    STATED_N,
-    AuditRow,
-)
-from grasprepro.audit_results import CLAIM_FORMATS, NOT_RUN, claim_matches, rows_of, spec_of
+from grasprepro.audit.rows import ARCHITECTURE, ARITHMETIC, AuditRow, BACK_SOLVED, CONSISTENT, INCONSISTENT, MEASURED, NOT_COMPARABLE, NO_BASIS, STATED_N
+from grasprepro.claims import CLAIM_FORMATS
+from grasprepro.audit.data_backed import NOT_RUN, claim_matches, rows_of, spec_of
 from grasprepro.claims import Claim
 from grasprepro.comparability import rehearsal_label
 from grasprepro.models.spec import FAMILY_LABELS

@@ -6,7 +6,9 @@ import argparse
 from pathlib import Path
 
 from grasprepro import GraspReproError
-from grasprepro.audit import PARAM_ROUNDING_RULES, audit_data_free, param_counter_from_models, write_audit
+from grasprepro.audit.data_free import audit_data_free, param_counter_from_models
+from grasprepro.audit.report import write_audit
+from grasprepro.audit.rows import PARAM_ROUNDING_RULES
 from grasprepro.claims import claims_missing_from_text, load_claims
 
 

@@ -52,8 +52,9 @@ def _inputs(args: argparse.Namespace):
 def run(args: argparse.Namespace) -> int:
     """Load every input, run the audit, write the tables (their notes from the audit), figures and audit."""
     from grasprepro import GraspReproError
-    from grasprepro.audit import audit_data_free, merge_audit_rows, param_counter_from_models, verdict_counts, write_audit
-    from grasprepro.audit_results import as_rehearsal, audit_data_backed
+    from grasprepro.audit.data_free import audit_data_free, param_counter_from_models
+    from grasprepro.audit.report import merge_audit_rows, verdict_counts, write_audit
+    from grasprepro.audit.data_backed import as_rehearsal, audit_data_backed
     from grasprepro.claims import load_claims
     from grasprepro.figures import write_figures
     from grasprepro.results import load_results

@@ -13,7 +13,7 @@ differs (the ``mismatches`` field, and in words in *why*). A verdict carries wha
   ``valid`` flag. Kernel claims are compared with the forward pass, pipeline claims with the whole
   pipeline (the claim's ``measures``) and with the re-implementation of the public evaluation loop;
 - simulation: the harness's simulator is not the paper's, so every rate is "not comparable: a
-  different simulator" (the data-free Wilson checks stay in :mod:`grasprepro.audit`);
+  different simulator" (the data-free Wilson checks are in :mod:`grasprepro.audit.data_free`);
 - paired: the exact McNemar test on per-image results of the two models of a paired claim,
   per fold and pooled over the disjoint validation folds, when both groups match their claims;
   with several seeds, per part also pooled over seeds by the stratified exact test
@@ -28,15 +28,18 @@ from typing import Iterable, Sequence
 
 import pandas as pd
 
-from grasprepro.audit import (
+from grasprepro import GraspReproError
+from grasprepro.audit.data_free import bound_verdict
+from grasprepro.audit.rows import (
     CONSISTENT,
+    DATA_BACKED_CHECKS,
     INCONSISTENT,
     NO_BASIS,
     NOT_CHECKABLE,
     NOT_COMPARABLE,
     PAIRED_ALPHA,
+    SYNTHETIC_WHY,
     AuditRow,
-    check_value,
 )
 from grasprepro.claims import CLAIM_FORMATS, Claim
 from grasprepro.comparability import (
@@ -53,7 +56,95 @@ from grasprepro.comparability import (
 from grasprepro.metrics import exact_mcnemar_p
 from grasprepro.models.spec import FAMILY_LABELS, ModelSpec
 from grasprepro.results import PROTOCOL_LABELS, LoadedResults
-from grasprepro.seeds import detectable_words, minimum_detectable_difference, stratified_exact_test
+from grasprepro.seeds import (
+    detectable_words,
+    minimum_detectable_difference,
+    stratified_exact_test,
+)
+
+
+def _pick_check(claim: Claim, check: str | None) -> str:
+    backed = [c for c in claim.checks if c in DATA_BACKED_CHECKS]
+    if check is not None:
+        if check not in backed:
+            raise GraspReproError(f"claim {claim.id}: key 'checks': has no data-backed check {check!r} (has {backed})")
+        return check
+    if len(backed) != 1:
+        raise GraspReproError(f"claim {claim.id}: key 'checks': name the check to apply, one of {backed}")
+    return backed[0]
+
+
+def check_value(
+    claim: Claim,
+    reproduced: float | None,
+    interval: tuple[float, float] | None,
+    data: str,
+    *,
+    synthetic: bool,
+    check: str | None = None,
+    rel_tolerance: float | None = None,
+) -> AuditRow:
+    """Compare a reproduced value (in the claim's unit) with the claim.
+
+    - `synthetic` (the result's provenance says synthetic data trained or evaluated it): never a
+      verdict on the paper ("not checkable on this data"). `data` only names the source.
+    - no reproduced value: "not checkable on this data".
+    - accuracy / simulation: consistent when the claimed value lies in the reproduced interval
+      (interval-only claims: when the two intervals overlap; bound claims: when the reproduced
+      interval lies wholly on the claimed side); no interval: not checkable.
+    - timing: consistent when within the relative tolerance (`rel_tolerance`, else the claim's);
+      an upper-bound claim: when the reproduced value is at most the bound.
+    """
+    name = _pick_check(claim, check)
+    row = dict(
+        claim_id=claim.id, quantity=claim.quantity, claimed=claim.claimed, reproduced=reproduced,
+        interval=interval, data=data, claimed_interval=claim.interval, synthetic=bool(synthetic),
+    )
+    if not data or not data.strip():
+        raise GraspReproError(f"claim {claim.id}: the data source of the reproduced value must be named")
+    if synthetic:
+        return AuditRow(**row, verdict=NOT_CHECKABLE, why=SYNTHETIC_WHY)
+    if reproduced is None or (isinstance(reproduced, float) and math.isnan(reproduced)):
+        return AuditRow(**row, verdict=NOT_CHECKABLE, why=f"no reproduced value from {data}")
+    if name == "timing":
+        verdict, why = _timing_verdict(claim, float(reproduced), rel_tolerance)
+    else:
+        verdict, why = _interval_verdict(claim, interval)
+    return AuditRow(**row, verdict=verdict, why=f"{why} ({data})")
+
+
+def _timing_verdict(claim: Claim, reproduced: float, rel_tolerance: float | None) -> tuple[str, str]:
+    if claim.bound is not None:
+        return bound_verdict(claim.bound, claim.claimed, reproduced, None)
+    tol = claim.tolerance if rel_tolerance is None else rel_tolerance
+    if tol is None:
+        raise GraspReproError(f"claim {claim.id}: key 'tolerance': a timing check needs a relative tolerance")
+    error = abs(reproduced - claim.claimed) / claim.claimed
+    ok = error <= tol + 1e-12
+    reason = f" ({claim.tolerance_reason})" if rel_tolerance is None and claim.tolerance_reason else ""
+    return (
+        CONSISTENT if ok else INCONSISTENT,
+        f"{reproduced:g} ms is {100 * error:.1f}% from {claim.claimed:g} ms; tolerance {100 * tol:g}%{reason}",
+    )
+
+
+def _interval_verdict(claim: Claim, interval: tuple[float, float] | None) -> tuple[str, str]:
+    if interval is None:
+        return NOT_CHECKABLE, "no interval for the reproduced value: a point value alone does not decide"
+    lo, hi = interval
+    if claim.bound is not None:
+        return bound_verdict(claim.bound, claim.claimed, None, (lo, hi))
+    if claim.claimed is not None:
+        inside = lo <= claim.claimed <= hi
+        where = "inside" if inside else "outside"
+        return (CONSISTENT if inside else INCONSISTENT), f"claimed {claim.claimed:g} lies {where} [{lo:g}, {hi:g}]"
+    c_lo, c_hi = claim.interval
+    overlap = lo <= c_hi and c_lo <= hi
+    return (
+        CONSISTENT if overlap else INCONSISTENT,
+        f"claimed interval [{c_lo:g}, {c_hi:g}] {'overlaps' if overlap else 'does not overlap'} [{lo:g}, {hi:g}]",
+    )
+
 
 NOT_RUN = "not run in this preset"
 #: The dataset format a claim's dataset is in.
