@@ -21,7 +21,7 @@ from grasprepro.provenance import Provenance
 from grasprepro.sample_store import ByteBudget, CachedSequence, SampleStore, cache_mb, chunks, nbytes
 from grasprepro.scoring import score_checkpoints
 from grasprepro.synthetic import SynthSettings, generate
-from grasprepro.training import TrainSettings, load_samples, train, validation_examples
+from grasprepro.training import TrainSettings, train, validation_examples
 from grasprepro.transforms import ViewSettings
 
 MODEL = TrainedModel(ModelSpec("grcnn", width_mult=0.125), ViewSettings(224, 64), PostSettings.for_input(64, "scaled"),
@@ -36,6 +36,11 @@ def index(tmp_path_factory):
     generate(SynthSettings("cornell", 12, seed=11, views_per_object=2), root)
     convert_all(root, root / "depth_manifest.csv")
     return open_dataset("cornell", root)
+
+
+def load_samples(index, ids: list[str]) -> list:
+    """The listed images, all loaded at once: what the store must give, in the same order."""
+    return [index.load(i) for i in ids]
 
 
 def same_sample(a, b) -> bool:

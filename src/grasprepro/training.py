@@ -45,7 +45,7 @@ from grasprepro.evaluation import (MAP_NAMES, MetricSettings, grasp_loss, prepar
                                    score_examples)
 from grasprepro.grasp import WIDTH_TARGETS
 from grasprepro.predictor import GraspPredictor
-from grasprepro.sample_store import ByteBudget, CachedSequence, check_ids, prepared
+from grasprepro.sample_store import ByteBudget, CachedSequence, prepared
 from grasprepro.transforms import Example, prepare_example, random_augmentation
 
 METRIC_COLUMNS = ["epoch", "train_loss", "val_loss", "val_accuracy", "val_correct", "val_n"]
@@ -115,12 +115,6 @@ def make_scheduler(optimizer: torch.optim.Optimizer, settings: TrainSettings) ->
 def pick_device() -> str:
     """CUDA when present, else CPU."""
     return "cuda" if torch.cuda.is_available() else "cpu"
-
-
-def load_samples(index, ids: list[str]) -> list[GraspSample]:
-    """Load the listed images, all at once (every one must exist in the index); for more images than memory
-    holds, :class:`grasprepro.sample_store.SampleStore` loads each when used."""
-    return [index.load(i) for i in check_ids(index, ids)]
 
 
 def make_batch(samples: Sequence[GraspSample], picks: np.ndarray, trained: TrainedModel, rng: np.random.Generator,
