@@ -143,7 +143,7 @@ def test_a_format_never_measured_takes_the_largest_figure_as_an_estimate():
     terms = {t.term: t for t in cost_terms(preset, PresetCost("p", 4, 1.0, 2.0, {"g": 4}), hand_made_overheads(), "o.json")}
     assert terms["evaluation"].hours * 3600 == pytest.approx(4 * 20 * 3 + 8 * 3)
     assert terms["evaluation"].source == f"{ESTIMATE} (no jacquard-format job measured: as cornell, o.json)"
-    assert "data loading" not in terms  # no bench-train figure in these overheads
+    assert "data loading" not in terms  # no time-training figure in these overheads
 
 
 def test_an_evaluated_model_never_measured_makes_the_evaluation_an_estimate():

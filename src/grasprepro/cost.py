@@ -67,7 +67,7 @@ def preset_cost(config: Mapping[str, Any], tflops: float = ASSUMED_TFLOPS) -> Pr
 #: What each term's work runs on.
 GPU, CPU, CPU_GPU_WAITS = "GPU", "CPU", "CPU, GPU waits"
 #: Why the data-loading figure is an estimate (its basis in the overheads file says more).
-LOADING_REASON = "bench-train's batch time at one input size"
+LOADING_REASON = "time-training's batch time at one input size"
 #: What the terms leave out.
 NOT_COUNTED = ("each epoch's validation inside the trainings", "the timing jobs' repeats",
                "fetching, converting and recording the datasets", "the tables")

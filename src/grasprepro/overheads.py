@@ -155,14 +155,14 @@ def per_trial(jobs: pd.DataFrame, config: Mapping[str, Any], start: float, colum
     return out
 
 
-def loading_from_bench_train(result: Mapping[str, Any], source: str) -> Figure:
-    """Seconds to make one training sample: bench-train's batch time over its batch size (its first timed row)."""
+def loading_from_training_timing(result: Mapping[str, Any], source: str) -> Figure:
+    """Seconds to make one training sample: time-training's batch time over its batch size (its first timed row)."""
     rows = [row for row in result.get("rows", []) if "batch_s_per_step" in row]
     if not rows:
-        raise GraspReproError(f"{source}: no row with batch_s_per_step (a bench-train JSON of this version?)")
+        raise GraspReproError(f"{source}: no row with batch_s_per_step (a time-training JSON of this version?)")
     seconds = _round(float(rows[0]["batch_s_per_step"]) / int(result["batch_size"]))
     return Figure(seconds, 1, seconds, seconds, ESTIMATE,
-                  f"bench-train's median time to make a batch of {result['batch_size']} ({result['dataset']}, "
+                  f"time-training's median time to make a batch of {result['batch_size']} ({result['dataset']}, "
                   f"input {result['input_size']}, {result.get('cpu', 'CPU')}) / batch size, in {source}; "
                   "applied at every input size")
 

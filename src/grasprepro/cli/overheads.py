@@ -37,14 +37,14 @@ def run(args: argparse.Namespace) -> int:
 
     import pandas as pd
 
-    from grasprepro.overheads import derive_overheads, loading_from_bench_train, write_overheads
+    from grasprepro.overheads import derive_overheads, loading_from_training_timing, write_overheads
     from grasprepro.yamlfile import read_yaml
 
     config = read_yaml(args.preset, "preset")
     loading = None
     if args.training_timing:
         with open(args.training_timing, encoding="utf-8") as handle:
-            loading = loading_from_bench_train(json.load(handle), args.training_timing)
+            loading = loading_from_training_timing(json.load(handle), args.training_timing)
     overheads = derive_overheads(pd.read_csv(args.jobs_csv), config, args.column, loading)
     provenance = {"written_by": command_line(args), "jobs_csv": args.jobs_csv, "preset": args.preset, "preset_name": config.get("preset"),
                   "training_timing": args.training_timing, "column": args.column, "note": args.note}
