@@ -8,7 +8,7 @@ Each writer lays its file out as the workflow does under ``results/<preset>/``:
 - ``evaluate/accuracy.csv`` from the summaries through :func:`grasprepro.results.accuracy_rows`
   (what ``grasprepro collect-accuracy`` does);
 - ``train/<ds>/<split>/<model>/fold<f>/seed<s>/metrics.csv`` (training curves);
-- ``timing/<dataset>/<model>.json`` with the keys ``grasprepro bench`` writes;
+- ``timing/<dataset>/<model>.json`` with the keys ``grasprepro time-inference`` writes;
 - ``simulation/summary.csv`` through :func:`grasprepro.simulation.summary.summarise`.
 
 Provenance blocks are built with :class:`Provenance` and :class:`DatasetRef`, so their fields are
@@ -34,6 +34,7 @@ from grasprepro import layout
 from grasprepro.evaluation_summary import BASELINE, EvaluationSummary
 from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance, RunIdentity
 from grasprepro.results import ACCURACY_COLUMNS, accuracy_rows
+from grasprepro.simulation.policy import HEURISTIC_WEIGHTS
 
 METRIC = {"num_grasps": 1, "iou_threshold": 0.25, "max_angle_deg": 30.0}
 SPLIT, SPLIT_MODE = "image-5fold", "image"
@@ -253,7 +254,7 @@ def write_timing(results: Path, model: str, forward: float, pipeline: float, ref
                  images: Dataset | None, train: Dataset | None = CORNELL, device: str = "cuda", trained: bool = True,
                  label: str | None = None, spec: ModelSpec | None = None, input_size: int = INPUT_SIZE,
                  validity: tuple[bool, list[str]] | None = None, parameters: int | None = None) -> Path:
-    """A ``grasprepro bench`` JSON at ``timing/<dataset>/<model>.json``, its FLOPs those of `spec` at `input_size`.
+    """A ``grasprepro time-inference`` JSON at ``timing/<dataset>/<model>.json``, its FLOPs those of `spec` at `input_size`.
 
     `images`: the dataset whose files were timed (None: the bench wrote synthetic images itself);
     `train`: the dataset the timed checkpoint was trained on (ignored when untrained); `spec`: the
@@ -280,7 +281,6 @@ def write_timing(results: Path, model: str, forward: float, pipeline: float, ref
         "model": label or model, "architecture": spec.name, "description": spec.label, "spec": spec.as_dict(),
         "parameters": full, "checkpoint": "best.pt" if trained else None, "weights": weights,
         "trained_on": train.name if trained and train is not None else None,
-        "device": device, "device_name": prov.device_name, "torch_version": TORCHES[device], "dtype": "float32",
         "input_size": input_size, "input_shape": [1, 1 if spec.channels == "depth" else 4, input_size, input_size],
         "crop_size": 224, "post": PostSettings().as_dict(), "batch": 1, "warmup": 3, "repeats": 20, "images": source,
         "gflop": forward_gflop(spec, input_size), "forward_ms_median": forward, "forward_ms_p90": forward * 1.1,
@@ -305,8 +305,8 @@ def policy_record(architecture: str, train: Dataset | None, model: str | None = 
     if architecture == "heuristic":
         return {"policy_source": "heuristic", "policy_architecture": "heuristic", "policy_spec": None,
                 "policy_scale": None,
-                "provenance": {"datasets": [], "weights": "none (geometric heuristic)", "synthetic": False},
-                "runs": [provenance((), weights="none (geometric heuristic)").as_dict()]}
+                "provenance": provenance((), weights=HEURISTIC_WEIGHTS).as_dict(),
+                "runs": [provenance((), weights=HEURISTIC_WEIGHTS).as_dict()]}
     spec = spec or (MODELS[model][0] if model else ModelSpec(architecture))
     prov = provenance((train.ref("train"),), weights=weights_of(model or architecture, train, 0, 0))
     return {"policy_source": "best.pt", "policy_architecture": spec.name, "policy_spec": spec.as_dict(),

@@ -14,14 +14,14 @@ from grasprepro.cli.baseline import score_baseline
 from grasprepro.datasets import open_dataset
 from grasprepro.datasets.convert import convert_all
 from grasprepro.evaluation import MetricSettings, accuracy_summary, centre_baseline, prepare_examples, score_examples
-from grasprepro.inference import GraspPredictor
+from grasprepro.predictor import GraspPredictor
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
 from grasprepro.provenance import Provenance
 from grasprepro.sample_store import ByteBudget, CachedSequence, SampleStore, cache_mb, chunks, nbytes
 from grasprepro.scoring import score_checkpoints
 from grasprepro.synthetic import SynthSettings, generate
-from grasprepro.training import TrainSettings, load_samples, train
+from grasprepro.training import TrainSettings, train
 from grasprepro.transforms import ViewSettings
 
 from prepared_examples import validation_examples
@@ -38,6 +38,11 @@ def index(tmp_path_factory):
     generate(SynthSettings("cornell", 12, seed=11, views_per_object=2), root)
     convert_all(root, root / "depth_manifest.csv")
     return open_dataset("cornell", root)
+
+
+def load_samples(index, ids: list[str]) -> list:
+    """The listed images, all loaded at once: what the store must give, in the same order."""
+    return [index.load(i) for i in ids]
 
 
 def same_sample(a, b) -> bool:

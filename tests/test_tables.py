@@ -18,8 +18,9 @@ import yaml
 
 import resultfiles as rf
 from grasprepro import GraspReproError
-from grasprepro.audit import audit_data_free, merge_audit_rows
-from grasprepro.audit_results import NOT_RUN, audit_data_backed
+from grasprepro.audit.data_free import audit_data_free
+from grasprepro.audit.report import merge_audit_rows
+from grasprepro.audit.data_backed import NOT_RUN, audit_data_backed
 from grasprepro.claims import load_claims
 from grasprepro.cli import main
 from grasprepro.evaluation_summary import BASELINE, EvaluationSummary
@@ -40,7 +41,7 @@ from grasprepro.tables import latex_escape, paper_tables, table5, write_table
 
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS = ROOT / "paper_tables" / "claims.yaml"
-from resultfiles import KNOWN_COUNTS, Z, known_counter, wilson_pct  # noqa: E402
+from resultfiles import known_counter, wilson_pct  # noqa: E402
 
 
 @pytest.fixture(scope="module")

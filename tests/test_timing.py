@@ -1,4 +1,4 @@
-"""Tests for the timing harness (grasprepro.timing) and `grasprepro bench`.
+"""Tests for the timing harness (grasprepro.timing) and `grasprepro time-inference`.
 
 These check what is measured and recorded, never how fast it is: speed targets are
 checked by the benchmark's own output.
@@ -18,33 +18,40 @@ from grasprepro.cli import main
 from grasprepro.dataset_record import DatasetRecord
 from grasprepro.datasets import images
 from grasprepro.grasp import GraspRectangle
-from grasprepro.inference import GraspPredictor, load_image_pair
+from grasprepro.datasets.images import load_image_pair
+from grasprepro.predictor import GraspPredictor
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
 from grasprepro.provenance import DatasetRef, Provenance
 from grasprepro.transforms import ViewSettings
+from grasprepro.host import CpuShare, environment
+from grasprepro.timers import count_gflop, files_timer, forward_timer, profile_operators, run_interleaved, summarize
 from grasprepro.timing import (
     BenchSettings,
     TimingTargets,
-    CpuShare,
     bench,
     calibrate_batchnorm,
-    count_gflop,
     dataset_pairs,
-    environment,
     images_with_grasps,
-    profile_operators,
-    summarize,
     synthetic_scene,
-    time_calls,
-    time_forward,
     top_grasp_agreement,
     write_json,
     write_synthetic_pairs,
 )
 
+
+def time_forward(predictor, x_batch, warmup: int = 3, repeats: int = 20) -> list[float]:
+    """Milliseconds of the forward pass alone (the bench's forward row, by itself)."""
+    return run_interleaved({"forward": forward_timer(predictor, x_batch)}, warmup, repeats)["forward"][0]
+
+
+def time_calls(run, pairs, warmup: int = 3, repeats: int = 20, device=torch.device("cpu")):
+    """Milliseconds of ``run(rgb_path, depth_path)`` per image (pairs cycled), and its results."""
+    return run_interleaved({"run": files_timer(run, pairs, device)}, warmup, repeats)["run"]
+
+
 CUDA = pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device")
-REQUIRED_KEYS = ("forward_ms_median", "pipeline_ms_median", "reference_pipeline_ms_median", "gflop", "device", "dtype")
+REQUIRED_KEYS = ("forward_ms_median", "pipeline_ms_median", "reference_pipeline_ms_median", "gflop", "provenance")
 TINY = dict(spec=ModelSpec("grattnet", width_mult=0.25), size=32, repeats=2, warmup=1, ceiling_size=128)
 
 
@@ -110,9 +117,9 @@ def test_profile_operators_lists_convolutions() -> None:
 
 def test_environment_records_versions_and_threads() -> None:
     record = environment(torch.device("cpu"))
-    assert record["torch_version"] == torch.__version__
-    assert record["threads"] == torch.get_num_threads()
-    assert record["device"] == "cpu" and record["device_name"]
+    assert record["threads"] == torch.get_num_threads() and record["cpu_name"]
+    # what the provenance block records (device, its name, torch, CPU capability) is not repeated here
+    assert not {"device", "device_name", "torch_version", "cpu_capability"} & set(record)
 
 
 @pytest.mark.parametrize(("fmt", "shape"), [("cornell", (480, 640)), ("jacquard", (1024, 1024)), ("multi", (480, 640))])
@@ -181,7 +188,8 @@ def test_bench_records_every_row(tmp_path) -> None:
                                  targets=TimingTargets.from_config(CONFIG_TARGETS, "paper_tables/claims.yaml")))
     for key in REQUIRED_KEYS:
         assert key in result
-    assert result["device"] == "cpu" and result["dtype"] == "float32" and result["input_size"] == 32
+    assert result["provenance"]["device"] == "cpu" and result["provenance"]["dtype"] == "float32"
+    assert result["input_size"] == 32 and not {"device", "device_name", "dtype", "torch_version"} & set(result)
     assert result["images"]["source"] == "synthetic" and result["images"]["shape"] == [480, 640]
     provenance = Provenance.from_dict(result["provenance"])
     assert provenance.synthetic and not provenance.trained and provenance.weights == "untrained"
@@ -257,7 +265,7 @@ def test_timing_problems_name_each_contradiction(changes: dict, words: str) -> N
 
 
 def test_an_invalid_timing_is_flagged_in_the_summary_and_in_the_tables_row(tmp_path) -> None:
-    from grasprepro.cli.bench import summary_lines
+    from grasprepro.cli.time_inference import summary_lines
     from grasprepro.results import load_timing
     from grasprepro.timing import timing_problems
 
@@ -315,7 +323,7 @@ def test_bench_times_a_checkpoint_on_its_dataset_at_the_datasets_crop(tmp_path) 
 
 def test_cli_bench_writes_json(tmp_path, capsys) -> None:
     out = tmp_path / "grattnet.json"
-    code = main(["bench", "--model-spec", '{"name": "grattnet", "kernels": [3, 7], "variant": "paper", "width_mult": 0.25}',
+    code = main(["time-inference", "--model-spec", '{"name": "grattnet", "kernels": [3, 7], "variant": "paper", "width_mult": 0.25}',
                  "--size", "32", "--repeats", "1", "--warmup", "0", "--no-profile", "--no-fast", "--ceiling-size", "64", "--out", str(out)])
     assert code == 0
     data = json.loads(out.read_text())
@@ -339,7 +347,7 @@ GRCNN, GRATTNET = '{"name": "grcnn"}', '{"name": "grattnet"}'
     ],
 )
 def test_cli_bench_errors_are_one_clear_line(tmp_path, capsys, argv: list[str], words: list[str]) -> None:
-    assert main(["bench", *argv, "--out", str(tmp_path / "x.json")]) == 2
+    assert main(["time-inference", *argv, "--out", str(tmp_path / "x.json")]) == 2
     err = capsys.readouterr().err
     for word in words:
         assert word in err
@@ -348,12 +356,12 @@ def test_cli_bench_errors_are_one_clear_line(tmp_path, capsys, argv: list[str], 
 
 @pytest.mark.skipif(torch.cuda.is_available(), reason="a GPU is present")
 def test_cli_bench_cuda_without_gpu_is_a_clear_error(tmp_path, capsys) -> None:
-    assert main(["bench", "--model-spec", GRCNN, "--device", "cuda", "--out", str(tmp_path / "x.json")]) == 2
+    assert main(["time-inference", "--model-spec", GRCNN, "--device", "cuda", "--out", str(tmp_path / "x.json")]) == 2
     assert "cuda" in capsys.readouterr().err
 
 
 @CUDA
 def test_bench_on_cuda_uses_events(tmp_path) -> None:
     result = bench(BenchSettings(**{**TINY, "device": "cuda"}))
-    assert result["device"] == "cuda" and result["cuda_version"]
+    assert result["provenance"]["device"] == "cuda" and result["cuda_version"]
     assert result["forward_ms_median"] > 0 and result["fast_pipeline_ms_median"] > 0

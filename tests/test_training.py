@@ -1,7 +1,6 @@
 """Training: loss goes down, runs are seeded and resumable, and a trained model beats trivial ones."""
 
 import numpy as np
-import pandas as pd
 import pytest
 import torch
 
@@ -11,7 +10,7 @@ from grasprepro import GraspReproError
 from grasprepro.checkpoints import CheckpointHeader, load_checkpoint, load_model
 from grasprepro.datasets import open_dataset
 from grasprepro.evaluation import MetricSettings, centre_baseline, score_examples
-from grasprepro.inference import GraspPredictor
+from grasprepro.predictor import GraspPredictor
 from grasprepro.models.spec import ModelSpec
 from grasprepro.postprocess import PostSettings
 from grasprepro.provenance import Provenance

@@ -33,7 +33,8 @@ from grasprepro.atomic import atomic_path  # noqa: E402
 from grasprepro.claims import Claim  # noqa: E402
 from grasprepro.datasets import FORMATS as DATASET_FORMATS  # noqa: E402
 from grasprepro.layout import FIGURE_FORMATS, FIGURE_NAMES  # noqa: E402
-from grasprepro.audit_results import CLAIM_FORMATS, NOT_RUN, claim_matches, spec_of  # noqa: E402
+from grasprepro.audit.data_backed import NOT_RUN, claim_matches, spec_of  # noqa: E402
+from grasprepro.claims import CLAIM_FORMATS  # noqa: E402
 from grasprepro.models.spec import ModelSpec  # noqa: E402
 from grasprepro.results import ARCHITECTURE_ORDER, LoadedResults  # noqa: E402
 

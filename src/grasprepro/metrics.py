@@ -17,7 +17,7 @@ from scipy.stats import binomtest, chi2
 import shapely
 from shapely.geometry import Polygon
 
-from grasprepro.grasp import GraspRectangle, angle_difference, as_corners, corner_angle
+from grasprepro.grasp import angle_difference, as_corners, corner_angle
 
 RectLike = "np.ndarray | GraspRectangle"
 

@@ -7,7 +7,7 @@ Inputs, one loader each (every error names the file and the line, column or key)
   the run's identity, the evaluated view, and its provenance columns (``prov_*``);
 - the per-image CSVs beside each evaluation summary (paired tests);
 - the per-run ``metrics.csv`` files (training curves);
-- ``timing/<dataset>/<model>.json``: ``grasprepro bench`` results with their provenance block;
+- ``timing/<dataset>/<model>.json``: ``grasprepro time-inference`` results with their provenance block;
 - ``simulation/summary.csv``: grasp trials per policy and number of objects, with the policy's provenance;
 - ``simulation/paired.csv``: paired tests of two CNN policies on the same scenes
   (:mod:`grasprepro.simulation.paired` writes it).
@@ -56,8 +56,8 @@ SIMULATION_TEXTS = ("policy", "policy_architecture", "policy_scale", "prov_train
 SIMULATION_REQUIRED = ("n_objects", "trials", "attempts", "successes", "success_rate", "ci_low", "ci_high",
                        "trial_successes", "trial_success_rate", "slippage", "occlusion", "recognition",
                        "prov_synthetic", *SIMULATION_TEXTS)
-TIMING_REQUIRED = ("model", "dataset", "spec", "forward_ms_median", "pipeline_ms_median", "gflop", "device", "dtype",
-                   "images", "provenance")
+TIMING_REQUIRED = ("model", "dataset", "spec", "forward_ms_median", "pipeline_ms_median", "gflop", "images",
+                   "provenance")
 
 
 # --------------------------------------------------------------------------- accuracy.csv from the summaries

@@ -43,10 +43,10 @@ from grasprepro.checkpoints import CheckpointHeader, load_checkpoint, save_check
 from grasprepro.datasets.sample import GraspSample
 from grasprepro.evaluation import MAP_NAMES, MetricSettings, grasp_loss, protocol_preparer, score_examples
 from grasprepro.grasp import WIDTH_TARGETS
-from grasprepro.inference import GraspPredictor
+from grasprepro.predictor import GraspPredictor
 from grasprepro.layout import BEST_FILE, LAST_FILE, METRICS_COLUMNS, METRICS_FILE, RUN_FILES
 from grasprepro.recipe import RECIPE_KEYS
-from grasprepro.sample_store import ByteBudget, CachedSequence, check_ids, prepared
+from grasprepro.sample_store import ByteBudget, CachedSequence, prepared
 from grasprepro.transforms import Example, prepare_example, random_augmentation
 
 PROGRESS = "progress"
@@ -110,12 +110,6 @@ def make_scheduler(optimizer: torch.optim.Optimizer, settings: TrainSettings) ->
 def pick_device() -> str:
     """CUDA when present, else CPU."""
     return "cuda" if torch.cuda.is_available() else "cpu"
-
-
-def load_samples(index, ids: list[str]) -> list[GraspSample]:
-    """Load the listed images, all at once (every one must exist in the index); for more images than memory
-    holds, :class:`grasprepro.sample_store.SampleStore` loads each when used."""
-    return [index.load(i) for i in check_ids(index, ids)]
 
 
 def make_batch(samples: Sequence[GraspSample], picks: np.ndarray, trained: CheckpointHeader, rng: np.random.Generator,

@@ -1,4 +1,4 @@
-"""`grasprepro bench`: time a model's forward pass, full pipeline and the reference-style pipeline.
+"""`grasprepro time-inference`: time a model's forward pass, full pipeline and the reference-style pipeline.
 
 The workflow times a trained checkpoint on its dataset's own images (``--checkpoint`` and
 ``--record``, a dataset record). By hand, ``--model-spec`` times an untrained
@@ -66,8 +66,9 @@ def summary_lines(result: dict) -> list[str]:
     lines = [] if result["valid"] else [
         "INVALID timing, not used by the tables or the audit: " + "; ".join(result["invalid_reasons"])
         + f" (load average {result['load_average_before']:.1f} before, {result['load_average_after']:.1f} after)"]
-    lines += [f"{result['description']} ({result['weights'][:19]}) on {result['device_name']} ({result['device']}, "
-             f"{result['threads']} threads, torch {result['torch_version']}), crop {result['crop_size']} -> input "
+    where_run = result["provenance"]
+    lines += [f"{result['description']} ({result['weights'][:19]}) on {where_run['device_name']} ({where_run['device']}, "
+             f"{result['threads']} threads, torch {where_run['torch_version']}), crop {result['crop_size']} -> input "
              f"{result['input_size']}x{result['input_size']}, {result['repeats']} repeats, images: {where} "
              f"({images['source']}, {images['shape'][1]}x{images['shape'][0]})",
              f"  GFLOP/forward {result['gflop']:.2f}; forward {_spread(result, 'forward')} "
@@ -112,7 +113,7 @@ def run_bench(args: argparse.Namespace) -> int:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `bench` subcommand."""
-    parser = subparsers.add_parser("bench", help="time forward pass, full pipeline and reference pipeline",
+    parser = subparsers.add_parser("time-inference", help="time forward pass, full pipeline and reference pipeline",
                                    description=__doc__.splitlines()[0])
     parser.add_argument("--checkpoint", default=None, help="time this trained checkpoint (the workflow's way)")
     add_model_options(parser, required=False)
