@@ -51,7 +51,7 @@ def test_claims_use_the_owners_vocabularies():
 
 
 def test_the_audit_counts_the_variants_blocks_of_their_presets():
-    from grasprepro.audit import VARIANT_BLOCKS
+    from grasprepro.audit.rows import VARIANT_BLOCKS
 
     assert VARIANT_BLOCKS == {"paper": 5, "released": 3}
     assert VARIANT_BLOCKS == {name: preset.residual_blocks for name, preset in GRATTNET_VARIANTS.items()}
