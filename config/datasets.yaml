@@ -1,5 +1,5 @@
 # Datasets manifest: what `grasprepro download --dataset NAME` fetches, and how a
-# fetched or hand-placed dataset is verified. Read by grasprepro.download.load_manifest.
+# fetched or hand-placed dataset is verified. Read by grasprepro.data.download.load_manifest.
 #
 # Per dataset:
 #   description   one line

@@ -5,7 +5,7 @@
 # size (kernel time with CUDA events, the whole pipeline, the re-implemented public loop) and one timed epoch
 # of full-size training. Writes OUT_DIR/gpu-check.md (default: gpu-check/ in the repository), which names the
 # GPU. Without CUDA it says so and skips those parts. The work is `grasprepro gpu-check`
-# (src/grasprepro/gpucheck.py); call this from anywhere, with the project's environment active.
+# (src/grasprepro/timing/gpu_check.py); call this from anywhere, with the project's environment active.
 set -euo pipefail
 out=""
 if [ "$#" -gt 0 ] && [ "${1#-}" = "$1" ]; then out="$1"; shift; fi

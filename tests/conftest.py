@@ -37,8 +37,8 @@ def pytest_runtest_makereport(item, call):
         report.outcome = "failed"
         report.longrepr = f"skipped while GRASPREPRO_REQUIRE_EXTRAS=1: {report.longrepr}"
 
-from grasprepro.datasets.convert import convert_all
-from grasprepro.synthetic import SynthSettings, generate
+from grasprepro.data.formats.convert import convert_all
+from grasprepro.data.synthetic import SynthSettings, generate
 
 
 @pytest.fixture(scope="session")

@@ -1,7 +1,7 @@
 """Result files with the shape a preset's workflow run writes: every run, baseline, transfer, timing case and policy.
 
 :func:`write_preset_results` walks a preset (``config/paper.yaml``, or its rehearsal) the way the
-rules list their jobs (``workflow/rules/common.smk``; :func:`grasprepro.cost.training_runs` for the
+rules list their jobs (``workflow/rules/common.smk``; :func:`grasprepro.timing.cost.training_runs` for the
 trainings) and writes, through tests/resultfiles.py, the files each job would leave under
 ``results/<preset>/``: an evaluation summary and per-image CSV per run and scored dataset, the centre
 baseline per dataset x split x fold, a metrics.csv per training, a timing JSON per case, the
@@ -18,9 +18,9 @@ from pathlib import Path
 from typing import Any, Mapping
 
 import resultfiles as rf
-from grasprepro.cost import training_runs
+from grasprepro.timing.cost import training_runs
 from grasprepro.models.spec import ModelSpec
-from grasprepro.evaluation_summary import BASELINE
+from grasprepro.evaluate.summary import BASELINE
 
 VAL_N, TEST_N = 4, 4
 EPOCHS, BEST_EPOCH = 2, 1

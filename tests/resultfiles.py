@@ -5,7 +5,7 @@ Each writer lays its file out as the workflow does under ``results/<preset>/``:
 - ``train/<ds>/<split>/<model>/fold<f>/seed<s>/eval-<eval ds>.csv`` (per image) with its summary
   ``eval-<eval ds>.json`` beside it, shaped exactly as ``grasprepro evaluate`` writes them;
 - ``baseline/<ds>/<split>/fold<f>/eval-<eval ds>.{csv,json}`` as ``grasprepro baseline`` writes them;
-- ``evaluate/accuracy.csv`` from the summaries through :func:`grasprepro.results.accuracy_rows`
+- ``evaluate/accuracy.csv`` from the summaries through :func:`grasprepro.report.results.accuracy_rows`
   (what ``grasprepro collect-accuracy`` does);
 - ``train/<ds>/<split>/<model>/fold<f>/seed<s>/metrics.csv`` (training curves);
 - ``timing/<dataset>/<model>.json`` with the keys ``grasprepro time-inference`` writes;
@@ -29,11 +29,11 @@ import pandas as pd
 
 from grasprepro.metrics import wilson_interval
 from grasprepro.models.spec import ModelSpec
-from grasprepro.postprocess import PostSettings
+from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro import layout
-from grasprepro.evaluation_summary import BASELINE, EvaluationSummary
+from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
 from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance, RunIdentity
-from grasprepro.results import ACCURACY_COLUMNS, accuracy_rows
+from grasprepro.report.results import ACCURACY_COLUMNS, accuracy_rows
 from grasprepro.simulation.policy import HEURISTIC_WEIGHTS
 
 METRIC = {"num_grasps": 1, "iou_threshold": 0.25, "max_angle_deg": 30.0}
@@ -261,7 +261,7 @@ def write_timing(results: Path, model: str, forward: float, pipeline: float, ref
     network (default: the model's); `validity`: the ``valid`` and ``invalid_reasons`` keys (None: absent);
     `parameters`: its count at full width (default: the MODELS entry's; a model not in MODELS needs `spec` and it).
     """
-    from grasprepro.cost import forward_gflop
+    from grasprepro.timing.cost import forward_gflop
 
     default, full = MODELS.get(model, (spec, parameters))
     spec, full = spec or default, parameters or full
@@ -448,7 +448,7 @@ def with_claim_fields(claim, **fields):
     """`claim` with `fields` replaced; the conditions that take their value from a claim field follow it."""
     from dataclasses import replace
 
-    from grasprepro.claims import CLAIM_FIELD_CONDITIONS
+    from grasprepro.report.claims import CLAIM_FIELD_CONDITIONS
 
     changed = replace(claim, **fields)
     conditions = []

@@ -13,7 +13,7 @@ from unittest import mock
 import pytest
 
 from grasprepro import GraspReproError
-from grasprepro.archives import archive_kind, extract
+from grasprepro.data.archives import archive_kind, extract
 
 FILES = {"top/a.txt": b"alpha\n", "top/sub/b.bin": bytes(range(256)) * 10, "c.txt": b"gamma"}
 
@@ -61,7 +61,7 @@ def _assert_refused(archive: Path, work: Path, member: str) -> None:
     """Extraction raises naming archive and member before writing anything at all."""
     before = _snapshot(work)
     target = work / "out" / "target"
-    no_writes = mock.patch("grasprepro.archives.tempfile.mkdtemp", side_effect=AssertionError("wrote before checking"))
+    no_writes = mock.patch("grasprepro.data.archives.tempfile.mkdtemp", side_effect=AssertionError("wrote before checking"))
     with no_writes, pytest.raises(GraspReproError) as caught:
         extract(archive, target)
     message = str(caught.value)

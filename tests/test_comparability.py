@@ -15,12 +15,12 @@ import pytest
 from grasprepro import GraspReproError
 
 import resultfiles as rf
-from grasprepro.audit.rows import CONSISTENT, INCONSISTENT, NOT_COMPARABLE
-from grasprepro.audit.data_backed import audit_simulation, audit_timing, judge_accuracy
-from grasprepro.claims import load_claims
-from grasprepro.comparability import mismatches, simulation_measured, timing_mismatches
+from grasprepro.report.audit.rows import CONSISTENT, INCONSISTENT, NOT_COMPARABLE
+from grasprepro.report.audit.data_backed import audit_simulation, audit_timing, judge_accuracy
+from grasprepro.report.claims import load_claims
+from grasprepro.report.comparability import mismatches, simulation_measured, timing_mismatches
 from grasprepro.models.spec import ModelSpec
-from grasprepro.results import discover_inputs, load_results, load_timing
+from grasprepro.report.results import discover_inputs, load_results, load_timing
 
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS = {c.id: c for c in load_claims(ROOT / "paper_tables" / "claims.yaml")}
@@ -203,8 +203,8 @@ def _record(tmp_path: Path) -> Path:
     """The dataset record of a copy of the Cornell fixture, its depth converted (as the convert_cornell_depth rule does)."""
     import shutil
 
-    from grasprepro.dataset_record import describe, write_record
-    from grasprepro.datasets.convert import convert_all
+    from grasprepro.data.record import describe, write_record
+    from grasprepro.data.formats.convert import convert_all
 
     root = tmp_path / "cornell"
     shutil.copytree(REAL / "cornell", root)
@@ -219,9 +219,9 @@ def _released_checkpoint(run: Path, record_path: Path) -> Path:
     """A hand-made GR-AttNet 3x3+7x7 checkpoint at width 1.0 whose provenance says its weights are released."""
     import torch
 
-    from grasprepro.checkpoints import CheckpointHeader, save_checkpoint
-    from grasprepro.dataset_record import load_record
-    from grasprepro.postprocess import PostSettings
+    from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
+    from grasprepro.data.record import load_record
+    from grasprepro.evaluate.postprocess import PostSettings
     from grasprepro.provenance import Provenance, RunIdentity
     from grasprepro.transforms import ViewSettings
 
@@ -243,7 +243,7 @@ def _released_checkpoint(run: Path, record_path: Path) -> Path:
 def full_size(tmp_path_factory):
     """Scored (every image of the fixture) and timed (3 repeats, no optional rows) on 3 real-format Cornell images."""
     from grasprepro.cli import main
-    from grasprepro.timing import BenchSettings, bench, write_json
+    from grasprepro.timing.bench import BenchSettings, bench, write_json
 
     tmp = tmp_path_factory.mktemp("full")
     record = _record(tmp)
@@ -261,7 +261,7 @@ def full_size(tmp_path_factory):
 
 
 def test_full_size_released_weights_get_exactly_the_remaining_mismatches(full_size):
-    from grasprepro.audit.data_backed import audit_accuracy
+    from grasprepro.report.audit.data_backed import audit_accuracy
 
     (timed,) = [r for r in audit_timing(CLAIMS["t3.grattnet.cornell.time"], full_size)]
     t = full_size.timing.to_dict("records")[0]

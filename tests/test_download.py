@@ -14,7 +14,7 @@ import yaml
 
 from grasprepro import GraspReproError
 from grasprepro.cli import main
-from grasprepro.download import acquire_dataset, fetch, load_manifest, md5sum, verify_layout
+from grasprepro.data.download import acquire_dataset, fetch, load_manifest, md5sum, verify_layout
 from httpserver import LoopbackServer, unused_port
 
 REPO = Path(__file__).resolve().parents[1]
@@ -400,7 +400,7 @@ def test_cli_manual_dataset_reports_instructions(tmp_path: Path, capsys: pytest.
 
 
 def test_hand_placed_file_with_a_recorded_md5_is_checked(tmp_path: Path) -> None:
-    from grasprepro.download import manual_files
+    from grasprepro.data.download import manual_files
 
     (tmp_path / "z.txt").write_text("0100 1 thing 1\n")
     good = hashlib.md5(b"0100 1 thing 1\n").hexdigest()

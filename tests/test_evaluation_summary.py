@@ -1,4 +1,4 @@
-"""The evaluation summary file (grasprepro.evaluation_summary): one shape for evaluate and the baseline, read strictly."""
+"""The evaluation summary file (grasprepro.evaluate.summary): one shape for evaluate and the baseline, read strictly."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 
 import resultfiles as rf
 from grasprepro import GraspReproError
-from grasprepro.evaluation_summary import (BASELINE, BASELINE_KEYS, EVALUATION_KEYS, EvaluationSummary,
+from grasprepro.evaluate.summary import (BASELINE, BASELINE_KEYS, EVALUATION_KEYS, EvaluationSummary,
                                            load_summary)
 
 

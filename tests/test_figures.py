@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 
 import resultfiles as rf
-from grasprepro.audit.data_backed import NOT_RUN
-from grasprepro.claims import load_claims
-from grasprepro.figures import (
+from grasprepro.report.audit.data_backed import NOT_RUN
+from grasprepro.report.claims import load_claims
+from grasprepro.report.figures import (
     FIGURE_NAMES,
     SYNTHETIC_BANNER,
     accuracy_kernels_figure,
@@ -21,7 +21,7 @@ from grasprepro.figures import (
     timing_figure,
     training_curves_figure,
 )
-from grasprepro.results import discover_inputs, load_results, load_simulation, load_timing
+from grasprepro.report.results import discover_inputs, load_results, load_simulation, load_timing
 
 CLAIMS = Path(__file__).resolve().parents[1] / "paper_tables" / "claims.yaml"
 

@@ -14,14 +14,14 @@ import pytest
 
 import resultfiles as rf
 from grasprepro import GraspReproError
-from grasprepro.claims import load_claims
+from grasprepro.report.claims import load_claims
 from grasprepro.cli import main
-from grasprepro.datasets.sample import GraspSample
-from grasprepro.evaluation import (PREPARERS, MetricSettings, accuracy_summary, centre_baseline,
+from grasprepro.data.formats.sample import GraspSample
+from grasprepro.evaluate.evaluation import (PREPARERS, MetricSettings, accuracy_summary, centre_baseline,
                                    judge_example, prepare_examples, protocol_preparer)
 from grasprepro.grasp import GraspRectangle
-from grasprepro.protocol import PROTOCOL_IOU, PROTOCOLS
-from grasprepro.results import LoadedResults, discover_inputs, load_results
+from grasprepro.evaluate.protocol import PROTOCOL_IOU, PROTOCOLS
+from grasprepro.report.results import LoadedResults, discover_inputs, load_results
 from grasprepro.transforms import (CROP_CENTRES, ViewSettings, crop_center, foreground_center, prepare_example,
                                    prepare_foreground_example, prepare_public_example)
 
@@ -86,9 +86,9 @@ def test_one_dispatch_from_protocol_to_preparer():
     assert protocol_preparer("public") is prepare_public_example and protocol_preparer("exact") is prepare_example
     with pytest.raises(GraspReproError, match="unknown evaluation protocol 'loose'"):
         protocol_preparer("loose")
-    from grasprepro.checkpoints import CheckpointHeader
+    from grasprepro.models.checkpoints import CheckpointHeader
     from grasprepro.models.spec import ModelSpec
-    from grasprepro.postprocess import PostSettings
+    from grasprepro.evaluate.postprocess import PostSettings
     from grasprepro.provenance import Provenance
     from prepared_examples import validation_examples
 
@@ -114,7 +114,7 @@ def test_the_claims_vocabulary_and_the_schema_list_every_protocol():
 def test_evaluate_reports_foreground_beside_the_headline(tmp_path, capsys):
     from test_protocols import JACQUARD, write_released_like
 
-    from grasprepro.dataset_record import describe, write_record
+    from grasprepro.data.record import describe, write_record
     from grasprepro.models.spec import ModelSpec
 
     record = tmp_path / "jacquard.json"
@@ -154,7 +154,7 @@ def with_foreground(real: LoadedResults, accuracy: float = 0.125) -> LoadedResul
 
 
 def test_a_foreground_row_is_not_comparable_with_a_public_claim(real, claims):
-    from grasprepro.audit.data_backed import audit_data_backed, judge_accuracy
+    from grasprepro.report.audit.data_backed import audit_data_backed, judge_accuracy
 
     by_id = {c.id: c for c in claims}
     row = judge_accuracy(by_id["t3.grattnet.cornell.acc"], rf.matching_group(real, protocol="foreground"), "val_best")
@@ -164,7 +164,7 @@ def test_a_foreground_row_is_not_comparable_with_a_public_claim(real, claims):
 
 
 def test_accuracy_tables_give_the_label_free_crop_beside_the_headline(real, claims):
-    from grasprepro.tables import comparison_table, multi_table, protocol_sensitivity_table
+    from grasprepro.report.tables import comparison_table, multi_table, protocol_sensitivity_table
 
     header = "best-on-val, test, label-free crop, %"
     for results, expect in ((real, "not run"), (with_foreground(real), "12.5")):

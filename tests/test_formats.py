@@ -8,9 +8,9 @@ import pandas as pd
 import pytest
 
 from grasprepro import GraspReproError
-from grasprepro.datasets import cornell, count_rectangles, jacquard, multi, open_dataset
-from grasprepro.datasets.images import inpaint_depth, read_rgb
-from grasprepro.datasets.rectfiles import parse_rectangle_text, read_rectangle_file
+from grasprepro.data.formats import cornell, count_rectangles, jacquard, multi, open_dataset
+from grasprepro.data.formats.images import inpaint_depth, read_rgb
+from grasprepro.data.formats.rectfiles import parse_rectangle_text, read_rectangle_file
 from grasprepro.grasp import GraspRectangle
 
 CORNELL_FIXTURE = """253.0 319.7

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import torch
 
-from grasprepro.gpucheck import FAILED, RAN, SKIPPED, CheckSettings, Cuda, epoch_config, run_check
+from grasprepro.timing.gpu_check import FAILED, RAN, SKIPPED, CheckSettings, Cuda, epoch_config, run_check
 from grasprepro.rehearsal import rehearsal_config, write_rehearsal
 from grasprepro.yamlfile import read_yaml
 
@@ -110,7 +110,7 @@ def test_a_failed_command_or_a_missing_file_is_a_failure_never_a_run(tmp_path):
 
 
 def test_the_cli_exits_1_when_a_part_failed(tmp_path, monkeypatch):
-    from grasprepro import gpucheck
+    from grasprepro.timing import gpu_check as gpucheck
     from grasprepro.cli import main
 
     monkeypatch.setattr(gpucheck, "probe_cuda", lambda: FAKE_GPU)
@@ -141,7 +141,7 @@ def test_the_committed_rehearsal_preset_is_what_grasprepro_rehearsal_writes(tmp_
 def test_every_grasprepro_command_of_the_check_is_one_the_cli_accepts(tmp_path, monkeypatch):
     from grasprepro.cli import build_parser
     from grasprepro.cli.time_inference import settings_from_args
-    from grasprepro.gpucheck import plan
+    from grasprepro.timing.gpu_check import plan
 
     monkeypatch.chdir(ROOT)
     parser = build_parser()

@@ -7,7 +7,7 @@ import pytest
 
 from grasprepro import GraspReproError
 from grasprepro.cli import main
-from grasprepro.jobtimes import job_times, stage_times
+from grasprepro.timing.jobtimes import job_times, stage_times
 
 HEADER = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
 

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import yaml
 
-from grasprepro import claims
-from grasprepro.datasets import FORMATS
+from grasprepro.report import claims
+from grasprepro.data.formats import FORMATS
 from grasprepro.grasp import WIDTH_SCALE
 from grasprepro.job_resources import KEYS, RULES
 from grasprepro.models.spec import ARCHITECTURES, GATES, GRATTNET_VARIANTS, MODEL_SETTINGS, SPEC_KEYS, VARIANTS
@@ -31,7 +31,7 @@ def test_the_schema_lists_the_owners_vocabularies():
 
 
 def test_the_timing_bench_knows_every_format():
-    from grasprepro.timing import IMAGE_FORMATS  # a second list of the formats, until timing.py imports the owner's
+    from grasprepro.timing.bench import IMAGE_FORMATS  # a second list of the formats, until timing.py imports the owner's
 
     assert IMAGE_FORMATS == FORMATS
 
@@ -51,20 +51,20 @@ def test_claims_use_the_owners_vocabularies():
 
 
 def test_the_audit_counts_the_variants_blocks_of_their_presets():
-    from grasprepro.audit.rows import VARIANT_BLOCKS
+    from grasprepro.report.audit.rows import VARIANT_BLOCKS
 
     assert VARIANT_BLOCKS == {"paper": 5, "released": 3}
     assert VARIANT_BLOCKS == {name: preset.residual_blocks for name, preset in GRATTNET_VARIANTS.items()}
 
 
 def test_the_results_order_every_architecture():
-    from grasprepro.results import ARCHITECTURE_ORDER, BASELINE_ARCHITECTURE
+    from grasprepro.report.results import ARCHITECTURE_ORDER, BASELINE_ARCHITECTURE
 
     assert set(ARCHITECTURE_ORDER) == {*ARCHITECTURES, BASELINE_ARCHITECTURE}
 
 
 def test_one_width_scale():
-    from grasprepro.postprocess import PostSettings
+    from grasprepro.evaluate.postprocess import PostSettings
 
     assert PostSettings().width_scale == WIDTH_SCALE == 150.0
     places = [f"{p.relative_to(ROOT)}:{i}" for p in sorted((ROOT / "src").rglob("*.py"))

@@ -346,7 +346,7 @@ def test_flops_at_224_match_reference(name: str, kernels: tuple[int, ...] | None
 
 
 def test_preset_cost_counts_trainings_and_their_flops():
-    from grasprepro.cost import preset_cost
+    from grasprepro.timing.cost import preset_cost
 
     config = {"preset": "p", "models": {"g": {"name": "grcnn"}},
               "training": {"epochs": 2, "batches_per_epoch": 3, "batch_size": 4, "width_mult": 1.0, "input_size": 224},

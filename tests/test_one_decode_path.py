@@ -14,17 +14,17 @@ import pytest
 import torch
 
 from grasprepro import GraspReproError
-from grasprepro.checkpoints import CheckpointHeader, load_model, save_checkpoint
-from grasprepro.datasets.sample import GraspSample
-from grasprepro.evaluation import MetricSettings, score_examples
+from grasprepro.models.checkpoints import CheckpointHeader, load_model, save_checkpoint
+from grasprepro.data.formats.sample import GraspSample
+from grasprepro.evaluate.evaluation import MetricSettings, score_examples
 from grasprepro.grasp import GraspRectangle, transform_corners
-from grasprepro.predictor import GraspPredictor
+from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.simulation.cnn_policy import GraspPolicy
 from grasprepro.models.spec import ModelSpec
-from grasprepro.postprocess import PostSettings
+from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.provenance import Provenance
-from grasprepro.scene import Camera
-from grasprepro.timing import calibrate_batchnorm
+from grasprepro.simulation.scene import Camera
+from grasprepro.timing.bench import calibrate_batchnorm
 from grasprepro.transforms import ViewSettings, prepare_example
 
 

@@ -9,8 +9,11 @@ from pathlib import Path
 
 import pytest
 
-from grasprepro import claims, evaluation, layout, preset_jobs, protocol, recipe, results, tables, training
-from grasprepro.evaluation_summary import BASELINE
+from grasprepro import layout, preset_jobs
+from grasprepro.evaluate import evaluation, protocol
+from grasprepro.report import claims, results, tables
+from grasprepro.train import recipe, training
+from grasprepro.evaluate.summary import BASELINE
 from grasprepro.simulation import paired
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -29,7 +32,7 @@ def _places(pattern: str) -> list[str]:
 
 def test_the_baselines_model_name_is_written_once():
     places = _places(f'"{BASELINE}"')
-    assert len(places) == 1 and places[0].startswith("src/grasprepro/evaluation_summary.py:"), places
+    assert len(places) == 1 and places[0].startswith("src/grasprepro/evaluate/summary.py:"), places
 
 
 
@@ -39,7 +42,7 @@ def test_every_prov_column_is_provenance_flats():
     import re
 
     from grasprepro.provenance import PROV_COLUMNS, Provenance
-    from grasprepro.results import ACCURACY_COLUMNS
+    from grasprepro.report.results import ACCURACY_COLUMNS
     from grasprepro.simulation.summary import SUMMARY_COLUMNS
 
     assert PROV_COLUMNS == tuple(Provenance().flat())
@@ -57,10 +60,10 @@ OWNERS = {
     "TABLE_NAMES": "src/grasprepro/layout.py",
     "FIGURE_NAMES": "src/grasprepro/layout.py",
     "RUN": "src/grasprepro/layout.py",
-    "RECIPE_KEYS": "src/grasprepro/recipe.py",
-    "PROTOCOLS": "src/grasprepro/protocol.py",
-    "PROTOCOL_IOU": "src/grasprepro/protocol.py",
-    "BASELINE": "src/grasprepro/evaluation_summary.py",
+    "RECIPE_KEYS": "src/grasprepro/train/recipe.py",
+    "PROTOCOLS": "src/grasprepro/evaluate/protocol.py",
+    "PROTOCOL_IOU": "src/grasprepro/evaluate/protocol.py",
+    "BASELINE": "src/grasprepro/evaluate/summary.py",
 }
 
 
@@ -79,7 +82,7 @@ def test_the_users_hold_the_owners_objects():
 
 def test_the_workflow_imports_the_shared_lists_and_retypes_no_path():
     common = (ROOT / "workflow" / "rules" / "common.smk").read_text()
-    for imported in ("from grasprepro import GraspReproError, layout, preset_jobs", "from grasprepro.recipe import RECIPE_KEYS"):
+    for imported in ("from grasprepro import GraspReproError, layout, preset_jobs", "from grasprepro.train.recipe import RECIPE_KEYS"):
         assert imported in common
     rules = "".join(p.read_text() for p in (ROOT / "workflow" / "rules").glob("*.smk"))
     for spelled in ("/train/", "fold{fold}", "eval-", "/baseline/", "chunk{chunk}", "}/paper_tables/", "}/figures/",
@@ -91,7 +94,7 @@ def test_the_rules_and_the_cost_list_the_same_runs():
     """common.smk's runs come from preset_jobs, which cost.py counts: one list of the experiment runs."""
     common = (ROOT / "workflow" / "rules" / "common.smk").read_text()
     assert "preset_jobs.training_runs(" in common and "preset_jobs.model_evaluations(" in common
-    cost = (ROOT / "src" / "grasprepro" / "cost.py").read_text()
+    cost = (ROOT / "src" / "grasprepro" / "timing" / "cost.py").read_text()
     assert "training_runs" in cost and "itertools" not in cost
     assert preset_jobs.training_runs.__module__ == "grasprepro.preset_jobs"
 
@@ -105,7 +108,7 @@ def test_the_snakefile_constrains_wildcards_as_the_layout_parses_them():
         assert regex == layout.FIELD_PATTERNS[kind], name
 
 
-@pytest.mark.parametrize("module", ["layout", "protocol", "recipe", "evaluation_summary", "preset_jobs", "results"])
+@pytest.mark.parametrize("module", ["layout", "evaluate.protocol", "train.recipe", "evaluate.summary", "preset_jobs", "report.results"])
 def test_the_shared_owners_import_no_torch(module):
     code = f"import sys, grasprepro.{module}; sys.exit('torch' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0, f"grasprepro.{module} imports torch"

@@ -11,8 +11,8 @@ import pandas as pd
 import pytest
 
 from grasprepro.cli import main
-from grasprepro.cost import PresetCost, cost_terms
-from grasprepro.overheads import ESTIMATE, MEASURED, Figure, derive_overheads, read_overheads
+from grasprepro.timing.cost import PresetCost, cost_terms
+from grasprepro.timing.overheads import ESTIMATE, MEASURED, Figure, derive_overheads, read_overheads
 from grasprepro.preset_jobs import evaluation_jobs, simulation_jobs
 from grasprepro.yamlfile import read_yaml
 

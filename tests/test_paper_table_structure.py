@@ -4,7 +4,7 @@ Result files with every row of the paper preset's rehearsal (tests/preset_result
 model and kernel combination, transfer pair, timing case, policy and number of objects; one fold and seed
 per row, since the folds and seeds a row averages add no row or column) are rendered by
 ``grasprepro tables --rehearsal``, the command of the ``paper_tables`` rule. The comparison
-(:func:`grasprepro.paper_structure.structure_gaps`) must find nothing missing, and must name the paper row
+(:func:`grasprepro.report.paper_structure.structure_gaps`) must find nothing missing, and must name the paper row
 when one row of the inputs is taken away. No training, no network.
 """
 
@@ -20,18 +20,18 @@ import yaml
 
 import resultfiles as rf
 from grasprepro import GraspReproError, layout
-from grasprepro.audit.data_free import audit_data_free
-from grasprepro.audit.report import merge_audit_rows
-from grasprepro.audit.rows import NOT_CHECKABLE, NOT_COMPARABLE
-from grasprepro.audit.data_backed import as_rehearsal, audit_data_backed
-from grasprepro.claims import load_claims
+from grasprepro.report.audit.data_free import audit_data_free
+from grasprepro.report.audit.report import merge_audit_rows
+from grasprepro.report.audit.rows import NOT_CHECKABLE, NOT_COMPARABLE
+from grasprepro.report.audit.data_backed import as_rehearsal, audit_data_backed
+from grasprepro.report.claims import load_claims
 from grasprepro.cli import main
 from grasprepro.layout import FIGURE_NAMES
-from grasprepro.paper_structure import load_structure, quotes_missing_from_text, read_rendered, structure_gaps
+from grasprepro.report.paper_structure import load_structure, quotes_missing_from_text, read_rendered, structure_gaps
 from grasprepro.rehearsal import rehearsal_config
-from grasprepro.evaluation_summary import BASELINE
-from grasprepro.results import discover_inputs, load_results
-from grasprepro.tables import PAPER_COLUMNS, paper_tables
+from grasprepro.evaluate.summary import BASELINE
+from grasprepro.report.results import discover_inputs, load_results
+from grasprepro.report.tables import PAPER_COLUMNS, paper_tables
 from grasprepro.yamlfile import read_yaml
 from preset_results import one_run_per_row, write_preset_results
 from test_claims import PAPER
@@ -122,7 +122,7 @@ def test_columns_name_their_claims_or_their_sentence(structure):
 
 def test_a_bad_structure_file_names_the_table_and_key(tmp_path, claims):
     good = read_yaml(STRUCTURE)
-    cases = [({"id": "mse"}, "columns\\[0\\]: key 'id': 'mse' is not one of grasprepro.tables.PAPER_COLUMNS"),
+    cases = [({"id": "mse"}, "columns\\[0\\]: key 'id': 'mse' is not one of grasprepro.report.tables.PAPER_COLUMNS"),
              ({"from_claims": {"checks": ["simulation"]}},
               "columns\\[0\\]: key 'from_claims': no claim of Table 2 matches")]
     for change, message in cases:

@@ -6,8 +6,8 @@ import pytest
 import torch
 
 from grasprepro import GraspReproError
-from grasprepro import precision
-from grasprepro.precision import Bf16Support, bf16_support, choose_bf16, parse_bf16_setting
+from grasprepro.models import precision
+from grasprepro.models.precision import Bf16Support, bf16_support, choose_bf16, parse_bf16_setting
 
 
 @pytest.fixture(autouse=True)

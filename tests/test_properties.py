@@ -7,8 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from grasprepro import GraspReproError
-from grasprepro.datasets.jacquard import parse_grasps
-from grasprepro.datasets.rectfiles import parse_rectangle_text
+from grasprepro.data.formats.jacquard import parse_grasps
+from grasprepro.data.formats.rectfiles import parse_rectangle_text
 from grasprepro.grasp import GraspRectangle
 from grasprepro.metrics import rectangle_iou
 

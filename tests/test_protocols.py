@@ -18,19 +18,19 @@ import torch
 import yaml
 
 from grasprepro import GraspReproError
-from grasprepro.checkpoints import CheckpointHeader, save_checkpoint
+from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
 from grasprepro.cli import main
-from grasprepro.dataset_record import describe, write_record
-from grasprepro.datasets.sample import GraspSample
-from grasprepro.evaluation import MetricSettings
-from grasprepro.evaluation_summary import EvaluationSummary
-from grasprepro.protocol import PROTOCOLS
+from grasprepro.data.record import describe, write_record
+from grasprepro.data.formats.sample import GraspSample
+from grasprepro.evaluate.evaluation import MetricSettings
+from grasprepro.evaluate.summary import EvaluationSummary
+from grasprepro.evaluate.protocol import PROTOCOLS
 from grasprepro.grasp import GraspRectangle
 from grasprepro.job_resources import metric_keys
 from grasprepro.models.spec import ModelSpec
-from grasprepro.postprocess import PostSettings
+from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.provenance import DatasetRef, Provenance
-from grasprepro.results import ACCURACY_COLUMNS, accuracy_rows
+from grasprepro.report.results import ACCURACY_COLUMNS, accuracy_rows
 from grasprepro.transforms import ViewSettings, normalise_depth, prepare_public_example, public_crop, public_truths, skimage_resize
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from grasprepro import GraspReproError
-from grasprepro.datasets import cornell, jacquard, multi
-from grasprepro.datasets.images import write_depth_tiff, write_rgb
-from grasprepro.datasets.sample import GraspSample
+from grasprepro.data.formats import cornell, jacquard, multi
+from grasprepro.data.formats.images import write_depth_tiff, write_rgb
+from grasprepro.data.formats.sample import GraspSample
 from grasprepro.grasp import GraspRectangle
 from grasprepro.transforms import ViewSettings, prepare_example, prepare_public_example, public_crop, public_truths
 

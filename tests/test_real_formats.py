@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 from grasprepro import GraspReproError
-from grasprepro.datasets import cornell, count_rectangles, jacquard, multi, open_dataset
-from grasprepro.datasets.convert import convert_all
-from grasprepro.datasets.images import read_depth_tiff
-from grasprepro.download import load_manifest, verify_layout
-from grasprepro.splits import SplitSettings, make_folds
+from grasprepro.data.formats import cornell, count_rectangles, jacquard, multi, open_dataset
+from grasprepro.data.formats.convert import convert_all
+from grasprepro.data.formats.images import read_depth_tiff
+from grasprepro.data.download import load_manifest, verify_layout
+from grasprepro.data.splits import SplitSettings, make_folds
 
 REPO = Path(__file__).resolve().parents[1]
 REAL = Path(__file__).resolve().parent / "fixtures" / "real"
@@ -367,7 +367,7 @@ def test_multi_layout_too_deep_fails_in_the_check_as_in_the_reader(multi_copy, t
 
 
 def test_dataset_record_counts_the_real_layout_and_states_shortfalls():
-    from grasprepro.dataset_record import describe
+    from grasprepro.data.record import describe
 
     block = {"format": "cornell", "source": "manual", "crop_size": 224, "expected_images": 3}
     record = describe("cornell", block, REAL / "cornell")
@@ -381,7 +381,7 @@ def test_dataset_record_counts_the_real_layout_and_states_shortfalls():
 
 
 def test_dataset_record_checks_the_multi_object_rectangles():
-    from grasprepro.dataset_record import describe
+    from grasprepro.data.record import describe
 
     block = {"format": "multi", "source": "download", "crop_size": 480, "expected_images": 1}
     found = describe("multi", block, REAL / "multi")["rectangles"]
@@ -390,7 +390,7 @@ def test_dataset_record_checks_the_multi_object_rectangles():
 
 
 def test_dataset_record_carries_the_jacquard_depth_kind_to_every_reader(tmp_path):
-    from grasprepro.dataset_record import describe, load_record, write_record
+    from grasprepro.data.record import describe, load_record, write_record
 
     block = {"format": "jacquard", "source": "manual", "crop_size": 128, "jacquard_depth": "stereo", "min_images": 1}
     with pytest.raises(GraspReproError, match="jacquard_depth"):
@@ -408,7 +408,7 @@ def test_splits_command_makes_object_folds_from_z_txt(tmp_path):
     import json
 
     from grasprepro.cli import main
-    from grasprepro.dataset_record import describe, write_record
+    from grasprepro.data.record import describe, write_record
 
     write_record(describe("cornell", {"format": "cornell", "source": "manual", "crop_size": 224, "expected_images": 3},
                           REAL / "cornell"), tmp_path / "cornell.json")

@@ -13,15 +13,15 @@ import pytest
 import yaml
 
 from grasprepro import GraspReproError
-from grasprepro.audit.rows import AuditRow, CONSISTENT, NOT_CHECKABLE, NOT_COMPARABLE
-from grasprepro.audit.data_backed import NOT_RUN, as_rehearsal
+from grasprepro.report.audit.rows import AuditRow, CONSISTENT, NOT_CHECKABLE, NOT_COMPARABLE
+from grasprepro.report.audit.data_backed import NOT_RUN, as_rehearsal
 from grasprepro.cli import main
-from grasprepro.cost import training_runs
-from grasprepro.dataset_record import check_block
+from grasprepro.timing.cost import training_runs
+from grasprepro.data.record import check_block
 from grasprepro.rehearsal import MIN_PER_PART, REAL_ONLY_KEYS, VIEWS_PER_OBJECT, rehearsal_config, write_rehearsal
-from grasprepro.splits import SplitSettings, make_folds
-from grasprepro.tables import RUN, Column, PaperTable
-from grasprepro.tables import as_rehearsal as table_as_rehearsal
+from grasprepro.data.splits import SplitSettings, make_folds
+from grasprepro.report.tables import RUN, Column, PaperTable
+from grasprepro.report.tables import as_rehearsal as table_as_rehearsal
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_PRESETS = ["paper-core.yaml", "paper.yaml"]
@@ -208,10 +208,10 @@ def test_the_paper_core_rehearsal_has_the_originals_jobs_with_synthesis_for_fetc
 def test_tables_of_a_rehearsal_say_rehearsal_in_every_row_and_the_audit_gives_no_verdict(tmp_path, capsys):
     import resultfiles as rf
 
-    from grasprepro.audit.data_backed import audit_data_backed
-    from grasprepro.claims import load_claims
-    from grasprepro.results import discover_inputs, load_results
-    from grasprepro.tables import TABLE_NAMES
+    from grasprepro.report.audit.data_backed import audit_data_backed
+    from grasprepro.report.claims import load_claims
+    from grasprepro.report.results import discover_inputs, load_results
+    from grasprepro.report.tables import TABLE_NAMES
 
     claims_file = ROOT / "paper_tables/claims.yaml"
     results = rf.write_preset(tmp_path / "res")  # real-looking results: without --rehearsal some rows get a verdict

@@ -9,19 +9,19 @@ import pytest
 import torch
 
 from grasprepro import GraspReproError
-from grasprepro.checkpoints import CheckpointHeader
+from grasprepro.models.checkpoints import CheckpointHeader
 from grasprepro.cli.baseline import score_baseline
-from grasprepro.datasets import open_dataset
-from grasprepro.datasets.convert import convert_all
-from grasprepro.evaluation import MetricSettings, accuracy_summary, centre_baseline, prepare_examples, score_examples
-from grasprepro.predictor import GraspPredictor
+from grasprepro.data.formats import open_dataset
+from grasprepro.data.formats.convert import convert_all
+from grasprepro.evaluate.evaluation import MetricSettings, accuracy_summary, centre_baseline, prepare_examples, score_examples
+from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.models.spec import ModelSpec
-from grasprepro.postprocess import PostSettings
+from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.provenance import Provenance
-from grasprepro.sample_store import ByteBudget, CachedSequence, SampleStore, cache_mb, chunks, nbytes
-from grasprepro.scoring import score_checkpoints
-from grasprepro.synthetic import SynthSettings, generate
-from grasprepro.training import TrainSettings, train
+from grasprepro.data.sample_store import ByteBudget, CachedSequence, SampleStore, cache_mb, chunks, nbytes
+from grasprepro.evaluate.scoring import score_checkpoints
+from grasprepro.data.synthetic import SynthSettings, generate
+from grasprepro.train.training import TrainSettings, train
 from grasprepro.transforms import ViewSettings
 
 from prepared_examples import validation_examples

@@ -14,11 +14,11 @@ import pandas as pd
 import pytest
 
 import resultfiles as rf
-from grasprepro.audit.rows import CONSISTENT, INCONSISTENT
-from grasprepro.audit.data_backed import audit_paired_results
-from grasprepro.claims import load_claims
-from grasprepro.results import SEED_COLUMNS, accuracy_by_seed, discover_inputs, load_results
-from grasprepro.seeds import (
+from grasprepro.report.audit.rows import CONSISTENT, INCONSISTENT
+from grasprepro.report.audit.data_backed import audit_paired_results
+from grasprepro.report.claims import load_claims
+from grasprepro.report.results import SEED_COLUMNS, accuracy_by_seed, discover_inputs, load_results
+from grasprepro.report.seeds import (
     SPREAD_FLAG,
     SeedAccuracy,
     minimum_detectable_difference,
@@ -26,7 +26,7 @@ from grasprepro.seeds import (
     seed_summary,
     stratified_exact_test,
 )
-from grasprepro.tables import TABLE_NAMES, paper_tables, seeds_table
+from grasprepro.report.tables import TABLE_NAMES, paper_tables, seeds_table
 
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS = ROOT / "paper_tables" / "claims.yaml"

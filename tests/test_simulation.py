@@ -13,7 +13,8 @@ import pybullet as pb
 import pytest
 import torch
 
-from grasprepro import GraspReproError, scene
+from grasprepro import GraspReproError
+from grasprepro.simulation import scene
 from grasprepro.cli import main
 from grasprepro.grasp import GraspRectangle
 from grasprepro.metrics import wilson_interval

@@ -194,7 +194,7 @@ def test_jacquard_evaluation_of_the_paper_preset_asks_for_time_for_all_its_image
     CPU seconds per image (docs/rehearsal/overheads.json), its baseline reads all 53,500; both must be given that long."""
     from grasprepro.job_resources import job_resources
     from grasprepro.preset_jobs import evaluated_images
-    from grasprepro.sample_store import cache_mb
+    from grasprepro.data.sample_store import cache_mb
 
     config, jobs = scheduled(tmp_path, "paper.yaml")
     measured = json.loads((ROOT / "docs" / "rehearsal" / "overheads.json").read_text())

@@ -3,7 +3,7 @@
 import pytest
 
 from grasprepro import GraspReproError
-from grasprepro.splits import SplitSettings, fold_summary, make_folds, read_manifest, split_summary, write_manifest
+from grasprepro.data.splits import SplitSettings, fold_summary, make_folds, read_manifest, split_summary, write_manifest
 
 IDS = [f"img{i:02d}" for i in range(20)]
 OBJECTS = {i: f"obj{int(i[3:]) // 4}" for i in IDS}

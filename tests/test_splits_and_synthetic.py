@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from grasprepro import GraspReproError
-from grasprepro.datasets import jacquard, open_dataset
-from grasprepro.datasets.images import read_gray
-from grasprepro.synthetic import SynthSettings, generate
+from grasprepro.data.formats import jacquard, open_dataset
+from grasprepro.data.formats.images import read_gray
+from grasprepro.data.synthetic import SynthSettings, generate
 
 
 def test_synthetic_labels_lie_on_their_object(jacquard_dir):

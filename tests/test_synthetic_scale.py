@@ -12,9 +12,10 @@ import pybullet as pb
 import pytest
 import yaml
 
-from grasprepro import GraspReproError, scene
-from grasprepro.datasets import cornell, rectfiles
-from grasprepro.synthetic import (
+from grasprepro import GraspReproError
+from grasprepro.simulation import scene
+from grasprepro.data.formats import cornell, rectfiles
+from grasprepro.data.synthetic import (
     GENERATOR_VERSION, SynthSettings, format_pcd_points, generate, item_rng, mesh_order, nominal_camera, pcd_header,
     work_items, write_cornell_pcd,
 )

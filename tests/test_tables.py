@@ -18,14 +18,14 @@ import yaml
 
 import resultfiles as rf
 from grasprepro import GraspReproError
-from grasprepro.audit.data_free import audit_data_free
-from grasprepro.audit.report import merge_audit_rows
-from grasprepro.audit.data_backed import NOT_RUN, audit_data_backed
-from grasprepro.claims import load_claims
+from grasprepro.report.audit.data_free import audit_data_free
+from grasprepro.report.audit.report import merge_audit_rows
+from grasprepro.report.audit.data_backed import NOT_RUN, audit_data_backed
+from grasprepro.report.claims import load_claims
 from grasprepro.cli import main
-from grasprepro.evaluation_summary import BASELINE, EvaluationSummary
+from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
 from grasprepro.layout import FIGURE_NAMES, TABLE_NAMES
-from grasprepro.results import (
+from grasprepro.report.results import (
     accuracy_rows,
     discover_inputs,
     load_accuracy,
@@ -37,7 +37,7 @@ from grasprepro.results import (
     pooled_accuracy,
     run_identity,
 )
-from grasprepro.tables import latex_escape, paper_tables, table5, write_table
+from grasprepro.report.tables import latex_escape, paper_tables, table5, write_table
 
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS = ROOT / "paper_tables" / "claims.yaml"

@@ -1,4 +1,4 @@
-"""Tests for the timing harness (grasprepro.timing) and `grasprepro time-inference`.
+"""Tests for the timing harness (grasprepro.timing.bench) and `grasprepro time-inference`.
 
 These check what is measured and recorded, never how fast it is: speed targets are
 checked by the benchmark's own output.
@@ -13,20 +13,20 @@ import pytest
 import torch
 
 from grasprepro import GraspReproError
-from grasprepro.checkpoints import CheckpointHeader, save_checkpoint
+from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
 from grasprepro.cli import main
-from grasprepro.dataset_record import DatasetRecord
-from grasprepro.datasets import images
+from grasprepro.data.record import DatasetRecord
+from grasprepro.data.formats import images
 from grasprepro.grasp import GraspRectangle
-from grasprepro.datasets.images import load_image_pair
-from grasprepro.predictor import GraspPredictor
+from grasprepro.data.formats.images import load_image_pair
+from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.models.spec import ModelSpec
-from grasprepro.postprocess import PostSettings
+from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.provenance import DatasetRef, Provenance
 from grasprepro.transforms import ViewSettings
-from grasprepro.host import CpuShare, environment
-from grasprepro.timers import count_gflop, files_timer, forward_timer, profile_operators, run_interleaved, summarize
-from grasprepro.timing import (
+from grasprepro.timing.host import CpuShare, environment
+from grasprepro.timing.timers import count_gflop, files_timer, forward_timer, profile_operators, run_interleaved, summarize
+from grasprepro.timing.bench import (
     BenchSettings,
     TimingTargets,
     bench,
@@ -216,8 +216,8 @@ def test_bench_records_every_row(tmp_path) -> None:
 
 @pytest.mark.parametrize("native", [False, True])
 def test_bench_times_the_bf16_path_only_where_bf16_is_native(monkeypatch, native: bool) -> None:
-    import grasprepro.timing as timing
-    from grasprepro.precision import Bf16Support
+    import grasprepro.timing.bench as timing
+    from grasprepro.models.precision import Bf16Support
 
     support = Bf16Support("cpu", "AVX512" if native else "AVX2", "amx" if native else "none", 0.5 if native else None,
                           native, "mocked: native" if native else "mocked: emulated")
@@ -243,7 +243,7 @@ def consistent_result(**changes) -> dict:
 
 
 def test_timing_problems_pass_a_consistent_result() -> None:
-    from grasprepro.timing import timing_problems
+    from grasprepro.timing.bench import timing_problems
 
     assert timing_problems(consistent_result()) == []
     assert timing_problems(consistent_result(fast_forward_ms_median=None)) == []  # a skipped row is no contradiction
@@ -258,7 +258,7 @@ def test_timing_problems_pass_a_consistent_result() -> None:
     ({"stages_ms_median": {"read": 20.0, "prepare": 10.0, "forward": 30.0, "decode": 5.0}}, "the stages add up to 65.0 ms"),
 ])
 def test_timing_problems_name_each_contradiction(changes: dict, words: str) -> None:
-    from grasprepro.timing import timing_problems
+    from grasprepro.timing.bench import timing_problems
 
     problems = timing_problems(consistent_result(**changes))
     assert len(problems) == 1 and words in problems[0]
@@ -266,8 +266,8 @@ def test_timing_problems_name_each_contradiction(changes: dict, words: str) -> N
 
 def test_an_invalid_timing_is_flagged_in_the_summary_and_in_the_tables_row(tmp_path) -> None:
     from grasprepro.cli.time_inference import summary_lines
-    from grasprepro.results import load_timing
-    from grasprepro.timing import timing_problems
+    from grasprepro.report.results import load_timing
+    from grasprepro.timing.bench import timing_problems
 
     result = bench(BenchSettings(**{**TINY, "repeats": 1, "warmup": 0}, profile=False, fast=False))
     assert result["valid"] is (result["invalid_reasons"] == [])

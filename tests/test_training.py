@@ -7,14 +7,14 @@ import torch
 from dataclasses import replace
 
 from grasprepro import GraspReproError
-from grasprepro.checkpoints import CheckpointHeader, load_checkpoint, load_model
-from grasprepro.datasets import open_dataset
-from grasprepro.evaluation import MetricSettings, centre_baseline, score_examples
-from grasprepro.predictor import GraspPredictor
+from grasprepro.models.checkpoints import CheckpointHeader, load_checkpoint, load_model
+from grasprepro.data.formats import open_dataset
+from grasprepro.evaluate.evaluation import MetricSettings, centre_baseline, score_examples
+from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.models.spec import ModelSpec
-from grasprepro.postprocess import PostSettings
+from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.provenance import Provenance
-from grasprepro.training import TrainSettings, train
+from grasprepro.train.training import TrainSettings, train
 from grasprepro.transforms import ViewSettings
 
 from prepared_examples import validation_examples
@@ -137,7 +137,7 @@ def test_trained_model_beats_untrained_and_centre_baseline(data, tmp_path):
 
 def test_onecycle_schedule_warms_up_then_anneals_and_resumes_exactly(data, tmp_path, monkeypatch):
     """The one-cycle rate rises over the first 10% of steps, falls to near zero, and survives an interruption."""
-    from grasprepro.training import make_scheduler
+    from grasprepro.train.training import make_scheduler
 
     settings = TrainSettings(epochs=3, batches_per_epoch=4, batch_size=4, seed=5, lr=1e-3, lr_schedule="onecycle")
     optimizer = torch.optim.Adam(SPEC.spec.build().parameters(), lr=settings.lr)
@@ -154,7 +154,7 @@ def test_onecycle_schedule_warms_up_then_anneals_and_resumes_exactly(data, tmp_p
     train_s, val_s, _ = data
     train(SPEC, train_s, val_s, settings, tmp_path / "full", METRIC, progress=False)
     crashed = tmp_path / "crashed"
-    import grasprepro.training as training
+    import grasprepro.train.training as training
 
     real_validate, calls = training.validate, []
 

@@ -1,6 +1,6 @@
 """What stands above the table in a depth image: the label-free part of finding objects.
 
-Depth is in metres everywhere in the harness (:class:`~grasprepro.datasets.sample.GraspSample`: Cornell's
+Depth is in metres everywhere in the harness (:class:`~grasprepro.data.formats.sample.GraspSample`: Cornell's
 converted point clouds, Jacquard's TIFFs, the multi-object set's millimetre PNGs scaled by the loaders, the
 simulator's frames), nearer surfaces smaller. The table is the farthest surface the overhead camera sees
 (95th depth percentile); the foreground is every pixel at least ``min_height`` metres nearer. The simulation

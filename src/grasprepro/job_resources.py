@@ -4,7 +4,7 @@ The config's optional ``evaluation.resources`` block has an entry per rule, ``ev
 best and last checkpoints under every protocol) and ``baseline`` (the centre grasp), each with:
 
 * ``mem_mb``: the job's memory. Neither job's memory grows with its images: both read one batch of images
-  at a time (:mod:`grasprepro.scoring`, ``grasprepro baseline``);
+  at a time (:mod:`grasprepro.evaluate.scoring`, ``grasprepro baseline``);
 * ``runtime``: minutes for everything but the images (start-up, loading the checkpoints, writing);
 * ``s_per_image``: seconds per image the job reads, an allowance set from measured figures
   (``docs/rehearsal/overheads.json``, CPU seconds per image per evaluated format).
@@ -63,5 +63,5 @@ def job_resources(config: Mapping[str, Any], block: Mapping[str, Any] | None, ru
 
 def metric_keys(evaluation_keys: Iterable[str]) -> list[str]:
     """The keys of an evaluation block that the commands parse as the metric and its protocols
-    (:class:`grasprepro.evaluation.MetricSettings`): all but the scheduler's :data:`RESOURCES_KEY`."""
+    (:class:`grasprepro.evaluate.evaluation.MetricSettings`): all but the scheduler's :data:`RESOURCES_KEY`."""
     return [key for key in evaluation_keys if key != RESOURCES_KEY]

@@ -2,7 +2,7 @@
 
 Each :class:`Pattern` is a path relative to the preset's results folder with ``{field}``
 placeholders, the same syntax as a Snakemake wildcard. ``workflow/rules/common.smk`` formats them
-(the rules' inputs and outputs), :mod:`grasprepro.results` parses and globs them (the tables'
+(the rules' inputs and outputs), :mod:`grasprepro.report.results` parses and globs them (the tables'
 inputs), and the job patterns name each job's log and benchmark file (:mod:`grasprepro.preset_jobs`
 reads them back by name). The names of the tables and figures are the stems of their files.
 

@@ -1,12 +1,12 @@
 """The jobs of a preset and their sizes, as the workflow lists them: trainings, evaluations, simulation chunks.
 
-:mod:`grasprepro.cost` counts them, and :mod:`grasprepro.overheads` matches them with a run's measured job times
+:mod:`grasprepro.timing.cost` counts them, and :mod:`grasprepro.timing.overheads` matches them with a run's measured job times
 by name. The names are the stems of the rules' ``benchmark:`` files (``workflow/rules/evaluate.smk``,
 ``simulate.smk``); ``tests/test_overheads.py`` checks them against every evaluation and simulation job of the
 committed rehearsal run (``docs/rehearsal/paper-core-rehearsal_jobs.csv``).
 
 Image counts come from the preset: a dataset's ``synthetic.n_images``, else ``expected_images``, else
-``min_images`` (a lower bound); a fold's share follows :func:`grasprepro.splits.make_folds`, with an object-wise
+``min_images`` (a lower bound); a fold's share follows :func:`grasprepro.data.splits.make_folds`, with an object-wise
 split counted as if every object had as many images.
 """
 
@@ -20,7 +20,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from grasprepro import GraspReproError, layout
-from grasprepro.splits import SplitSettings
+from grasprepro.data.splits import SplitSettings
 
 #: The policy of simulation trials that runs no network.
 HEURISTIC = "heuristic"

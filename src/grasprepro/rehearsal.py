@@ -12,7 +12,7 @@ cases and simulation policies, and the same number of simulation chunks. What ch
   and fold the preset asks of it (:func:`images_needed`);
 * checks only the real data can pass (``manifest_name``, ``expected_images``, ``min_images``,
   ``expected_rectangles``, ``subset``, ``metres_per_pixel``) are dropped: the stand-in is checked
-  against its own generator's count instead (:mod:`grasprepro.dataset_record`);
+  against its own generator's count instead (:mod:`grasprepro.data.record`);
 * budgets are minimal (1 epoch of 1 batch, 2 timing repeats on the CPU, 1 trial per simulation
   chunk, 1 thread and no GPU) while width_mult, input_size, batch_size and every model's own
   settings stay, so that memory and shapes are those of the real run; with ``device="cuda"``
@@ -35,7 +35,7 @@ import yaml
 
 from grasprepro import GraspReproError
 from grasprepro.atomic import write_text_atomic
-from grasprepro.splits import SplitSettings
+from grasprepro.data.splits import SplitSettings
 from grasprepro.yamlfile import read_yaml
 
 SUFFIX = "-rehearsal"
@@ -53,7 +53,7 @@ VIEWS_PER_OBJECT = 2
 MIN_IMAGES = 4
 #: Base of the stand-ins' generator seeds (one per dataset, in the preset's order).
 SEED_BASE = 2000
-#: What each format's stand-in holds on disk (grasprepro.synthetic writes the native layouts).
+#: What each format's stand-in holds on disk (grasprepro.data.synthetic writes the native layouts).
 LAYOUT_WORDS = {
     "cornell": f"PCD files, *cpos/*cneg.txt and z.txt, ids from pcd0100 as the real set's, {VIEWS_PER_OBJECT} views per object",
     "jacquard": f"object folders with RGB, perfect and stereo depth, {VIEWS_PER_OBJECT} views per object",

@@ -36,7 +36,7 @@ import cv2
 import numpy as np
 
 from grasprepro import GraspReproError
-from grasprepro.datasets.sample import GraspSample
+from grasprepro.data.formats.sample import GraspSample
 from grasprepro.foreground import objects_center
 from grasprepro.grasp import GraspRectangle, grasp_target_maps, transform_corners
 

@@ -4,11 +4,11 @@
 import os
 
 from grasprepro import GraspReproError, layout, preset_jobs
-from grasprepro.download import load_manifest
+from grasprepro.data.download import load_manifest
 from grasprepro.job_resources import RESOURCES_KEY, job_resources, metric_keys
 from grasprepro.models.spec import ModelSpec
-from grasprepro.recipe import RECIPE_KEYS
-from grasprepro.sample_store import cache_mb
+from grasprepro.train.recipe import RECIPE_KEYS
+from grasprepro.data.sample_store import cache_mb
 from grasprepro.workflow import ConfigReader, json_arg
 
 C = ConfigReader(config)
@@ -148,7 +148,7 @@ def evaluation_resources(rule, wc):
 
 
 def train_cache_mb(resources):
-    """`grasprepro train --cache-mb`: the share of the job's mem_mb its image cache may hold (grasprepro.sample_store)."""
+    """`grasprepro train --cache-mb`: the share of the job's mem_mb its image cache may hold (grasprepro.data.sample_store)."""
     return cache_mb(resources.mem_mb)
 
 

@@ -32,7 +32,7 @@ properties:
       additionalProperties: false
       required: [format, source, crop_size]
       properties:
-        format: {enum: [cornell, jacquard, multi]}  # grasprepro.datasets.FORMATS (tests/test_model_vocabularies.py)
+        format: {enum: [cornell, jacquard, multi]}  # grasprepro.data.formats.FORMATS (tests/test_model_vocabularies.py)
         source: {enum: [synthetic, download, manual]}
         crop_size: {type: integer, minimum: 16}
         jacquard_depth: {enum: [perfect, stereo]}
@@ -144,7 +144,7 @@ properties:
       num_grasps: {type: integer, minimum: 1}
       iou_threshold: {type: number, minimum: 0, maximum: 1}
       max_angle_deg: {type: number, exclusiveMinimum: 0, maximum: 90}
-      protocol: {enum: [public, exact, foreground]}  # grasprepro.evaluation.PROTOCOLS
+      protocol: {enum: [public, exact, foreground]}  # grasprepro.evaluate.evaluation.PROTOCOLS
       also_protocols: {type: array, items: {enum: [public, exact, foreground]}, uniqueItems: true}
       # what the evaluate and baseline rules ask the scheduler for (grasprepro.job_resources; defaults there):
       # runtime + ceil(images read x s_per_image / 60) minutes

@@ -16,7 +16,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from grasprepro.agreement import compare_verdicts
+    from grasprepro.evaluate.agreement import compare_verdicts
     from grasprepro.atomic import atomic_path
 
     summary, images = compare_verdicts(args.ours, args.theirs, args.their_column)

@@ -6,10 +6,10 @@ import argparse
 from pathlib import Path
 
 from grasprepro import GraspReproError
-from grasprepro.audit.data_free import audit_data_free, param_counter_from_models
-from grasprepro.audit.report import verdict_counts, write_audit
-from grasprepro.audit.rows import PARAM_ROUNDING_RULES
-from grasprepro.claims import claims_missing_from_text, load_claims
+from grasprepro.report.audit.data_free import audit_data_free, param_counter_from_models
+from grasprepro.report.audit.report import verdict_counts, write_audit
+from grasprepro.report.audit.rows import PARAM_ROUNDING_RULES
+from grasprepro.report.claims import claims_missing_from_text, load_claims
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

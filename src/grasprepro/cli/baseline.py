@@ -17,8 +17,8 @@ from typing import TYPE_CHECKING, Mapping, Sequence
 if TYPE_CHECKING:
     import pandas as pd
 
-    from grasprepro.datasets.sample import GraspSample
-    from grasprepro.evaluation import MetricSettings
+    from grasprepro.data.formats.sample import GraspSample
+    from grasprepro.evaluate.evaluation import MetricSettings
     from grasprepro.transforms import ViewSettings
 
 
@@ -40,13 +40,13 @@ def run(args: argparse.Namespace) -> int:
 
     from grasprepro.atomic import atomic_path, write_text_atomic
     from grasprepro.cli._options import json_block
-    from grasprepro.dataset_record import load_record
-    from grasprepro.evaluation import MetricSettings, median_opening
-    from grasprepro.evaluation_summary import BASELINE, EvaluationSummary
-    from grasprepro.protocol import PROTOCOL_IOU
+    from grasprepro.data.record import load_record
+    from grasprepro.evaluate.evaluation import MetricSettings, median_opening
+    from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
+    from grasprepro.evaluate.protocol import PROTOCOL_IOU
     from grasprepro.provenance import Provenance, RunIdentity
-    from grasprepro.sample_store import ByteBudget, SampleStore
-    from grasprepro.splits import ids_of, load_fold
+    from grasprepro.data.sample_store import ByteBudget, SampleStore
+    from grasprepro.data.splits import ids_of, load_fold
     from grasprepro.transforms import ViewSettings, prepare_example
 
     train_record = load_record(args.train_record)
@@ -96,7 +96,7 @@ def score_baseline(samples: Mapping[str, Sequence[GraspSample]], view: ViewSetti
     read once."""
     import pandas as pd
 
-    from grasprepro.evaluation import accuracy_summary, centre_grasp, protocol_preparer
+    from grasprepro.evaluate.evaluation import accuracy_summary, centre_grasp, protocol_preparer
 
     by_protocol, frames = {p: {"none": {}} for p in metric.protocols}, []
     for part, part_samples in samples.items():

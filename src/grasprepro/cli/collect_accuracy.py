@@ -16,8 +16,8 @@ def run(args: argparse.Namespace) -> int:
     import pandas as pd
 
     from grasprepro.atomic import atomic_path
-    from grasprepro.evaluation_summary import load_summary
-    from grasprepro.results import ACCURACY_COLUMNS, accuracy_rows
+    from grasprepro.evaluate.summary import load_summary
+    from grasprepro.report.results import ACCURACY_COLUMNS, accuracy_rows
 
     rows = []
     for path in args.summaries:

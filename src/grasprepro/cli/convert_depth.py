@@ -14,7 +14,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from grasprepro.datasets.convert import convert_all
+    from grasprepro.data.formats.convert import convert_all
 
     frame = convert_all(args.root, args.manifest, args.workers)
     print(f"converted {len(frame)} point clouds under {args.root}")

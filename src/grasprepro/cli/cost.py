@@ -9,7 +9,7 @@ DEFAULT_OVERHEADS = "docs/rehearsal/overheads.json"
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from grasprepro.cost import ASSUMED_TFLOPS
+    from grasprepro.timing.cost import ASSUMED_TFLOPS
 
     p = subparsers.add_parser("cost", help="count a preset's trainings, estimate their GPU-hours from FLOPs, "
                               "and add the overheads measured on a CPU", description=__doc__.splitlines()[0])
@@ -22,8 +22,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from grasprepro.cost import preset_cost
-    from grasprepro.overheads import read_overheads
+    from grasprepro.timing.cost import preset_cost
+    from grasprepro.timing.overheads import read_overheads
     from grasprepro.workflow import validate_preset
     from grasprepro.yamlfile import read_yaml
 
@@ -46,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
 
 def overhead_lines(configs, costs, overheads, where: str, tflops: float) -> list[str]:
     """The table of terms per preset (the FLOP estimate first), their sums, and what they leave out."""
-    from grasprepro.cost import CPU, GPU, NOT_COUNTED, cost_terms
+    from grasprepro.timing.cost import CPU, GPU, NOT_COUNTED, cost_terms
 
     provenance = overheads.provenance
     lines = [f"beside the FLOP estimate: overheads per job, image, sample and trial from {where} "

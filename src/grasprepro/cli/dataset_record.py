@@ -18,7 +18,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from grasprepro import GraspReproError
     from grasprepro.cli._options import json_block
-    from grasprepro.dataset_record import describe, write_record
+    from grasprepro.data.record import describe, write_record
 
     block = json_block(args.config_json, "--config-json")
     if not isinstance(block, dict):

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from grasprepro import GraspReproError
-from grasprepro.download import acquire_dataset, fetch, load_manifest
+from grasprepro.data.download import acquire_dataset, fetch, load_manifest
 
 
 def _md5(text: str) -> str:
@@ -56,7 +56,7 @@ def _marker_text(name: str, target: Path, images: int | None, manual: list[tuple
 
 def _dataset(args: argparse.Namespace) -> Path:
     """Acquire one dataset of the manifest; report the images found and the files placed by hand."""
-    from grasprepro.download import count_images, manual_files
+    from grasprepro.data.download import count_images, manual_files
 
     manifest = load_manifest(args.manifest)
     path = acquire_dataset(manifest, args.dataset, args.resources, timeout=args.timeout, retries=args.retries,

@@ -5,7 +5,7 @@ Two modes: ``--run DIR`` scores a run's ``best.pt`` and ``last.pt`` (what the wo
 any dataset record, with no run folder. The images are cropped at the EVALUATED dataset's crop (its
 record) and resized to the network's input size; the maps are decoded with the checkpoint's decoder
 settings; each protocol of the metric prepares and judges the images its own way
-(:mod:`grasprepro.scoring`). The images are read a batch at a time, each once for every checkpoint and
+(:mod:`grasprepro.evaluate.scoring`). The images are read a batch at a time, each once for every checkpoint and
 protocol, so the memory it needs does not grow with their number.
 """
 
@@ -19,8 +19,8 @@ STANDALONE_METRIC = {"num_grasps": 1, "iou_threshold": 0.25, "max_angle_deg": 30
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from grasprepro.protocol import PROTOCOLS
-    from grasprepro.splits import PARTS
+    from grasprepro.evaluate.protocol import PROTOCOLS
+    from grasprepro.data.splits import PARTS
 
     p = subparsers.add_parser("evaluate", help="score a run's best.pt and last.pt, or any one checkpoint, on a dataset",
                               description=__doc__.splitlines()[0])
@@ -46,8 +46,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _metric(args: argparse.Namespace):
     from grasprepro import GraspReproError
     from grasprepro.cli._options import json_block
-    from grasprepro.evaluation import MetricSettings
-    from grasprepro.protocol import PROTOCOLS
+    from grasprepro.evaluate.evaluation import MetricSettings
+    from grasprepro.evaluate.protocol import PROTOCOLS
 
     if args.metric_json is not None:
         if args.protocol or args.also_protocol:
@@ -63,7 +63,7 @@ def _metric(args: argparse.Namespace):
 def _run_parts(args: argparse.Namespace, index, record) -> tuple[dict[str, list[str]], object]:
     """--run: the image ids per part, and the evaluated dataset's provenance entry."""
     from grasprepro import GraspReproError
-    from grasprepro.splits import ids_of, load_fold
+    from grasprepro.data.splits import ids_of, load_fold
 
     if args.all_images:
         return {"test": index.ids}, record.ref("evaluate")
@@ -77,7 +77,7 @@ def _run_parts(args: argparse.Namespace, index, record) -> tuple[dict[str, list[
 def _checkpoint_parts(args: argparse.Namespace, index, record) -> tuple[dict[str, list[str]], object]:
     """--checkpoint: every image (``--images all``) or one part of a split's fold."""
     from grasprepro import GraspReproError
-    from grasprepro.splits import PARTS, ids_of, load_fold
+    from grasprepro.data.splits import PARTS, ids_of, load_fold
 
     if args.all_images:
         raise GraspReproError("--checkpoint takes --images all|<part>, not --all-images")
@@ -102,11 +102,11 @@ def run(args: argparse.Namespace) -> int:
 
     from grasprepro import GraspReproError
     from grasprepro.atomic import atomic_path, write_text_atomic
-    from grasprepro.checkpoints import load_model
-    from grasprepro.dataset_record import load_record
+    from grasprepro.models.checkpoints import load_model
+    from grasprepro.data.record import load_record
     from grasprepro.layout import BEST_FILE, LAST_FILE, summary_of
-    from grasprepro.sample_store import ByteBudget, SampleStore
-    from grasprepro.scoring import (evaluation_provenance, evaluation_summary, evaluation_view, print_results,
+    from grasprepro.data.sample_store import ByteBudget, SampleStore
+    from grasprepro.evaluate.scoring import (evaluation_provenance, evaluation_summary, evaluation_view, print_results,
                                     score_checkpoints, split_by_protocol)
 
     metric = _metric(args)

@@ -7,7 +7,7 @@ import json
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from grasprepro.released import RELEASES
+    from grasprepro.models.released import RELEASES
 
     p = subparsers.add_parser("import-weights", help="turn released GR-ConvNet / GG-CNN / GG-CNN2 weights into a checkpoint")
     p.add_argument("--from", dest="kind", required=True, choices=sorted(RELEASES), help="which public network the file is")
@@ -18,7 +18,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from grasprepro.released import import_release
+    from grasprepro.models.released import import_release
 
     imported = import_release(args.kind, args.file, args.out, args.source)
     print(json.dumps(imported, indent=2))

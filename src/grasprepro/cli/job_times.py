@@ -16,7 +16,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from grasprepro.atomic import atomic_path
-    from grasprepro.jobtimes import job_times, stage_times
+    from grasprepro.timing.jobtimes import job_times, stage_times
 
     jobs = job_times(args.folders)
     stages = stage_times(jobs)

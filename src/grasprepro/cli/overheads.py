@@ -7,7 +7,7 @@ import shlex
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from grasprepro.overheads import COLUMNS
+    from grasprepro.timing.overheads import COLUMNS
 
     p = subparsers.add_parser("overheads", help="derive per-job overheads (process start, per image, per trial) "
                               "from a run's job times", description=__doc__.splitlines()[0])
@@ -37,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
 
     import pandas as pd
 
-    from grasprepro.overheads import derive_overheads, loading_from_training_timing, write_overheads
+    from grasprepro.timing.overheads import derive_overheads, loading_from_training_timing, write_overheads
     from grasprepro.yamlfile import read_yaml
 
     config = read_yaml(args.preset, "preset")

@@ -18,7 +18,7 @@ def run(args: argparse.Namespace) -> int:
     import json
 
     from grasprepro.atomic import write_text_atomic
-    from grasprepro.precision import bf16_support, choose_bf16, probe_ratio
+    from grasprepro.models.precision import bf16_support, choose_bf16, probe_ratio
     from grasprepro.provenance import cpu_name
 
     support = bf16_support(args.device)

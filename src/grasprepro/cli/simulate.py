@@ -66,7 +66,7 @@ def _positive(name: str, value: int) -> None:
 
 def run_simulate(args: argparse.Namespace) -> int:
     """Handler of `grasprepro simulate`."""
-    from grasprepro.scene import Camera
+    from grasprepro.simulation.scene import Camera
     from grasprepro.simulation.environment import setup_record
     from grasprepro.simulation.execute import ExecutionConfig
     from grasprepro.simulation.figure import trial_scene_figure

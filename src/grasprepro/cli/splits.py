@@ -17,8 +17,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from grasprepro.cli._options import json_block
-    from grasprepro.dataset_record import load_record
-    from grasprepro.splits import SplitSettings, make_folds, split_summary, write_split
+    from grasprepro.data.record import load_record
+    from grasprepro.data.splits import SplitSettings, make_folds, split_summary, write_split
 
     record = load_record(args.record)
     settings = SplitSettings.from_config(args.name, json_block(args.split_json, "--split-json"))

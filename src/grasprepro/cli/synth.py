@@ -7,7 +7,7 @@ import argparse
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("synth", help="render a synthetic dataset (PyBullet) in a native format")
-    p.add_argument("--format", required=True, help="a dataset format (grasprepro.datasets.FORMATS: cornell, ...)")
+    p.add_argument("--format", required=True, help="a dataset format (grasprepro.data.formats.FORMATS: cornell, ...)")
     p.add_argument("--n", type=int, required=True, help="number of images")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--seed", type=int, default=0)
@@ -21,7 +21,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from grasprepro.synthetic import SynthSettings, generate
+    from grasprepro.data.synthetic import SynthSettings, generate
 
     settings = SynthSettings(args.format, args.n, args.seed, args.size, args.views_per_object, args.min_objects, args.max_objects)
     summary = generate(settings, args.out, workers=args.workers)

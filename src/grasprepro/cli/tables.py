@@ -34,7 +34,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _inputs(args: argparse.Namespace):
     from grasprepro import GraspReproError
-    from grasprepro.results import TableInputs, discover_inputs
+    from grasprepro.report.results import TableInputs, discover_inputs
 
     if args.results is None and args.accuracy is None:
         raise GraspReproError("give --results or --accuracy (with --per-image, --metrics, --timing, --simulation as needed)")
@@ -52,13 +52,13 @@ def _inputs(args: argparse.Namespace):
 def run(args: argparse.Namespace) -> int:
     """Load every input, run the audit, write the tables (their notes from the audit), figures and audit."""
     from grasprepro import GraspReproError
-    from grasprepro.audit.data_free import audit_data_free, param_counter_from_models
-    from grasprepro.audit.report import merge_audit_rows, verdict_counts, write_audit
-    from grasprepro.audit.data_backed import as_rehearsal, audit_data_backed
-    from grasprepro.claims import load_claims
-    from grasprepro.figures import write_figures
-    from grasprepro.results import load_results
-    from grasprepro.tables import write_tables
+    from grasprepro.report.audit.data_free import audit_data_free, param_counter_from_models
+    from grasprepro.report.audit.report import merge_audit_rows, verdict_counts, write_audit
+    from grasprepro.report.audit.data_backed import as_rehearsal, audit_data_backed
+    from grasprepro.report.claims import load_claims
+    from grasprepro.report.figures import write_figures
+    from grasprepro.report.results import load_results
+    from grasprepro.report.tables import write_tables
 
     if args.n_max < 1:
         raise GraspReproError(f"--n-max must be positive, got {args.n_max}")

@@ -27,7 +27,7 @@ def positive_int(option: str, text: str, minimum: int = 1) -> int:
 
 def settings_from_args(args: argparse.Namespace):
     """BenchSettings from the parsed command line."""
-    from grasprepro.timing import BenchSettings, TimingTargets
+    from grasprepro.timing.bench import BenchSettings, TimingTargets
 
     spec = model_spec_from_args(args)
     if args.checkpoint is not None and spec is not None:
@@ -102,7 +102,7 @@ def _spread(result: dict, row: str) -> str:
 
 def run_bench(args: argparse.Namespace) -> int:
     """Run the benchmark, write the JSON, print the summary."""
-    from grasprepro.timing import bench, write_json
+    from grasprepro.timing.bench import bench, write_json
 
     result = bench(settings_from_args(args))
     write_json(result, args.out)
@@ -126,7 +126,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "jacquard the image side, else --size)")
     parser.add_argument("--repeats", default="20", help="timed repeats per row (default 20)")
     parser.add_argument("--warmup", default="3", help="untimed warm-up calls per row (default 3)")
-    parser.add_argument("--format", default="cornell", help="a dataset format (grasprepro.datasets.FORMATS): file types "
+    parser.add_argument("--format", default="cornell", help="a dataset format (grasprepro.data.formats.FORMATS): file types "
                         "and size of the bench-written images (without --record)")
     parser.add_argument("--seed", default="0", help="seed of the bench-written images and the untrained weights")
     parser.add_argument("--threads", default=None, help="torch intra-op threads (default: torch's)")

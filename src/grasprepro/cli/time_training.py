@@ -2,7 +2,7 @@
 
 One run on this machine, printed (and written as JSON): the figures that choose a preset's
 ``training.bf16`` / ``training.channels_last``, set beside a measured float32 matrix-product
-ceiling at the same thread count. bf16 rows run only where :func:`grasprepro.precision.bf16_support`
+ceiling at the same thread count. bf16 rows run only where :func:`grasprepro.models.precision.bf16_support`
 finds bf16 native (elsewhere they are listed as skipped, with the reason) unless
 ``--include-emulated`` asks for them. A benchmark, never a test assertion.
 """
@@ -41,14 +41,14 @@ def run(args: argparse.Namespace) -> int:
     import torch
 
     from grasprepro.atomic import write_text_atomic
-    from grasprepro.checkpoints import CheckpointHeader
+    from grasprepro.models.checkpoints import CheckpointHeader
     from grasprepro.cli._options import model_spec_from_args
-    from grasprepro.dataset_record import load_record
-    from grasprepro.postprocess import PostSettings
-    from grasprepro.precision import bf16_support, choose_bf16
+    from grasprepro.data.record import load_record
+    from grasprepro.evaluate.postprocess import PostSettings
+    from grasprepro.models.precision import bf16_support, choose_bf16
     from grasprepro.provenance import Provenance, cpu_capability, cpu_name
-    from grasprepro.timers import count_gflop, matmul_ceiling_gflops
-    from grasprepro.training import TrainSettings, pick_device, training_throughput
+    from grasprepro.timing.timers import count_gflop, matmul_ceiling_gflops
+    from grasprepro.train.training import TrainSettings, pick_device, training_throughput
     from grasprepro.transforms import ViewSettings
 
     record = load_record(args.record)

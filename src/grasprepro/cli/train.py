@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from grasprepro.cli._options import add_model_options
-from grasprepro.recipe import RECIPE_KEYS
+from grasprepro.train.recipe import RECIPE_KEYS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -27,22 +27,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--cache-mb", type=float, default=None,
                    help="MB of images and validation examples kept in memory (the validation examples first); the rest "
                         "is loaded again when used. Default: no limit (all kept). The train rule passes half of its "
-                        "mem_mb (grasprepro.sample_store.cache_mb)")
+                        "mem_mb (grasprepro.data.sample_store.cache_mb)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from grasprepro import GraspReproError
-    from grasprepro.checkpoints import CheckpointHeader
+    from grasprepro.models.checkpoints import CheckpointHeader
     from grasprepro.cli._options import json_block, model_spec_from_args
-    from grasprepro.dataset_record import load_record
-    from grasprepro.evaluation import MetricSettings
-    from grasprepro.postprocess import PostSettings
-    from grasprepro.precision import choose_bf16
+    from grasprepro.data.record import load_record
+    from grasprepro.evaluate.evaluation import MetricSettings
+    from grasprepro.evaluate.postprocess import PostSettings
+    from grasprepro.models.precision import choose_bf16
     from grasprepro.provenance import Provenance, RunIdentity
-    from grasprepro.splits import ids_of, load_fold
-    from grasprepro.sample_store import ByteBudget, SampleStore
-    from grasprepro.training import TrainSettings, pick_device, train
+    from grasprepro.data.splits import ids_of, load_fold
+    from grasprepro.data.sample_store import ByteBudget, SampleStore
+    from grasprepro.train.training import TrainSettings, pick_device, train
     from grasprepro.transforms import ViewSettings
 
     record = load_record(args.record)

@@ -9,7 +9,7 @@ import numpy as np
 from grasprepro import GraspReproError
 from grasprepro.foreground import region_centers, table_depth
 from grasprepro.grasp import GraspRectangle
-from grasprepro.predictor import GraspPredictor
+from grasprepro.evaluate.predictor import GraspPredictor
 
 
 POLICY_SCALES = ("metric", "pixels")

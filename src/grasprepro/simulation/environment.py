@@ -1,7 +1,7 @@
 """The grasp-trial world: table, UR5 + gripper, dropped objects and the overhead camera.
 
 Objects, their dynamics, the drop-and-settle routine and the camera come from
-:mod:`grasprepro.scene`. The UR5 stands on the table at ``ROBOT_BASE`` facing the
+:mod:`grasprepro.simulation.scene`. The UR5 stands on the table at ``ROBOT_BASE`` facing the
 workspace; before every rendering it is parked with its shoulder turned away
 (``PARK_POSE``), outside the camera's view.
 """
@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pybullet as pb
 
-from grasprepro import scene
+from grasprepro.simulation import scene
 from grasprepro.simulation.robot import READY_POSE, Robot, load_robot
 
 #: Base of the UR5 (metres) and its heading: it faces +y, towards the workspace centred on the origin.
@@ -29,7 +29,7 @@ WORKSPACE_HALF_SIDE = 0.2
 DROP_HALF_SIDE = 0.12
 TABLE_HEIGHT = 0.0
 #: The table's colour: a light grey inside the range of the synthetic training images' tables (grey 0.72-0.92,
-#: grasprepro.synthetic.TABLE_GREY), so a CNN trained on them sees the table it was trained on.
+#: grasprepro.data.synthetic.TABLE_GREY), so a CNN trained on them sees the table it was trained on.
 TABLE_COLOR = (0.82, 0.82, 0.80, 1.0)
 #: Times an object that rolled out of the workspace during the drop is dropped again.
 REDROP_ROUNDS = 3

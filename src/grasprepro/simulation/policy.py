@@ -24,7 +24,7 @@ import numpy as np
 from grasprepro import GraspReproError
 from grasprepro.grasp import GraspRectangle, wrap_angle
 from grasprepro.provenance import Provenance
-from grasprepro.scene import Camera
+from grasprepro.simulation.scene import Camera
 from grasprepro.simulation.robot import GRIPPER_MAX_OPENING
 
 HEURISTIC = "heuristic"
@@ -162,7 +162,7 @@ def describe_policy(spec: str, scale: str) -> dict:
     """What a policy is, as recorded beside its trials: architecture, model spec, crop scale (and training view)."""
     if spec == HEURISTIC:
         return {"policy_architecture": HEURISTIC, "policy_spec": None, "policy_scale": None}
-    from grasprepro.checkpoints import load_model
+    from grasprepro.models.checkpoints import load_model
 
     _, trained = load_model(spec)
     return {"policy_architecture": trained.spec.name, "policy_spec": trained.spec.as_dict(), "policy_scale": scale,
@@ -174,7 +174,7 @@ def policy_provenance(spec: str) -> Provenance:
     the trials run (this machine's CPU, torch, the harness's version and commit; the policy runs on the CPU)."""
     if spec == HEURISTIC:
         return Provenance.here(weights=HEURISTIC_WEIGHTS, device="cpu")
-    from grasprepro.checkpoints import load_model
+    from grasprepro.models.checkpoints import load_model
 
     _, trained = load_model(spec)
     weights = trained.provenance

@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 
 from grasprepro.grasp import GraspRectangle
-from grasprepro.scene import Camera
+from grasprepro.simulation.scene import Camera
 from grasprepro.simulation import environment as env
 from grasprepro.simulation.execute import ExecutionConfig, WorldGrasp, execute_grasp
 from grasprepro.simulation.failures import AttemptEvidence, classify_failure, target_is_under

@@ -1,0 +1,243 @@
+"""The rectangle metric over a set of images, through the one inference path.
+
+Each image is cropped as in training (centred on its ground truth, no augmentation) at the
+predictor's view; the maps come from :meth:`GraspPredictor.predict_maps` and are decoded by
+:meth:`GraspPredictor.decode_input` (the checkpoint's :class:`~grasprepro.evaluate.postprocess.PostSettings`),
+exactly as the simulation policy and the timing decode them. An image counts as correct when
+any of its top-k grasps passes :func:`grasp_correct` against the image's ground-truth rectangles
+(in the same input coordinates; IoU and angle are unchanged by the crop's similarity transform).
+Both IoUs are reported: exact polygons (shapely) and the rasterised IoU of the public GR-ConvNet code.
+
+The evaluation protocol (:data:`grasprepro.evaluate.protocol.PROTOCOLS`, the config's ``evaluation.protocol``) says how images
+become inputs, what the ground truth is and which IoU decides an image's verdict:
+
+- ``exact``: the harness's float geometry (:func:`~grasprepro.transforms.prepare_example`: one
+  bilinear affine warp, float ground-truth corners) judged with the exact polygon IoU;
+- ``public``: the public loaders (:func:`~grasprepro.transforms.prepare_public_example`: an integer
+  crop, scikit-image's anti-aliased resize, depth normalised before resizing, ground-truth corners
+  cast to int as their ``get_gtbb`` does, Cornell-format ones the file's own points rounded, never
+  refitted) judged with their rasterised IoU;
+- ``foreground``: ``exact``'s geometry and IoU, but a crop that knows nothing of the labels
+  (:func:`~grasprepro.transforms.prepare_foreground_example`: centred on the centroid of the depth
+  foreground, or the image centre when none). ``exact`` and ``public`` centre the crop on the ground
+  truth, which leaks the labels' position into the input.
+
+:func:`protocol_preparer` is the one place that says how each protocol prepares an example; every
+per-image row records what its crop was centred on (``crop_centre``: truth | foreground | image).
+
+``evaluation.also_protocols`` lists protocols reported beside the headline one (a "protocol
+sensitivity"); each row of every result says which protocol it was judged under.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any, Callable, Iterable, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+import torch
+import torch.nn.functional as F
+
+from grasprepro import GraspReproError
+from grasprepro.grasp import GraspRectangle
+from grasprepro.metrics import grasp_correct, rectangle_iou, rectangle_iou_raster, wilson_interval
+from grasprepro.data.formats.sample import GraspSample
+from grasprepro.evaluate.protocol import PROTOCOL_IOU, PROTOCOLS
+from grasprepro.transforms import (CROP_CENTRES, Example, ViewSettings, prepare_example, prepare_foreground_example,
+                                   prepare_public_example)
+
+MAP_NAMES = ("quality", "cos", "sin", "width")
+METRIC_KEYS = ("num_grasps", "iou_threshold", "max_angle_deg")
+#: How each protocol prepares an un-augmented example: (sample, view, channels, width_encoding) -> Example.
+PREPARERS: dict[str, Callable[..., Example]] = {"public": prepare_public_example, "exact": prepare_example,
+                                                 "foreground": prepare_foreground_example}
+#: Keys of the config's ``evaluation`` block beyond the metric's: the headline protocol and those reported beside it.
+PROTOCOL_KEYS = ("protocol", "also_protocols")
+
+
+def check_protocol(protocol: str, where: str = "protocol") -> str:
+    """`protocol` if it is one of :data:`PROTOCOLS`, else an error naming `where`."""
+    if protocol not in PROTOCOLS:
+        raise GraspReproError(f"{where}: unknown evaluation protocol {protocol!r}; choose one of {', '.join(PROTOCOLS)}")
+    return protocol
+
+
+def protocol_preparer(protocol: str) -> Callable[..., Example]:
+    """The function that prepares an un-augmented example under `protocol`:
+    ``prepare(sample, view, channels, width_encoding=...)``."""
+    return PREPARERS[check_protocol(protocol)]
+
+
+def prepare_examples(samples: Sequence[GraspSample], view: ViewSettings, protocol: str, channels: str = "rgbd",
+                     width_encoding: str = "scale150") -> list[Example]:
+    """Un-augmented examples of `samples` at `view`, prepared under `protocol` (:func:`protocol_preparer`)."""
+    prepare = protocol_preparer(protocol)
+    return [prepare(s, view, channels, width_encoding=width_encoding) for s in samples]
+
+
+@dataclass(frozen=True)
+class MetricSettings:
+    """How grasps are judged: top-k, IoU threshold and angle tolerance (the config's ``evaluation`` block)."""
+
+    num_grasps: int = 1
+    iou_threshold: float = 0.25
+    max_angle_deg: float = 30.0
+    protocol: str = "exact"
+    also_protocols: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        check_protocol(self.protocol)
+        object.__setattr__(self, "also_protocols", tuple(check_protocol(p) for p in self.also_protocols))
+        if self.protocol in self.also_protocols or len(set(self.also_protocols)) != len(self.also_protocols):
+            raise GraspReproError(f"also_protocols {list(self.also_protocols)} repeats a protocol (headline {self.protocol!r})")
+
+    @classmethod
+    def from_config(cls, block: Mapping[str, Any], where: str = "config: evaluation") -> "MetricSettings":
+        """The metric of an ``evaluation`` block: the metric's keys (each required) and the protocol keys
+        (``protocol`` required; ``also_protocols`` optional, none by default)."""
+        required = (*METRIC_KEYS, "protocol")
+        unknown = sorted(set(block) - set(METRIC_KEYS) - set(PROTOCOL_KEYS))
+        missing = [k for k in required if k not in block]
+        if unknown or missing:
+            raise GraspReproError(f"{where}: expected keys {list(required)} and optionally also_protocols "
+                                  f"(unknown {unknown}, missing {missing})")
+        also = block.get("also_protocols", [])
+        if not isinstance(also, (list, tuple)):
+            raise GraspReproError(f"{where}: also_protocols must be a list of protocols, got {also!r}")
+        try:
+            return cls(int(block["num_grasps"]), float(block["iou_threshold"]), float(block["max_angle_deg"]),
+                       str(block["protocol"]), tuple(str(p) for p in also))
+        except GraspReproError as error:
+            raise GraspReproError(f"{where}: {error}") from None
+
+    @property
+    def protocols(self) -> tuple[str, ...]:
+        """The headline protocol first, then those reported beside it."""
+        return (self.protocol, *self.also_protocols)
+
+    def under(self, protocol: str) -> "MetricSettings":
+        """The same metric judged under `protocol` alone."""
+        return MetricSettings(self.num_grasps, self.iou_threshold, self.max_angle_deg, check_protocol(protocol))
+
+    def as_dict(self) -> dict:
+        values = asdict(self)
+        values["also_protocols"] = list(self.also_protocols)
+        return values
+
+    def metric_dict(self) -> dict:
+        """The rectangle metric alone (top-k, IoU threshold, angle), without the protocol."""
+        return {k: getattr(self, k) for k in METRIC_KEYS}
+
+    def describe(self) -> str:
+        """E.g. "top-1 grasp, IoU > 0.25 with a ground-truth rectangle within 30 degrees"."""
+        return (f"top-{self.num_grasps} grasp{'s' if self.num_grasps > 1 else ''}, IoU > {self.iou_threshold:g} with a "
+                f"ground-truth rectangle whose angle is within {self.max_angle_deg:g} degrees")
+
+
+def split_maps(maps: torch.Tensor | Sequence[torch.Tensor]) -> tuple[torch.Tensor, ...]:
+    """The four (B, 1, H, W) maps from a model's outputs or from one stacked (B, 4, H, W) tensor."""
+    if isinstance(maps, torch.Tensor):
+        return tuple(maps[:, i : i + 1] for i in range(4))
+    return tuple(maps)
+
+
+def grasp_loss(outputs: torch.Tensor | Sequence[torch.Tensor], targets: torch.Tensor) -> torch.Tensor:
+    """Smooth-L1 loss on each of the four maps, summed (GR-ConvNet's loss)."""
+    return sum(F.smooth_l1_loss(out.float(), targets[:, i : i + 1]) for i, out in enumerate(split_maps(outputs)))
+
+
+def target_tensor(examples: Sequence[Example]) -> torch.Tensor:
+    """The (B, 4, H, W) training targets of prepared examples."""
+    return torch.from_numpy(np.stack([np.stack([e.targets[n] for n in MAP_NAMES]) for e in examples]))
+
+
+def judge_example(example: Example, grasps: list[GraspRectangle], metric: MetricSettings) -> dict:
+    """One per-image row: the top grasp, whether the top-k pass the metric under both IoUs against the
+    example's ground truth, and the verdict of the metric's protocol (``correct``)."""
+    grasps = grasps[: metric.num_grasps]
+    truths = list(example.truths) if example.truths is not None else [g.corners() for g in example.grasps]
+    kwargs = {"iou_threshold": metric.iou_threshold, "max_angle_deg": metric.max_angle_deg}
+    exact = any(grasp_correct(g.corners(), truths, iou=rectangle_iou, **kwargs) for g in grasps)
+    raster = any(grasp_correct(g.corners(), truths, iou=rectangle_iou_raster, **kwargs) for g in grasps)
+    top = grasps[0] if grasps else None
+    return {
+        "image_id": example.image_id,
+        "protocol": metric.protocol,
+        "crop_centre": example.crop_centre,
+        "n_truths": len(truths),
+        "n_predicted": len(grasps),
+        "pred_x": top.x if top else math.nan,
+        "pred_y": top.y if top else math.nan,
+        "pred_angle_deg": math.degrees(top.angle) if top else math.nan,
+        "pred_length": top.length if top else math.nan,
+        "pred_quality": top.quality if top else math.nan,
+        "max_iou": max((rectangle_iou(top.corners(), t) for t in truths), default=0.0) if top else 0.0,
+        "correct": raster if PROTOCOL_IOU[metric.protocol] == "raster" else exact,
+        "correct_polygon": exact,
+        "correct_raster": raster,
+    }
+
+
+def score_examples(predictor, examples: Sequence[Example], metric: MetricSettings, batch_size: int = 8,
+                   with_loss: bool = False) -> tuple[pd.DataFrame, float | None]:
+    """Per-image results (and, with `with_loss`, the mean loss against the examples' targets).
+
+    `predictor` is a :class:`grasprepro.evaluate.predictor.GraspPredictor`; one forward per batch gives
+    both the decoded grasps and the loss.
+    """
+    rows, total = [], 0.0
+    for start in range(0, len(examples), batch_size):
+        batch_rows, batch_loss = score_batch(predictor, list(examples[start : start + batch_size]), metric, with_loss)
+        rows += batch_rows
+        total += batch_loss
+    loss = total / max(len(examples), 1) if with_loss else None
+    return pd.DataFrame(rows), loss
+
+
+def score_batch(predictor, batch: Sequence[Example], metric: MetricSettings, with_loss: bool = False) -> tuple[list[dict], float]:
+    """The per-image rows of one batch through one forward pass, and (with `with_loss`) the batch's loss times
+    its size (0.0 without); :func:`score_examples` over batches of its `batch_size`."""
+    stacked = predictor.forward(predictor.to_tensor(np.stack([e.x for e in batch])))
+    loss = float(grasp_loss(stacked, target_tensor(batch).to(stacked.device))) * len(batch) if with_loss else 0.0
+    maps = stacked.cpu().numpy()
+    rows = [judge_example(example, predictor.decode_input(m, metric.num_grasps), metric) for example, m in zip(batch, maps)]
+    return rows, loss
+
+
+def accuracy_summary(per_image: pd.DataFrame) -> dict:
+    """Accuracy with its Wilson 95% interval under both IoU rules against the examples' ground truth:
+    ``exact`` (polygon IoU) and ``raster`` (the public code's); a protocol's verdict is ``PROTOCOL_IOU[protocol]``.
+    ``crop_centres`` counts the images by what their crop was centred on (:data:`CROP_CENTRES`)."""
+    n = int(len(per_image))
+    summary: dict = {"n": n}
+    if "crop_centre" in per_image:
+        counts = per_image["crop_centre"].value_counts()
+        summary["crop_centres"] = {c: int(counts.get(c, 0)) for c in CROP_CENTRES if counts.get(c, 0)}
+    for column, key in (("correct_polygon", "exact"), ("correct_raster", "raster")):
+        k = int(per_image[column].sum()) if n else 0
+        lo, hi = wilson_interval(k, n) if n else (math.nan, math.nan)
+        summary[key] = {"correct": k, "accuracy": k / n if n else math.nan, "ci95": [lo, hi]}
+    return summary
+
+
+def median_opening(examples: Iterable[Example]) -> float:
+    """The median ground-truth jaw opening (input pixels) over the examples' rectangles (an iterable is read once,
+    one example at a time)."""
+    lengths = [g.length for e in examples for g in e.grasps]
+    if not lengths:
+        raise GraspReproError("no ground-truth rectangles to take a median opening from")
+    return float(np.median(lengths))
+
+
+def centre_baseline(examples: Sequence[Example], length: float, metric: MetricSettings = MetricSettings()) -> pd.DataFrame:
+    """Per-image results of a trivial policy: one horizontal grasp of opening `length` at the crop centre
+    (jaw size half the opening, as a decoded grasp)."""
+    return pd.DataFrame([centre_grasp(e, length, metric) for e in examples])
+
+
+def centre_grasp(example: Example, length: float, metric: MetricSettings = MetricSettings()) -> dict:
+    """The per-image row of :func:`centre_baseline` for one example."""
+    c = (example.view.input_size - 1) / 2.0
+    return judge_example(example, [GraspRectangle(c, c, 0.0, length, length / 2.0, 1.0)], metric)

@@ -1,0 +1,115 @@
+"""Scoring checkpoints on a dataset under each evaluation protocol: what ``grasprepro evaluate`` runs.
+
+The images are cropped at the EVALUATED dataset's crop (its record) and resized to the network's
+input size (the checkpoint's); the maps are decoded with the checkpoint's decoder settings. Each
+protocol of the metric (headline first, then ``also_protocols``) prepares the images its own way
+(:func:`grasprepro.evaluate.evaluation.protocol_preparer`, with the checkpoint's channels and width target) and
+judges them with its own IoU.
+
+The images are read once, a batch at a time (:data:`BATCH` images, the batches of
+:func:`~grasprepro.evaluate.evaluation.score_examples`), and every checkpoint and protocol scores each batch
+before the next is loaded, so no more than one batch of full images is held whatever the number of images.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping, Sequence
+
+import pandas as pd
+import torch
+
+from grasprepro.models.checkpoints import CheckpointHeader
+from grasprepro.data.formats.sample import GraspSample
+from grasprepro.evaluate.evaluation import MetricSettings, accuracy_summary, protocol_preparer, score_batch
+from grasprepro.evaluate.summary import EvaluationSummary
+from grasprepro.evaluate.predictor import GraspPredictor
+from grasprepro.provenance import DatasetRef, Provenance
+from grasprepro.data.sample_store import chunks
+from grasprepro.transforms import ViewSettings
+
+#: Images per forward pass, and per batch of images loaded (score_examples' default batch size).
+BATCH = 8
+
+
+def evaluation_view(crop_size: int, trained: CheckpointHeader, crop_metres: float | None = None) -> ViewSettings:
+    """The evaluated dataset's crop at the network's input size."""
+    return ViewSettings(int(crop_size), trained.view.input_size, crop_metres)
+
+
+def score_checkpoints(checkpoints: Mapping[str, tuple[torch.nn.Module, CheckpointHeader, ViewSettings]],
+                      samples: Mapping[str, Sequence[GraspSample]], metric: MetricSettings,
+                      batch: int = BATCH) -> tuple[dict, dict[str, list[pd.DataFrame]]]:
+    """``{checkpoint: {protocol: {part: accuracy summary}}}`` for every checkpoint (model, its record, the view it
+    is evaluated at) and every protocol of `metric`, and per checkpoint its per-image frames (columns ``protocol``
+    and ``part``), protocol by protocol, each part in turn; the images of each part are read once, `batch` at a time."""
+    predictors = {label: GraspPredictor.from_trained(model, trained, view=view)
+                  for label, (model, trained, view) in checkpoints.items()}
+    rows: dict[tuple[str, str, str], list[dict]] = {}
+    for part, part_samples in samples.items():
+        for images in chunks(part_samples, batch):
+            prepared: dict[tuple, list] = {}  # checkpoints that crop alike (best and last) share the batch's examples
+            for label, (_, trained, view) in checkpoints.items():
+                for protocol in metric.protocols:
+                    key = (protocol, view, trained.spec.channels, trained.width_target)
+                    if key not in prepared:
+                        prepare = protocol_preparer(protocol)
+                        prepared[key] = [prepare(s, view, key[2], width_encoding=key[3]) for s in images]
+                    batch_rows, _ = score_batch(predictors[label], prepared[key], metric.under(protocol))
+                    rows.setdefault((label, protocol, part), []).extend(batch_rows)
+    results: dict = {label: {p: {} for p in metric.protocols} for label in checkpoints}
+    frames: dict[str, list[pd.DataFrame]] = {label: [] for label in checkpoints}
+    for label in checkpoints:
+        for protocol in metric.protocols:
+            for part in samples:
+                per_image = pd.DataFrame(rows.get((label, protocol, part), []))
+                results[label][protocol][part] = accuracy_summary(per_image)
+                frames[label].append(per_image.assign(part=part))
+    return results, frames
+
+
+def evaluation_provenance(trained: CheckpointHeader, eval_ref: DatasetRef) -> Provenance:
+    """The provenance of an evaluation: the checkpoint's training datasets, the evaluated one, this machine;
+    released weights stay ``released`` with their source."""
+    prov = trained.provenance
+    released = prov.weights_origin == "released"
+    return Provenance.here(prov.datasets_of("train") + (eval_ref,), weights=trained.weights,
+                           weights_origin="released" if released else "",
+                           weights_source=prov.weights_source if released else "")
+
+
+def split_by_protocol(by_checkpoint: Mapping[str, Mapping[str, dict]], metric: MetricSettings) -> tuple[dict, dict]:
+    """``{checkpoint: {protocol: parts}}`` as the summary's ``results`` (headline protocol) and ``sensitivity``
+    (``{protocol: {checkpoint: parts}}`` for the others)."""
+    headline = {checkpoint: per_protocol[metric.protocol] for checkpoint, per_protocol in by_checkpoint.items()}
+    others = {p: {checkpoint: per_protocol[p] for checkpoint, per_protocol in by_checkpoint.items()}
+              for p in metric.also_protocols}
+    return headline, others
+
+
+def evaluation_summary(trained: CheckpointHeader, view: ViewSettings, metric: MetricSettings, eval_dataset: str,
+                       results: dict, sensitivity: dict, provenance: dict, *, best_epoch: int | None,
+                       epochs: int | None, checkpoint_path: str | None) -> EvaluationSummary:
+    """The summary of an evaluation of `trained` (the last checkpoint scored: its run, model and decoder) at `view`."""
+    return EvaluationSummary(
+        run=trained.identity, eval_dataset=eval_dataset, model_spec=trained.spec.as_dict(),
+        description=trained.spec.label, parameters=trained.spec.parameters(),
+        parameters_full_width=trained.spec.full_width_parameters(), metric=metric.metric_dict(),
+        protocol=metric.protocol, also_protocols=metric.also_protocols,
+        view={**view.as_dict(), "resize_factor": view.resize_factor, "training_crop_size": trained.view.crop_size},
+        post=trained.post.as_dict(), width_target=trained.width_target, best_epoch=best_epoch, epochs=epochs,
+        results=results, sensitivity=sensitivity, provenance=provenance, checkpoint_path=checkpoint_path,
+    )
+
+
+def print_results(label: str, results: Mapping[str, Mapping[str, dict]], metric: MetricSettings) -> list[str]:
+    """One line per protocol and part: n, the protocol's accuracy and both IoU rules'."""
+    from grasprepro.evaluate.protocol import PROTOCOL_IOU
+
+    lines = []
+    for protocol, parts in results.items():
+        for part, r in parts.items():
+            verdict = r[PROTOCOL_IOU[protocol]]
+            lines.append(f"{label} {part} protocol={protocol} n={r['n']} correct={verdict['correct']} "
+                         f"accuracy={verdict['accuracy']:.3f} (polygon IoU {r['exact']['accuracy']:.3f}, "
+                         f"raster IoU {r['raster']['accuracy']:.3f})")
+    return lines

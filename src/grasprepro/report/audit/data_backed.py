@@ -1,0 +1,437 @@
+"""The data-backed audit: each claim against the harness's own results, decided from their fields.
+
+Every kind of claim goes through one rule (:mod:`grasprepro.report.comparability`): a result gets
+consistent / inconsistent only when every condition the claim states for its check matches;
+otherwise it stands beside the claim as "not comparable", the row listing every condition that
+differs (the ``mismatches`` field, and in words in *why*). A verdict carries what it rests on
+(``rests_on``: "reconstructed architecture", assumed or unstated conditions).
+
+- accuracy: the claim against every group of its architecture (and kernels) on its dataset's
+  format: pooled accuracy and Wilson interval (the paper's protocol and the held-out test; best and
+  last checkpoint for the transfer to a multi-object set);
+- timing: the claim's conditions plus the FLOPs at the measured size and the timing's own
+  ``valid`` flag. Kernel claims are compared with the forward pass, pipeline claims with the whole
+  pipeline (the claim's ``measures``) and with the re-implementation of the public evaluation loop;
+- simulation: the harness's simulator is not the paper's, so every rate is "not comparable: a
+  different simulator" (the data-free Wilson checks are in :mod:`grasprepro.report.audit.data_free`);
+- paired: the exact McNemar test on per-image results of the two models of a paired claim,
+  per fold and pooled over the disjoint validation folds, when both groups match their claims;
+  with several seeds, per part also pooled over seeds by the stratified exact test
+  (:func:`grasprepro.report.seeds.stratified_exact_test`), with the minimum detectable difference.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Iterable, Sequence
+
+import pandas as pd
+
+from grasprepro import GraspReproError
+from grasprepro.report.audit.data_free import bound_verdict
+from grasprepro.report.audit.rows import (
+    CONSISTENT,
+    DATA_BACKED_CHECKS,
+    INCONSISTENT,
+    NO_BASIS,
+    NOT_CHECKABLE,
+    NOT_COMPARABLE,
+    PAIRED_ALPHA,
+    SYNTHETIC_WHY,
+    AuditRow,
+)
+from grasprepro.report.claims import CLAIM_FORMATS, Claim
+from grasprepro.report.comparability import (
+    REHEARSAL,
+    REHEARSAL_WORDS,
+    Mismatch,
+    accuracy_measured,
+    mismatches,
+    rehearsal_label,
+    rests_on,
+    simulation_measured,
+    timing_mismatches,
+)
+from grasprepro.metrics import exact_mcnemar_p
+from grasprepro.models.spec import FAMILY_LABELS, ModelSpec
+from grasprepro.report.results import SCORING_LABELS, LoadedResults
+from grasprepro.report.seeds import (
+    detectable_words,
+    minimum_detectable_difference,
+    stratified_exact_test,
+)
+
+
+def _pick_check(claim: Claim, check: str | None) -> str:
+    backed = [c for c in claim.checks if c in DATA_BACKED_CHECKS]
+    if check is not None:
+        if check not in backed:
+            raise GraspReproError(f"claim {claim.id}: key 'checks': has no data-backed check {check!r} (has {backed})")
+        return check
+    if len(backed) != 1:
+        raise GraspReproError(f"claim {claim.id}: key 'checks': name the check to apply, one of {backed}")
+    return backed[0]
+
+
+def check_value(
+    claim: Claim,
+    reproduced: float | None,
+    interval: tuple[float, float] | None,
+    data: str,
+    *,
+    synthetic: bool,
+    check: str | None = None,
+    rel_tolerance: float | None = None,
+) -> AuditRow:
+    """Compare a reproduced value (in the claim's unit) with the claim.
+
+    - `synthetic` (the result's provenance says synthetic data trained or evaluated it): never a
+      verdict on the paper ("not checkable on this data"). `data` only names the source.
+    - no reproduced value: "not checkable on this data".
+    - accuracy / simulation: consistent when the claimed value lies in the reproduced interval
+      (interval-only claims: when the two intervals overlap; bound claims: when the reproduced
+      interval lies wholly on the claimed side); no interval: not checkable.
+    - timing: consistent when within the relative tolerance (`rel_tolerance`, else the claim's);
+      an upper-bound claim: when the reproduced value is at most the bound.
+    """
+    name = _pick_check(claim, check)
+    row = dict(
+        claim_id=claim.id, quantity=claim.quantity, claimed=claim.claimed, reproduced=reproduced,
+        interval=interval, data=data, claimed_interval=claim.interval, synthetic=bool(synthetic),
+    )
+    if not data or not data.strip():
+        raise GraspReproError(f"claim {claim.id}: the data source of the reproduced value must be named")
+    if synthetic:
+        return AuditRow(**row, verdict=NOT_CHECKABLE, why=SYNTHETIC_WHY)
+    if reproduced is None or (isinstance(reproduced, float) and math.isnan(reproduced)):
+        return AuditRow(**row, verdict=NOT_CHECKABLE, why=f"no reproduced value from {data}")
+    if name == "timing":
+        verdict, why = _timing_verdict(claim, float(reproduced), rel_tolerance)
+    else:
+        verdict, why = _interval_verdict(claim, interval)
+    return AuditRow(**row, verdict=verdict, why=f"{why} ({data})")
+
+
+def _timing_verdict(claim: Claim, reproduced: float, rel_tolerance: float | None) -> tuple[str, str]:
+    if claim.bound is not None:
+        return bound_verdict(claim.bound, claim.claimed, reproduced, None)
+    tol = claim.tolerance if rel_tolerance is None else rel_tolerance
+    if tol is None:
+        raise GraspReproError(f"claim {claim.id}: key 'tolerance': a timing check needs a relative tolerance")
+    error = abs(reproduced - claim.claimed) / claim.claimed
+    ok = error <= tol + 1e-12
+    reason = f" ({claim.tolerance_reason})" if rel_tolerance is None and claim.tolerance_reason else ""
+    return (
+        CONSISTENT if ok else INCONSISTENT,
+        f"{reproduced:g} ms is {100 * error:.1f}% from {claim.claimed:g} ms; tolerance {100 * tol:g}%{reason}",
+    )
+
+
+def _interval_verdict(claim: Claim, interval: tuple[float, float] | None) -> tuple[str, str]:
+    if interval is None:
+        return NOT_CHECKABLE, "no interval for the reproduced value: a point value alone does not decide"
+    lo, hi = interval
+    if claim.bound is not None:
+        return bound_verdict(claim.bound, claim.claimed, None, (lo, hi))
+    if claim.claimed is not None:
+        inside = lo <= claim.claimed <= hi
+        where = "inside" if inside else "outside"
+        return (CONSISTENT if inside else INCONSISTENT), f"claimed {claim.claimed:g} lies {where} [{lo:g}, {hi:g}]"
+    c_lo, c_hi = claim.interval
+    overlap = lo <= c_hi and c_lo <= hi
+    return (
+        CONSISTENT if overlap else INCONSISTENT,
+        f"claimed interval [{c_lo:g}, {c_hi:g}] {'overlaps' if overlap else 'does not overlap'} [{lo:g}, {hi:g}]",
+    )
+
+
+NOT_RUN = "not run in this preset"
+#: The dataset format a claim's dataset is in.
+TIMING_ROWS = {"kernel": ("forward_ms_median", "forward pass only (kernel time), median"),
+               "pipeline": ("pipeline_ms_median", "the harness's whole pipeline (files to rectangles), median")}
+REFERENCE_ROW = ("reference_pipeline_ms_median",
+                 "a re-implementation of the public evaluation loop, timed the way that loop times itself, median")
+
+
+def spec_of(group: dict) -> ModelSpec | None:
+    """The model spec a result row records (None for the centre baseline)."""
+    import json
+
+    return ModelSpec.from_dict(json.loads(group["model_spec"])) if group.get("model_spec") else None
+
+
+def claim_matches(claim: Claim, spec: ModelSpec | None) -> bool:
+    """Is `spec` the architecture the claim is about (its kernels, where the claim names them)?"""
+    if spec is None or spec.name != claim.model:
+        return False
+    return not claim.kernels or tuple(sorted(claim.kernels)) == tuple(sorted(spec.kernels or ()))
+
+
+def _not_run(claim: Claim, what: str) -> AuditRow:
+    return AuditRow(claim.id, claim.quantity, claim.claimed, None, None, NOT_CHECKABLE, f"{NOT_RUN}: {what}", "none",
+                    claim.interval, basis=NO_BASIS)
+
+
+def judged(claim: Claim, check: str, found: Sequence[Mismatch], reproduced: float, interval: tuple[float, float] | None,
+           data: str, *, synthetic: bool, quantity: str) -> AuditRow:
+    """The comparability rule: "not comparable" naming every mismatch, else the claim's verdict; both carry `rests_on`."""
+    basis = rests_on(claim, check)
+    if found:
+        return AuditRow(claim.id, quantity, claim.claimed, reproduced, interval, NOT_COMPARABLE,
+                        "not comparable: " + "; ".join(m.words for m in found), data, claim.interval, bool(synthetic),
+                        mismatches=tuple(m.condition for m in found), rests_on=basis)
+    row = check_value(claim, reproduced, interval, data, synthetic=synthetic, check=check)
+    why = row.why + (f"; rests on: {'; '.join(basis)}" if basis and row.verdict in (CONSISTENT, INCONSISTENT) else "")
+    return replace(row, quantity=quantity, why=why, rests_on=basis)
+
+
+def _dataset_label(group: dict, role: str = "eval") -> str:
+    """The dataset behind a group's numbers; for a transfer, the training set too."""
+    label = f"{group[f'{role}_dataset']} ({group[f'{role}_source']}, {group[f'{role}_images']} images)"
+    if role == "eval" and group.get("transfer"):
+        label += f", trained on {_dataset_label(group, 'train')}"
+    return label
+
+
+# --------------------------------------------------------------------------- accuracy
+
+
+def judge_accuracy(claim: Claim, group: dict, protocol: str) -> AuditRow:
+    """One accuracy group under one protocol (val_best, test_best, ...) against the claim."""
+    transfer = bool(group["transfer"])
+    where = f"trained on {_dataset_label(group, 'train')}" if transfer else f"split {group['split']} ({group['split_mode']})"
+    quantity = (f"{claim.quantity}: {group['model']} on {group['eval_dataset']} ({where}, "
+                f"{group[f'{protocol}_runs']:.0f} run(s), n={group[f'{protocol}_n']:.0f}); "
+                f"{SCORING_LABELS[protocol]}; pooled accuracy, Wilson 95%")
+    found = mismatches(claim, "accuracy", accuracy_measured(group, protocol))
+    return judged(claim, "accuracy", found, group[f"{protocol}_pooled_pct"],
+                  (group[f"{protocol}_ci95_lo_pct"], group[f"{protocol}_ci95_hi_pct"]), _dataset_label(group),
+                  synthetic=bool(group["synthetic"]), quantity=quantity)
+
+
+def audit_accuracy(claim: Claim, results: LoadedResults) -> list[AuditRow]:
+    """The claim against every group of its architecture (and kernels) on its dataset's format."""
+    transfer = claim.dataset == "multi-cornell"
+    rows = []
+    for group in results.protocols.to_dict("records"):
+        if group["transfer"] != transfer or group["eval_format"] != CLAIM_FORMATS[claim.dataset]:
+            continue
+        if not claim_matches(claim, spec_of(group)):
+            continue
+        for protocol in (("test_best", "test_last") if transfer else ("val_best", "test_best")):
+            if not math.isnan(group[f"{protocol}_pooled_pct"]):
+                rows.append(judge_accuracy(claim, group, protocol))
+    if not rows:
+        kernels = f" with kernels {'+'.join(map(str, claim.kernels))}" if claim.kernels else ""
+        kind = "transfer to a multi-object dataset" if transfer else f"in-dataset runs on a {claim.dataset}-format dataset"
+        rows.append(_not_run(claim, f"no {kind} of a {FAMILY_LABELS[claim.model]} model{kernels}"))
+    return rows
+
+
+# --------------------------------------------------------------------------- timing
+
+
+def _timing_candidates(claim: Claim, results: LoadedResults) -> list[dict]:
+    import json
+
+    found = []
+    for t in results.timing.to_dict("records"):
+        if claim_matches(claim, ModelSpec.from_dict(json.loads(t["model_spec"]))):
+            found.append(t)
+    wanted = CLAIM_FORMATS.get(claim.dataset)
+    same_format = [t for t in found if t["images_format"] == wanted]
+    return same_format or found
+
+
+def audit_timing(claim: Claim, results: LoadedResults) -> list[AuditRow]:
+    """The claim against the matching timing(s): its own row (kernel or pipeline) and the re-implemented public loop."""
+    rows = []
+    keys = [TIMING_ROWS[claim.measures]] + ([REFERENCE_ROW] if claim.measures == "pipeline" else [])
+    for t in _timing_candidates(claim, results):
+        found = timing_mismatches(claim, t)
+        data = (f"timing on {t['device']} ({t['device_name']}, {t['dtype']}, torch {t['torch']}), images "
+                f"{t['dataset'] or 'bench-written'} ({t['images_source']}, {t['image_shape']}), weights {t['weights'][:19]}")
+        for key, label in keys:
+            if math.isnan(t[key]):
+                continue  # a row the bench skipped
+            rows.append(judged(claim, "timing", found, float(t[key]), None, data, synthetic=bool(t["synthetic"]),
+                               quantity=f"{claim.quantity}: {t['model']}, {label}"))
+    if not rows:
+        rows.append(_not_run(claim, f"no timing of a {FAMILY_LABELS[claim.model]} model"))
+    return rows
+
+
+# --------------------------------------------------------------------------- simulation
+
+
+def audit_simulation(claim: Claim, results: LoadedResults, claims_by_id: dict[str, Claim]) -> list[AuditRow]:
+    """Rates per number of objects against the claim (its own `objects`, or those of its `refs` for a bound);
+    a 'trials' count is a protocol setting, reported without a verdict."""
+    sim = results.simulation
+    if sim is None:
+        return [_not_run(claim, "no simulation summary")]
+    if claim.unit == "count":
+        return [AuditRow(claim.id, f"{claim.quantity}: trials per case in this run", claim.claimed, float(sim["trials"].max()),
+                         None, NOT_CHECKABLE, f"the number of trials is a protocol setting of the run (here "
+                         f"{sorted(set(sim['trials']))}), not a result; the Wilson rows test it against the paper's intervals",
+                         "simulation", synthetic=bool(sim["prov_synthetic"].any()))]
+    objects = [claim.objects] if claim.objects else [claims_by_id[r].objects for r in claim.refs if claims_by_id[r].objects]
+    rows = []
+    for s in sim[sim["objects"].isin(objects)].to_dict("records"):
+        quantity = (f"{claim.quantity}: {s['objects']} object(s), policy {s['policy']} ({s['policy_architecture']}), "
+                    f"{s['successes']} of {s['attempts']} attempts, Wilson 95%")
+        data = f"simulation, policy trained on {s['prov_train_datasets'] or 'nothing'}"
+        found = mismatches(claim, "simulation", simulation_measured(s))
+        rows.append(judged(claim, "simulation", found, s["success_rate_pct"], (s["ci95_lo_pct"], s["ci95_hi_pct"]), data,
+                           synthetic=bool(s["prov_synthetic"]), quantity=quantity))
+    if not rows:
+        rows.append(_not_run(claim, f"no simulation with {objects} object(s)"))
+    return rows
+
+
+# --------------------------------------------------------------------------- paired tests on per-image results
+
+
+def discordant(first: pd.DataFrame, second: pd.DataFrame) -> tuple[int, int, int]:
+    """(b, c, n): images only `first` gets right, images only `second` gets right, images compared."""
+    joined = first[["image_id", "correct"]].merge(second[["image_id", "correct"]], on="image_id", suffixes=("_a", "_b"))
+    b = int((joined["correct_a"] & ~joined["correct_b"]).sum())
+    c = int((~joined["correct_a"] & joined["correct_b"]).sum())
+    return b, c, len(joined)
+
+
+def _paired_groups(claim: Claim, results: LoadedResults, by_id: dict[str, Claim]) -> list[tuple[str, str, dict]]:
+    """(model key of refs[0], model key of refs[1], a group row) per dataset and split where both were run; the
+    group row's ``synthetic`` is true when either model's results are synthetic."""
+    a, b = (by_id[r] for r in claim.refs)
+    protocols = results.protocols
+    in_format = protocols[~protocols["transfer"] & (protocols["eval_format"] == CLAIM_FORMATS[claim.dataset])]
+    pairs = []
+    for (dataset, split), group in in_format.groupby(["train_dataset", "split"], sort=True):
+        firsts = [g for g in group.to_dict("records") if claim_matches(a, spec_of(g))]
+        seconds = [g for g in group.to_dict("records") if claim_matches(b, spec_of(g))]
+        for one in firsts:
+            for other in seconds:
+                found = _paired_mismatches(a, one) + _paired_mismatches(b, other)
+                pairs.append((one["model"], other["model"], {**one, "synthetic": bool(one["synthetic"] or other["synthetic"]),
+                                                             "mismatches": found}))
+    return pairs
+
+
+def _paired_mismatches(claim: Claim, group: dict) -> list[Mismatch]:
+    """The accuracy conditions on which a group differs from its claim, named by model (runs aside: the test is per fold)."""
+    found = mismatches(claim, "accuracy", accuracy_measured(group, "val_best"))
+    return [replace(m, words=f"{group['model']}: {m.words}") for m in found if m.condition != "runs"]
+
+
+def audit_paired_results(claim: Claim, results: LoadedResults, by_id: dict[str, Claim]) -> list[AuditRow]:
+    """Exact McNemar on the same images: per fold (val, test) and, per seed, pooled over its disjoint val folds."""
+    rows = []
+    per_image = results.per_image
+    for first, second, group in _paired_groups(claim, results, by_id):
+        chosen = per_image[(per_image["train_dataset"] == group["train_dataset"]) & (per_image["split"] == group["split"])
+                           & (per_image["eval_dataset"] == group["eval_dataset"]) & (per_image["checkpoint"] == "best")]
+        pooled: dict[int, dict] = {}
+        strata: dict[str, list[tuple[int, int, int, int]]] = {}  # part -> (fold, seed, b, c, n) per run pair
+        for (fold, seed, part), images in chosen.groupby(["fold", "seed", "part"], sort=True):
+            one, other = images[images["model"] == first], images[images["model"] == second]
+            if one.empty or other.empty:
+                continue
+            b, c, n = discordant(one, other)
+            strata.setdefault(str(part), []).append((int(fold), int(seed), b, c, n))
+            if part == "val":
+                total = pooled.setdefault(int(seed), {"b": 0, "c": 0, "n": 0, "folds": 0})
+                total.update(b=total["b"] + b, c=total["c"] + c, n=total["n"] + n, folds=total["folds"] + 1)
+            rows.append(_paired_row(claim, group, f"{first} vs {second}, fold {fold} seed {seed}, {part} part", b, c, n))
+        for seed, total in sorted(pooled.items()):
+            if total["folds"] > 1:
+                rows.append(_paired_row(claim, group, f"{first} vs {second}, seed {seed}, its {total['folds']} val folds "
+                                        "pooled (disjoint images)", total["b"], total["c"], total["n"]))
+        for part, runs in sorted(strata.items()):
+            if len({seed for _, seed, _, _, _ in runs}) > 1:
+                rows.append(_seeds_pooled_row(claim, group, f"{first} vs {second}", part, runs))
+    if not rows:
+        rows.append(_not_run(claim, "no per-image results of both models on the same images"))
+    return rows
+
+
+def _seeds_pooled_row(claim: Claim, group: dict, pair: str, part: str, runs: list[tuple[int, int, int, int, int]]) -> AuditRow:
+    """One part's paired comparison pooled over seeds: the stratified exact test of the per-run (b_s, c_s).
+
+    Seeds are paired by index (the first model's seed s against the second's seed s, same fold, same
+    images). The same images recur in every seed, so the pooled unit is an (image, seed) pair and the
+    test is about the seed-averaged performance on these images, not about new images."""
+    test = stratified_exact_test([(b, c) for _, _, b, c, _ in runs])
+    pairs = sum(n for *_, n in runs)
+    seeds = sorted({seed for _, seed, _, _, _ in runs})
+    folds = sorted({fold for fold, *_ in runs})
+    detectable = minimum_detectable_difference(pairs, test.discordant)
+    strata = ", ".join(f"seed {seed}{'' if len(folds) == 1 else f' fold {fold}'}: ({b}, {c})" for fold, seed, b, c, _ in runs)
+    where = (f"{pair}, {part} part, {len(seeds)} seeds pooled (stratified exact test, seeds paired by index)")
+    row = _paired_row(claim, group, where, test.b, test.c, pairs, unit="(image, seed) pairs", p=test.p)
+    extra = (f"; per seed (b, c): {strata}; the same images recur in every seed, so the test is about seed-averaged "
+             f"performance on these images, not on new images; {detectable_words(pairs, test.discordant, detectable)}")
+    return replace(row, why=row.why + extra, detectable_pct=None if math.isnan(detectable) else detectable)
+
+
+def _paired_row(claim: Claim, group: dict, where: str, b: int, c: int, n: int, unit: str = "images",
+                p: float | None = None) -> AuditRow:
+    p = exact_mcnemar_p(b, c) if p is None else p
+    data = _dataset_label(group)
+    quantity = f"{claim.quantity}: {where}, best-on-val checkpoints, exact McNemar on the same {n} {unit}"
+    found = group["mismatches"]
+    if found:
+        names = tuple(dict.fromkeys(m.condition for m in found))
+        return AuditRow(claim.id, quantity, claim.claimed, float(b - c), None, NOT_COMPARABLE,
+                        f"b = {b}, c = {c} discordant {unit}, p = {p:.3g}; not comparable: " + "; ".join(m.words for m in found),
+                        data, synthetic=bool(group["synthetic"]), mismatches=names)
+    better = b > c and p < PAIRED_ALPHA
+    why = (f"{b} {unit} only the first model gets right, {c} only the second: exact McNemar p = {p:.3g} "
+           f"({'a significant improvement' if better else 'no significant improvement'} at {PAIRED_ALPHA:g})")
+    return AuditRow(claim.id, quantity, claim.claimed, float(b - c), None, CONSISTENT if better else INCONSISTENT, why, data)
+
+
+# --------------------------------------------------------------------------- everything
+
+
+def audit_data_backed(claims: Sequence[Claim], results: LoadedResults) -> list[AuditRow]:
+    """Rows for every data-backed check of every claim (a 'not run in this preset' row where no data exist)."""
+    by_id = {c.id: c for c in claims}
+    rows: list[AuditRow] = []
+    for claim in claims:
+        if "accuracy" in claim.checks:
+            rows += audit_accuracy(claim, results)
+        if "timing" in claim.checks:
+            rows += audit_timing(claim, results)
+        if "simulation" in claim.checks:
+            rows += audit_simulation(claim, results, by_id)
+        if "paired" in claim.checks:
+            rows += audit_paired_results(claim, results, by_id)
+    return rows
+
+
+def is_not_run(row: AuditRow) -> bool:
+    """A placeholder row: the preset ran nothing this check could use."""
+    return row.verdict == NOT_CHECKABLE and row.why.startswith(NOT_RUN)
+
+
+def as_rehearsal(rows: Iterable[AuditRow]) -> list[AuditRow]:
+    """Data-backed rows of a rehearsal: every row that measured something is not comparable, its reason saying
+    rehearsal first (then any other difference), its data 'rehearsal (...)'; 'not run' rows keep their verdict."""
+    out = []
+    for row in rows:
+        data = rehearsal_label(row.data) or REHEARSAL
+        if is_not_run(row):
+            out.append(replace(row, data=data))
+            continue
+        why = REHEARSAL_WORDS + (f"; {row.why}" if row.verdict == NOT_COMPARABLE and row.why else "") \
+            + (f"; what the arithmetic on this rehearsal shows: {row.finding}" if row.finding else "")
+        found = (REHEARSAL, *(m for m in row.mismatches if m != REHEARSAL))
+        out.append(replace(row, verdict=NOT_COMPARABLE, why=why, data=data, mismatches=found, synthetic=True, finding=""))
+    return out
+
+
+def rows_of(rows: Iterable[AuditRow], prefix: str) -> list[AuditRow]:
+    """The audit rows whose claim id starts with `prefix`."""
+    return [r for r in rows if r.claim_id.startswith(prefix)]

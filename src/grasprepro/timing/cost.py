@@ -1,0 +1,159 @@
+"""What a preset costs before it starts: its trainings, an estimate of their GPU-hours from FLOPs, and the overheads.
+
+The estimate counts the training steps only (forward and backward ≈ 3 × the forward FLOPs of
+the network at the preset's input size and width, per sample, for epochs × batches × batch
+size samples) and divides by an assumed sustained throughput. It is an estimate, stated as
+one. :func:`cost_terms` sets beside it what comes on top, from per-unit figures measured on a
+CPU (:mod:`grasprepro.timing.overheads`): a process start per job, the data loading of every training
+sample (the training loop makes each batch on the CPU between two steps, so the GPU waits), each
+evaluated image and each simulation trial. Each term says where its figure comes from.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any, Mapping
+
+import torch
+
+from grasprepro import GraspReproError
+from grasprepro.models.spec import ModelSpec
+from grasprepro.timing.overheads import ESTIMATE, MEASURED, Figure, Overheads
+from grasprepro.preset_jobs import (NETWORK, evaluation_jobs, policy_kind, simulation_jobs, timing_jobs, training_runs,
+                                    training_samples)
+
+#: The assumed sustained training throughput: 40% of an NVIDIA A100's 19.5 TFLOP/s (float32).
+ASSUMED_TFLOPS = 7.8
+BACKWARD_FACTOR = 3.0
+
+
+@lru_cache(maxsize=None)
+def forward_gflop(spec: ModelSpec, input_size: int) -> float:
+    """GFLOP of one forward pass at `input_size` (torch's flop counter on the meta device)."""
+    from torch.utils.flop_counter import FlopCounterMode
+
+    model = spec.build().to("meta").eval()
+    channels = 1 if spec.channels == "depth" else 4
+    with FlopCounterMode(display=False) as counter, torch.no_grad():
+        model(torch.empty(1, channels, input_size, input_size, device="meta"))
+    return counter.get_total_flops() / 1e9
+
+
+@dataclass(frozen=True)
+class PresetCost:
+    preset: str
+    trainings: int
+    training_pflop: float
+    gpu_hours: float
+    per_model: dict[str, int]
+
+
+def preset_cost(config: Mapping[str, Any], tflops: float = ASSUMED_TFLOPS) -> PresetCost:
+    training = config["training"]
+    samples = training_samples(config)
+    runs = training_runs(config)
+    total, per_model = 0.0, {}
+    for _, _, model, _, _ in runs:
+        spec = ModelSpec.from_config(config["models"][model], training["width_mult"], f"models.{model}")
+        input_size = config["models"][model].get("input_size", training["input_size"])  # a model entry may set its own
+        total += BACKWARD_FACTOR * forward_gflop(spec, input_size) * 1e9 * samples
+        per_model[model] = per_model.get(model, 0) + 1
+    return PresetCost(config["preset"], len(runs), total / 1e15, total / (tflops * 1e12) / 3600, per_model)
+
+
+# --------------------------------------------------------------------------- beside the FLOP estimate
+
+#: What each term's work runs on.
+GPU, CPU, CPU_GPU_WAITS = "GPU", "CPU", "CPU, GPU waits"
+#: Why the data-loading figure is an estimate (its basis in the overheads file says more).
+LOADING_REASON = "time-training's batch time at one input size"
+#: What the terms leave out.
+NOT_COUNTED = ("each epoch's validation inside the trainings", "the timing jobs' repeats",
+               "fetching, converting and recording the datasets", "the tables")
+
+
+@dataclass(frozen=True)
+class CostTerm:
+    """One line of a preset's cost: what is counted, how many of what, seconds each, hours, where, and its label."""
+
+    term: str
+    count: int
+    unit: str
+    seconds_each: float
+    hours: float
+    runs_on: str
+    source: str
+
+
+def _label(figures: list[tuple[Figure, str]], where: str) -> str:
+    """`measured on CPU (<file>)` when every figure was measured and used as measured, else `estimate (why, <file>)`."""
+    reasons = list(dict.fromkeys(part for _, reason in figures for part in reason.split("; ") if part))
+    if not reasons and all(figure.source == MEASURED for figure, _ in figures):
+        return f"{MEASURED} ({where})"
+    return f"{ESTIMATE} ({', '.join([*reasons, where])})"
+
+
+def _term(term: str, unit: str, runs_on: str, parts: list[tuple[int, Figure, str]], where: str) -> CostTerm:
+    """A term summed over (count, figure, reason-if-an-estimate) parts."""
+    count = sum(n for n, _, _ in parts)
+    seconds = sum(n * figure.seconds for n, figure, _ in parts)
+    return CostTerm(term, count, unit, seconds / count if count else 0.0, seconds / 3600, runs_on,
+                    _label([(figure, reason) for _, figure, reason in parts], where))
+
+
+def _model_reason(model: str | None, measured: tuple[str, ...]) -> str:
+    """Why an evaluation of `model` is an estimate: no job of it was measured ('' when one was, or for a baseline)."""
+    if model is None or not measured or model in measured:
+        return ""
+    return f"models other than {' and '.join(measured)} as those"
+
+
+def _image_figure(figures: dict[str, Figure], fmt: str, reason: str = "") -> tuple[Figure, str]:
+    """The figure of format `fmt`, else the largest measured one (an estimate); `reason`: why it is one already."""
+    if not figures:
+        raise GraspReproError("the overheads file holds no per-image figure of this kind of evaluation")
+    if fmt in figures:
+        return figures[fmt], reason
+    largest = max(figures, key=lambda k: figures[k].seconds)
+    return figures[largest], "; ".join(filter(None, [reason, f"no {fmt}-format job measured: as {largest}"]))
+
+
+def _trial_figure(trial: dict[str, dict[int, Figure]], policy: str, objects: int) -> tuple[Figure, str]:
+    """The figure of `policy` at `objects`; else a measured policy of the same kind, at the nearest number of objects."""
+    reason = ""
+    measured = policy
+    if policy not in trial:
+        same = [p for p in trial if policy_kind(p) == policy_kind(policy)]
+        if not same:
+            raise GraspReproError(f"no simulation job of a {policy_kind(policy)} policy measured (for {policy!r})")
+        measured = same[0]
+        reason = f"{policy} as {measured}"
+    by_n = trial[measured]
+    nearest = min(by_n, key=lambda n: (abs(n - objects), n))
+    if nearest != objects:
+        reason = "; ".join(filter(None, [reason, f"{objects} objects as {nearest}"]))
+    return by_n[nearest], reason
+
+
+def cost_terms(config: Mapping[str, Any], cost: PresetCost, overheads: Overheads, where: str,
+               tflops: float = ASSUMED_TFLOPS) -> list[CostTerm]:
+    """The FLOP estimate's training steps, then each overhead on top of them (`where`: the overheads file's name)."""
+    trainings = cost.trainings
+    terms = [CostTerm("training steps", trainings, "training", cost.gpu_hours * 3600 / max(trainings, 1), cost.gpu_hours,
+                      GPU, f"{ESTIMATE} (FLOPs at {tflops:g} TFLOP/s)")]
+    evaluations, chunks = evaluation_jobs(config), simulation_jobs(config)
+    jobs = trainings + len(evaluations) + len(chunks) + len(timing_jobs(config))
+    terms.append(_term("process start", "job", CPU, [(jobs, overheads.process_start, "")], where))
+    if overheads.loading_sample is not None:
+        terms.append(_term("data loading", "sample", CPU_GPU_WAITS,
+                           [(trainings * training_samples(config), overheads.loading_sample, LOADING_REASON)], where))
+    for kind, figures in (("model", overheads.evaluation_image), ("baseline", overheads.baseline_image)):
+        parts = [(job.images, *_image_figure(figures, job.format, _model_reason(job.model, overheads.evaluated_models)))
+                 for job in evaluations if job.kind == kind]
+        terms.append(_term("evaluation" if kind == "model" else "centre baseline", "image", CPU, parts, where))
+    for policy in dict.fromkeys(job.policy for job in chunks):
+        parts = [(job.trials, *_trial_figure(overheads.trial, policy, job.objects)) for job in chunks if job.policy == policy]
+        suffix = ", network" if policy_kind(policy) == NETWORK else ""
+        terms.append(_term(f"simulation ({policy}{suffix})", "trial", CPU, parts, where))
+    return terms

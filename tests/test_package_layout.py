@@ -1,0 +1,64 @@
+"""The library's layout: one package per stage of the workflow, and the README maps every module."""
+
+from __future__ import annotations
+
+import ast
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / "src" / "grasprepro"
+#: Each stage package and the rule file it serves.
+STAGES = {"data": "data.smk", "train": "train.smk", "evaluate": "evaluate.smk", "timing": "timing.smk",
+          "simulation": "simulate.smk", "report": "tables.smk"}
+
+
+def _modules() -> list[str]:
+    """Every module of the library as a path under src/grasprepro (``__init__`` and ``__main__`` left out)."""
+    return sorted(str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py") if p.name not in ("__init__.py", "__main__.py"))
+
+
+def _readme_layout() -> str:
+    text = (ROOT / "README.md").read_text()
+    section = text[text.index("## Layout"):]
+    return section[: section.index("\n## ", 3)]
+
+
+def test_every_stage_has_its_package_and_its_rule_file():
+    for package, rules in STAGES.items():
+        assert (PACKAGE / package / "__init__.py").is_file(), package
+        assert (ROOT / "workflow" / "rules" / rules).is_file(), rules
+
+
+def test_the_top_level_holds_only_shared_geometry_and_infrastructure():
+    top = sorted(p.stem for p in PACKAGE.glob("*.py") if p.stem not in ("__init__", "__main__"))
+    assert top == ["atomic", "foreground", "grasp", "job_resources", "layout", "metrics", "preset_jobs", "provenance", "rehearsal",
+                   "transforms", "workflow", "yamlfile"], top
+
+
+def test_the_readme_maps_every_module_in_one_line():
+    layout = _readme_layout()
+    # the commands' modules (cli/) are named by their commands; every other module is named in its package's line
+    named = [m for m in _modules() if not m.startswith("cli/")]
+    missing = [m for m in named if not re.search(r"(?<![\w.])" + re.escape(Path(m).stem) + r"(?![\w])", layout)]
+    assert not missing, f"modules the README's layout section does not name: {missing}"
+    for package, rules in STAGES.items():
+        line = next((l for l in layout.splitlines() if l.lstrip().startswith(f"{package}/")), "")
+        assert rules in line, f"the layout line of {package}/ should name {rules}: {line!r}"
+
+
+def test_every_module_has_a_docstring():
+    bare = [m for m in _modules() if not ast.get_docstring(ast.parse((PACKAGE / m).read_text()))]
+    assert not bare, bare
+
+
+def test_building_the_dag_does_not_import_torch():
+    """What common.smk imports from the library stays torch-free (a dry run must not pay torch's import)."""
+    common = (ROOT / "workflow" / "rules" / "common.smk").read_text()
+    imports = [line.strip() for line in common.splitlines() if re.match(r"\s*(from grasprepro|import grasprepro)", line)]
+    assert imports
+    code = "\n".join(imports) + "\nimport sys\nprint('torch' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
+    assert out.stdout.strip() == "False", imports
