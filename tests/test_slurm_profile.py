@@ -22,7 +22,7 @@ PROFILE = ROOT / "profiles" / "slurm" / "config.yaml"
 RULE_FILES = [ROOT / "Snakefile", *sorted((ROOT / "workflow" / "rules").glob("*.smk"))]
 ACTIONS = {"shell", "run", "script", "notebook", "wrapper", "cwl", "template_engine"}
 # Rules that may use a GPU: they must say how many (`gpu`, 0 where the preset trains on CPU).
-GPU_RULES = {"train", "bench"}
+GPU_RULES = {"train", "time_inference"}
 SLURM_RUN = ["--profile", "profiles/slurm", "--workflow-profile", "none"]
 
 
@@ -142,12 +142,12 @@ def test_paper_preset_dry_run_hands_every_job_its_resources_and_gpu(tmp_path):
     assert "Using profile profiles/slurm " in out and "profiles/default" not in out
     jobs = job_resources(out)
     assert {rule for rule, _ in jobs} >= {"fetch_dataset", "dataset_record", "splits", "train", "evaluate", "baseline",
-                                          "collect_accuracy", "bench"}
+                                          "collect_accuracy", "time_inference"}
     for rule, res in jobs:
         assert int(res["mem_mb"]) > 0 and int(res["runtime"]) > 0, (rule, res)
         if rule == "train":
             assert res["gpu"] == str(training["gpu"]) and int(res["gpu"]) >= 1, (rule, res)
-        elif rule == "bench":  # the paper preset times on CUDA
+        elif rule == "time_inference":  # the paper preset times on CUDA
             assert res["gpu"] == "1", (rule, res)
         else:
             assert res["gpu"] == "0", (rule, res)
