@@ -4,9 +4,11 @@ from __future__ import annotations
 
 from typing import Sequence
 
-from grasprepro.models.checkpoints import CheckpointHeader
+import pandas as pd
+
 from grasprepro.data.formats.sample import GraspSample
-from grasprepro.evaluate.evaluation import prepare_examples
+from grasprepro.evaluate.evaluation import MetricSettings, centre_grasp, protocol_preparer
+from grasprepro.models.checkpoints import CheckpointHeader
 from grasprepro.transforms import Example, ViewSettings
 
 
@@ -15,3 +17,16 @@ def validation_examples(samples: Sequence[GraspSample], header: CheckpointHeader
     """Un-augmented crops at `view` (default: the training view) prepared under the evaluation `protocol`
     (:func:`grasprepro.evaluate.evaluation.protocol_preparer`), targets encoded as in training."""
     return prepare_examples(samples, view or header.view, protocol, header.spec.channels, header.width_target)
+
+
+def prepare_examples(samples: Sequence[GraspSample], view: ViewSettings, protocol: str, channels: str = "rgbd",
+                     width_encoding: str = "scale150") -> list[Example]:
+    """Un-augmented examples of `samples` at `view`, prepared under `protocol` (:func:`protocol_preparer`)."""
+    prepare = protocol_preparer(protocol)
+    return [prepare(s, view, channels, width_encoding=width_encoding) for s in samples]
+
+
+def centre_baseline(examples: Sequence[Example], length: float, metric: MetricSettings = MetricSettings()) -> pd.DataFrame:
+    """Per-image results of a trivial policy: one horizontal grasp of opening `length` at the crop centre
+    (jaw size half the opening, as a decoded grasp)."""
+    return pd.DataFrame([centre_grasp(e, length, metric) for e in examples])

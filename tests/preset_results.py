@@ -18,9 +18,10 @@ from pathlib import Path
 from typing import Any, Mapping
 
 import resultfiles as rf
-from grasprepro.timing.cost import training_runs
-from grasprepro.models.spec import ModelSpec
+
 from grasprepro.evaluate.summary import BASELINE
+from grasprepro.models.spec import ModelSpec
+from grasprepro.timing.cost import training_runs
 
 VAL_N, TEST_N = 4, 4
 EPOCHS, BEST_EPOCH = 2, 1

@@ -27,11 +27,11 @@ from typing import Iterable, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
+from grasprepro import layout
+from grasprepro.evaluate.postprocess import PostSettings
+from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
 from grasprepro.metrics import wilson_interval
 from grasprepro.models.spec import ModelSpec
-from grasprepro.evaluate.postprocess import PostSettings
-from grasprepro import layout
-from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
 from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance, RunIdentity
 from grasprepro.report.results import ACCURACY_COLUMNS, accuracy_rows
 from grasprepro.simulation.policy import HEURISTIC_WEIGHTS

@@ -11,20 +11,42 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-
 import resultfiles as rf
+
 from grasprepro import GraspReproError
-from grasprepro.metrics import exact_mcnemar_p
-from grasprepro.report.audit.data_backed import check_value
-from grasprepro.report.audit.data_free import audit_data_free, audit_paired, audit_params, counts_printed_as, largest_other_way, param_counter_from_models
-from grasprepro.report.audit.report import merge_audit_rows, write_audit
-from grasprepro.report.audit.rows import AuditRow, CONSISTENT, INCONSISTENT, NOT_CHECKABLE, NOT_CLAIMED, NOT_COMPARABLE, SYNTHETIC_WHY
-from grasprepro.report.audit.wilson import backsolve_wilson, closest_wilson, wilson_halfwidth_pct
-from grasprepro.report.audit.data_backed import NOT_RUN, audit_accuracy, audit_data_backed, audit_paired_results, audit_simulation, audit_timing, judge_accuracy
-from grasprepro.report.comparability import timing_mismatches
-from grasprepro.report.claims import Claim, ImageCount, load_claims
 from grasprepro.cli import main
-from grasprepro.metrics import wilson_interval
+from grasprepro.metrics import exact_mcnemar_p, wilson_interval
+from grasprepro.report.audit.data_backed import (
+    NOT_RUN,
+    audit_accuracy,
+    audit_data_backed,
+    audit_paired_results,
+    audit_simulation,
+    audit_timing,
+    check_value,
+    judge_accuracy,
+)
+from grasprepro.report.audit.data_free import (
+    audit_data_free,
+    audit_paired,
+    audit_params,
+    counts_printed_as,
+    largest_other_way,
+    param_counter_from_models,
+)
+from grasprepro.report.audit.report import merge_audit_rows, write_audit
+from grasprepro.report.audit.rows import (
+    CONSISTENT,
+    INCONSISTENT,
+    NOT_CHECKABLE,
+    NOT_CLAIMED,
+    NOT_COMPARABLE,
+    SYNTHETIC_WHY,
+    AuditRow,
+)
+from grasprepro.report.audit.wilson import backsolve_wilson, closest_wilson, wilson_halfwidth_pct
+from grasprepro.report.claims import Claim, ImageCount, load_claims
+from grasprepro.report.comparability import timing_mismatches
 from grasprepro.report.results import discover_inputs, load_results, load_simulation, load_timing
 
 ROOT = Path(__file__).resolve().parents[1]

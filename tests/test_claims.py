@@ -9,7 +9,14 @@ import pytest
 import yaml
 
 from grasprepro import GraspReproError
-from grasprepro.report.claims import CHECK_CONDITIONS, CONDITIONS, Claim, applicable_conditions, claims_missing_from_text, load_claims
+from grasprepro.report.claims import (
+    CHECK_CONDITIONS,
+    CONDITIONS,
+    Claim,
+    applicable_conditions,
+    claims_missing_from_text,
+    load_claims,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS = ROOT / "paper_tables" / "claims.yaml"

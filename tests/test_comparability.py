@@ -11,15 +11,14 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import resultfiles as rf
 
 from grasprepro import GraspReproError
-
-import resultfiles as rf
-from grasprepro.report.audit.rows import CONSISTENT, INCONSISTENT, NOT_COMPARABLE
+from grasprepro.models.spec import ModelSpec
 from grasprepro.report.audit.data_backed import audit_simulation, audit_timing, judge_accuracy
+from grasprepro.report.audit.rows import CONSISTENT, INCONSISTENT, NOT_COMPARABLE
 from grasprepro.report.claims import load_claims
 from grasprepro.report.comparability import mismatches, simulation_measured, timing_mismatches
-from grasprepro.models.spec import ModelSpec
 from grasprepro.report.results import discover_inputs, load_results, load_timing
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -203,8 +202,8 @@ def _record(tmp_path: Path) -> Path:
     """The dataset record of a copy of the Cornell fixture, its depth converted (as the convert_cornell_depth rule does)."""
     import shutil
 
-    from grasprepro.data.record import describe, write_record
     from grasprepro.data.formats.convert import convert_all
+    from grasprepro.data.record import describe, write_record
 
     root = tmp_path / "cornell"
     shutil.copytree(REAL / "cornell", root)
@@ -219,9 +218,9 @@ def _released_checkpoint(run: Path, record_path: Path) -> Path:
     """A hand-made GR-AttNet 3x3+7x7 checkpoint at width 1.0 whose provenance says its weights are released."""
     import torch
 
-    from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
     from grasprepro.data.record import load_record
     from grasprepro.evaluate.postprocess import PostSettings
+    from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
     from grasprepro.provenance import Provenance, RunIdentity
     from grasprepro.transforms import ViewSettings
 

@@ -11,11 +11,11 @@ from pathlib import Path
 
 import pytest
 import yaml
+from httpserver import LoopbackServer, unused_port
 
 from grasprepro import GraspReproError
 from grasprepro.cli import main
 from grasprepro.data.download import acquire_dataset, fetch, load_manifest, md5sum, verify_layout
-from httpserver import LoopbackServer, unused_port
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = os.urandom(300_000)

@@ -5,11 +5,10 @@ from __future__ import annotations
 import json
 
 import pytest
-
 import resultfiles as rf
+
 from grasprepro import GraspReproError
-from grasprepro.evaluate.summary import (BASELINE, BASELINE_KEYS, EVALUATION_KEYS, EvaluationSummary,
-                                           load_summary)
+from grasprepro.evaluate.summary import BASELINE, BASELINE_KEYS, EVALUATION_KEYS, EvaluationSummary, load_summary
 
 
 @pytest.fixture()

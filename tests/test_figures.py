@@ -7,8 +7,8 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
-
 import resultfiles as rf
+
 from grasprepro.report.audit.data_backed import NOT_RUN
 from grasprepro.report.claims import load_claims
 from grasprepro.report.figures import (

@@ -11,19 +11,26 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-
 import resultfiles as rf
+from prepared_examples import centre_baseline, prepare_examples
+
 from grasprepro import GraspReproError
-from grasprepro.report.claims import load_claims
 from grasprepro.cli import main
 from grasprepro.data.formats.sample import GraspSample
-from grasprepro.evaluate.evaluation import (PREPARERS, MetricSettings, accuracy_summary, centre_baseline,
-                                   judge_example, prepare_examples, protocol_preparer)
-from grasprepro.grasp import GraspRectangle
+from grasprepro.evaluate.evaluation import PREPARERS, MetricSettings, accuracy_summary, judge_example, protocol_preparer
 from grasprepro.evaluate.protocol import PROTOCOL_IOU, PROTOCOLS
+from grasprepro.grasp import GraspRectangle
+from grasprepro.report.claims import load_claims
 from grasprepro.report.results import LoadedResults, discover_inputs, load_results
-from grasprepro.transforms import (CROP_CENTRES, ViewSettings, crop_center, foreground_center, prepare_example,
-                                   prepare_foreground_example, prepare_public_example)
+from grasprepro.transforms import (
+    CROP_CENTRES,
+    ViewSettings,
+    crop_center,
+    foreground_center,
+    prepare_example,
+    prepare_foreground_example,
+    prepare_public_example,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 TRUTH = GraspRectangle(50.0, 50.0, 0.0, 20.0, 10.0)  # the label: at the image centre
@@ -86,11 +93,12 @@ def test_one_dispatch_from_protocol_to_preparer():
     assert protocol_preparer("public") is prepare_public_example and protocol_preparer("exact") is prepare_example
     with pytest.raises(GraspReproError, match="unknown evaluation protocol 'loose'"):
         protocol_preparer("loose")
+    from prepared_examples import validation_examples
+
+    from grasprepro.evaluate.postprocess import PostSettings
     from grasprepro.models.checkpoints import CheckpointHeader
     from grasprepro.models.spec import ModelSpec
-    from grasprepro.evaluate.postprocess import PostSettings
     from grasprepro.provenance import Provenance
-    from prepared_examples import validation_examples
 
     trained = CheckpointHeader(ModelSpec("ggcnn", width_mult=0.25), VIEW, PostSettings(), "scale150", Provenance.here())
     assert [e.crop_centre for e in validation_examples([object_sample()], trained, protocol="foreground")] == ["foreground"]

@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 import torch
 
-from grasprepro.timing.gpu_check import FAILED, RAN, SKIPPED, CheckSettings, Cuda, epoch_config, run_check
 from grasprepro.rehearsal import rehearsal_config, write_rehearsal
+from grasprepro.timing.gpu_check import FAILED, RAN, SKIPPED, CheckSettings, Cuda, epoch_config, run_check
 from grasprepro.yamlfile import read_yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -110,8 +110,8 @@ def test_a_failed_command_or_a_missing_file_is_a_failure_never_a_run(tmp_path):
 
 
 def test_the_cli_exits_1_when_a_part_failed(tmp_path, monkeypatch):
-    from grasprepro.timing import gpu_check as gpucheck
     from grasprepro.cli import main
+    from grasprepro.timing import gpu_check as gpucheck
 
     monkeypatch.setattr(gpucheck, "probe_cuda", lambda: FAKE_GPU)
     monkeypatch.setattr(gpucheck, "subprocess_runner", FakeMachine(fail_word="job-times"))

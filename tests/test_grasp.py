@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from grasprepro.data.formats.sample import GraspSample
+from grasprepro.evaluate.postprocess import PostSettings, decode_maps, find_peaks, peak_distance
 from grasprepro.grasp import WIDTH_SCALE, GraspRectangle, grasp_target_maps, width_target
 from grasprepro.metrics import grasp_correct
-from grasprepro.evaluate.postprocess import PostSettings, decode_maps, find_peaks, peak_distance
 from grasprepro.transforms import View, ViewSettings, crop_center, prepare_example
 
 

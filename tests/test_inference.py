@@ -11,21 +11,21 @@ import torch
 from torch import nn
 
 from grasprepro import GraspReproError
-from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
 from grasprepro.data.formats import images
-from grasprepro.grasp import WIDTH_SCALE, GraspRectangle, angle_difference
-from grasprepro.evaluate.crops import image_center, inference_view
 from grasprepro.data.formats.images import load_image_pair, read_depth
-from grasprepro.models.fuse import FusedHeads, fold_batchnorm, fuse_heads
-from grasprepro.evaluate.predictor import GraspPredictor
-from grasprepro.simulation.cnn_policy import GraspPolicy, load_policy
-from grasprepro.metrics import grasp_correct
-from grasprepro.models.spec import ModelSpec
+from grasprepro.evaluate.crops import image_center, inference_view
 from grasprepro.evaluate.postprocess import PostSettings
+from grasprepro.evaluate.predictor import GraspPredictor
+from grasprepro.grasp import WIDTH_SCALE, GraspRectangle, angle_difference
+from grasprepro.metrics import grasp_correct
+from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
+from grasprepro.models.fuse import FusedHeads, fold_batchnorm, fuse_heads
+from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import Provenance
-from grasprepro.transforms import ViewSettings
-from grasprepro.timing.public_loop import crop_box, reference_predict_files
+from grasprepro.simulation.cnn_policy import GraspPolicy, load_policy
 from grasprepro.timing.bench import calibrate_batchnorm, synthetic_scene
+from grasprepro.timing.public_loop import crop_box, reference_predict_files
+from grasprepro.transforms import ViewSettings
 
 CUDA = pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device")
 
@@ -388,8 +388,8 @@ def test_opencv_filters_equal_scipy(shape: tuple[int, int]) -> None:
 
 
 def test_decode_maps_recovers_planted_grasps() -> None:
-    from grasprepro.grasp import grasp_target_maps
     from grasprepro.evaluate.postprocess import decode_maps
+    from grasprepro.grasp import grasp_target_maps
 
     planted = [GraspRectangle(60.0, 70.0, 0.4, 45.0, 20.0), GraspRectangle(160.0, 150.0, -1.1, 60.0, 25.0)]
     maps = grasp_target_maps(planted, (224, 224))

@@ -10,11 +10,11 @@ from pathlib import Path
 
 import yaml
 
-from grasprepro.report import claims
 from grasprepro.data.formats import FORMATS
 from grasprepro.grasp import WIDTH_SCALE
 from grasprepro.job_resources import KEYS, RULES
 from grasprepro.models.spec import ARCHITECTURES, GATES, GRATTNET_VARIANTS, MODEL_SETTINGS, SPEC_KEYS, VARIANTS
+from grasprepro.report import claims
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = yaml.safe_load((ROOT / "workflow" / "schemas" / "config.schema.yaml").read_text())
@@ -31,7 +31,9 @@ def test_the_schema_lists_the_owners_vocabularies():
 
 
 def test_the_timing_bench_knows_every_format():
-    from grasprepro.timing.bench import IMAGE_FORMATS  # a second list of the formats, until timing.py imports the owner's
+    from grasprepro.timing.bench import (
+        IMAGE_FORMATS,  # a second list of the formats, until timing.py imports the owner's
+    )
 
     assert IMAGE_FORMATS == FORMATS
 

@@ -14,15 +14,15 @@ import pytest
 import torch
 
 from grasprepro import GraspReproError
-from grasprepro.models.checkpoints import CheckpointHeader, load_model, save_checkpoint
 from grasprepro.data.formats.sample import GraspSample
 from grasprepro.evaluate.evaluation import MetricSettings, score_examples
-from grasprepro.grasp import GraspRectangle, transform_corners
-from grasprepro.evaluate.predictor import GraspPredictor
-from grasprepro.simulation.cnn_policy import GraspPolicy
-from grasprepro.models.spec import ModelSpec
 from grasprepro.evaluate.postprocess import PostSettings
+from grasprepro.evaluate.predictor import GraspPredictor
+from grasprepro.grasp import GraspRectangle, transform_corners
+from grasprepro.models.checkpoints import CheckpointHeader, load_model, save_checkpoint
+from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import Provenance
+from grasprepro.simulation.cnn_policy import GraspPolicy
 from grasprepro.simulation.scene import Camera
 from grasprepro.timing.bench import calibrate_batchnorm
 from grasprepro.transforms import ViewSettings, prepare_example

@@ -11,10 +11,10 @@ import pytest
 
 from grasprepro import layout, preset_jobs
 from grasprepro.evaluate import evaluation, protocol
-from grasprepro.report import claims, results, tables
-from grasprepro.train import recipe, training
 from grasprepro.evaluate.summary import BASELINE
+from grasprepro.report import claims, results, tables
 from grasprepro.simulation import paired
+from grasprepro.train import recipe, training
 
 ROOT = Path(__file__).resolve().parents[1]
 

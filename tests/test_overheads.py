@@ -11,9 +11,9 @@ import pandas as pd
 import pytest
 
 from grasprepro.cli import main
+from grasprepro.preset_jobs import evaluation_jobs, simulation_jobs
 from grasprepro.timing.cost import PresetCost, cost_terms
 from grasprepro.timing.overheads import ESTIMATE, MEASURED, Figure, derive_overheads, read_overheads
-from grasprepro.preset_jobs import evaluation_jobs, simulation_jobs
 from grasprepro.yamlfile import read_yaml
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -18,20 +18,27 @@ import torch
 import yaml
 
 from grasprepro import GraspReproError
-from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
 from grasprepro.cli import main
-from grasprepro.data.record import describe, write_record
 from grasprepro.data.formats.sample import GraspSample
+from grasprepro.data.record import describe, write_record
 from grasprepro.evaluate.evaluation import MetricSettings
-from grasprepro.evaluate.summary import EvaluationSummary
+from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.evaluate.protocol import PROTOCOLS
+from grasprepro.evaluate.summary import EvaluationSummary
 from grasprepro.grasp import GraspRectangle
 from grasprepro.job_resources import metric_keys
+from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
 from grasprepro.models.spec import ModelSpec
-from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.provenance import DatasetRef, Provenance
 from grasprepro.report.results import ACCURACY_COLUMNS, accuracy_rows
-from grasprepro.transforms import ViewSettings, normalise_depth, prepare_public_example, public_crop, public_truths, skimage_resize
+from grasprepro.transforms import (
+    ViewSettings,
+    normalise_depth,
+    prepare_public_example,
+    public_crop,
+    public_truths,
+    skimage_resize,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 JACQUARD = ROOT / "tests" / "fixtures" / "real" / "jacquard"

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from grasprepro import GraspReproError
+from grasprepro.data.download import load_manifest, verify_layout
 from grasprepro.data.formats import cornell, count_rectangles, jacquard, multi, open_dataset
 from grasprepro.data.formats.convert import convert_all
 from grasprepro.data.formats.images import read_depth_tiff
-from grasprepro.data.download import load_manifest, verify_layout
 from grasprepro.data.splits import SplitSettings, make_folds
 
 REPO = Path(__file__).resolve().parents[1]

@@ -13,15 +13,15 @@ import pytest
 import yaml
 
 from grasprepro import GraspReproError
-from grasprepro.report.audit.rows import AuditRow, CONSISTENT, NOT_CHECKABLE, NOT_COMPARABLE
-from grasprepro.report.audit.data_backed import NOT_RUN, as_rehearsal
 from grasprepro.cli import main
-from grasprepro.timing.cost import training_runs
 from grasprepro.data.record import check_block
-from grasprepro.rehearsal import MIN_PER_PART, REAL_ONLY_KEYS, VIEWS_PER_OBJECT, rehearsal_config, write_rehearsal
 from grasprepro.data.splits import SplitSettings, make_folds
+from grasprepro.rehearsal import MIN_PER_PART, REAL_ONLY_KEYS, VIEWS_PER_OBJECT, rehearsal_config, write_rehearsal
+from grasprepro.report.audit.data_backed import NOT_RUN, as_rehearsal
+from grasprepro.report.audit.rows import CONSISTENT, NOT_CHECKABLE, NOT_COMPARABLE, AuditRow
 from grasprepro.report.tables import RUN, Column, PaperTable
 from grasprepro.report.tables import as_rehearsal as table_as_rehearsal
+from grasprepro.timing.cost import training_runs
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_PRESETS = ["paper-core.yaml", "paper.yaml"]

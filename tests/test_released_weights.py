@@ -16,10 +16,10 @@ import torch
 from torch import nn
 
 from grasprepro import GraspReproError
-from grasprepro.models.checkpoints import load_model
 from grasprepro.cli import main
-from grasprepro.models.spec import ModelSpec
+from grasprepro.models.checkpoints import load_model
 from grasprepro.models.released import RELEASES, import_release, load_release, read_tensors
+from grasprepro.models.spec import ModelSpec
 
 
 def public_state(kind: str, width_mult: float, seed: int = 0) -> dict:

@@ -7,24 +7,23 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
+from prepared_examples import centre_baseline, prepare_examples, validation_examples
 
 from grasprepro import GraspReproError
-from grasprepro.models.checkpoints import CheckpointHeader
 from grasprepro.cli.baseline import score_baseline
 from grasprepro.data.formats import open_dataset
 from grasprepro.data.formats.convert import convert_all
-from grasprepro.evaluate.evaluation import MetricSettings, accuracy_summary, centre_baseline, prepare_examples, score_examples
-from grasprepro.evaluate.predictor import GraspPredictor
-from grasprepro.models.spec import ModelSpec
-from grasprepro.evaluate.postprocess import PostSettings
-from grasprepro.provenance import Provenance
 from grasprepro.data.sample_store import ByteBudget, CachedSequence, SampleStore, cache_mb, chunks, nbytes
-from grasprepro.evaluate.scoring import score_checkpoints
 from grasprepro.data.synthetic import SynthSettings, generate
+from grasprepro.evaluate.evaluation import MetricSettings, accuracy_summary, score_examples
+from grasprepro.evaluate.postprocess import PostSettings
+from grasprepro.evaluate.predictor import GraspPredictor
+from grasprepro.evaluate.scoring import score_checkpoints
+from grasprepro.models.checkpoints import CheckpointHeader
+from grasprepro.models.spec import ModelSpec
+from grasprepro.provenance import Provenance
 from grasprepro.train.training import TrainSettings, train
 from grasprepro.transforms import ViewSettings
-
-from prepared_examples import validation_examples
 
 MODEL = CheckpointHeader(ModelSpec("grcnn", width_mult=0.125), ViewSettings(224, 64), PostSettings.for_input(64, "scaled"),
                      "scale150", Provenance())

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-
 import resultfiles as rf
-from grasprepro.report.audit.rows import CONSISTENT, INCONSISTENT
+
 from grasprepro.report.audit.data_backed import audit_paired_results
+from grasprepro.report.audit.rows import CONSISTENT, INCONSISTENT
 from grasprepro.report.claims import load_claims
 from grasprepro.report.results import SEED_COLUMNS, accuracy_by_seed, discover_inputs, load_results
 from grasprepro.report.seeds import (

@@ -14,11 +14,11 @@ import pytest
 import torch
 
 from grasprepro import GraspReproError
-from grasprepro.simulation import scene
 from grasprepro.cli import main
 from grasprepro.grasp import GraspRectangle
 from grasprepro.metrics import wilson_interval
 from grasprepro.simulation import environment as env
+from grasprepro.simulation import scene
 from grasprepro.simulation.execute import ExecutionConfig
 from grasprepro.simulation.failures import AttemptEvidence, FailureType, classify_failure
 from grasprepro.simulation.mapping import rectangle_to_world

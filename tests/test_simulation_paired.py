@@ -9,15 +9,15 @@ import numpy as np
 import pandas as pd
 import pybullet as pb
 import pytest
-
 import resultfiles as rf
+
 from grasprepro import GraspReproError
 from grasprepro.metrics import cochran_mantel_haenszel, exact_mcnemar_p
 from grasprepro.report.results import load_simulation_paired
+from grasprepro.report.tables import table5_paired
 from grasprepro.simulation.paired import NOT_RUN_NEEDS_TWO, PAIRED_COLUMNS, paired_results, policy_pairs
 from grasprepro.simulation.policy import HeuristicPolicy
 from grasprepro.simulation.trials import ATTEMPT_COLUMNS, TRIAL_COLUMNS, prepare_world, run_trial
-from grasprepro.report.tables import table5_paired
 
 RECORDS = {"att": rf.policy_record("grattnet", rf.CORNELL_SYN, "grattnet-3-7"),
            "cnn": rf.policy_record("grcnn", rf.CORNELL_SYN, "grcnn"),

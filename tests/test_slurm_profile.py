@@ -192,9 +192,9 @@ def scheduled(tmp_path: Path, preset_file: str) -> tuple[dict, list[dict]]:
 def test_jacquard_evaluation_of_the_paper_preset_asks_for_time_for_all_its_images(tmp_path):
     """SLURM kills a job at its runtime: the paper preset's Jacquard evaluation scores 5,350 images at up to the measured
     CPU seconds per image (docs/rehearsal/overheads.json), its baseline reads all 53,500; both must be given that long."""
+    from grasprepro.data.sample_store import cache_mb
     from grasprepro.job_resources import job_resources
     from grasprepro.preset_jobs import evaluated_images
-    from grasprepro.data.sample_store import cache_mb
 
     config, jobs = scheduled(tmp_path, "paper.yaml")
     measured = json.loads((ROOT / "docs" / "rehearsal" / "overheads.json").read_text())

@@ -13,12 +13,20 @@ import pytest
 import yaml
 
 from grasprepro import GraspReproError
-from grasprepro.simulation import scene
 from grasprepro.data.formats import cornell, rectfiles
 from grasprepro.data.synthetic import (
-    GENERATOR_VERSION, SynthSettings, format_pcd_points, generate, item_rng, mesh_order, nominal_camera, pcd_header,
-    work_items, write_cornell_pcd,
+    GENERATOR_VERSION,
+    SynthSettings,
+    format_pcd_points,
+    generate,
+    item_rng,
+    mesh_order,
+    nominal_camera,
+    pcd_header,
+    work_items,
+    write_cornell_pcd,
 )
+from grasprepro.simulation import scene
 
 PCD_HEADER = [
     "# .PCD v.7 - Point Cloud Data file format", "FIELDS x y z rgb index", "SIZE 4 4 4 4 4", "TYPE F F F F U",

@@ -14,17 +14,17 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import resultfiles as rf
 import yaml
 
-import resultfiles as rf
 from grasprepro import GraspReproError
-from grasprepro.report.audit.data_free import audit_data_free
-from grasprepro.report.audit.report import merge_audit_rows
-from grasprepro.report.audit.data_backed import NOT_RUN, audit_data_backed
-from grasprepro.report.claims import load_claims
 from grasprepro.cli import main
 from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
 from grasprepro.layout import FIGURE_NAMES, TABLE_NAMES
+from grasprepro.report.audit.data_backed import NOT_RUN, audit_data_backed
+from grasprepro.report.audit.data_free import audit_data_free
+from grasprepro.report.audit.report import merge_audit_rows
+from grasprepro.report.claims import load_claims
 from grasprepro.report.results import (
     accuracy_rows,
     discover_inputs,

@@ -13,19 +13,16 @@ import pytest
 import torch
 
 from grasprepro import GraspReproError
-from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
 from grasprepro.cli import main
-from grasprepro.data.record import DatasetRecord
 from grasprepro.data.formats import images
-from grasprepro.grasp import GraspRectangle
 from grasprepro.data.formats.images import load_image_pair
-from grasprepro.evaluate.predictor import GraspPredictor
-from grasprepro.models.spec import ModelSpec
+from grasprepro.data.record import DatasetRecord
 from grasprepro.evaluate.postprocess import PostSettings
+from grasprepro.evaluate.predictor import GraspPredictor
+from grasprepro.grasp import GraspRectangle
+from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
+from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import DatasetRef, Provenance
-from grasprepro.transforms import ViewSettings
-from grasprepro.timing.host import CpuShare, environment
-from grasprepro.timing.timers import count_gflop, files_timer, forward_timer, profile_operators, run_interleaved, summarize
 from grasprepro.timing.bench import (
     BenchSettings,
     TimingTargets,
@@ -38,6 +35,16 @@ from grasprepro.timing.bench import (
     write_json,
     write_synthetic_pairs,
 )
+from grasprepro.timing.host import CpuShare, environment
+from grasprepro.timing.timers import (
+    count_gflop,
+    files_timer,
+    forward_timer,
+    profile_operators,
+    run_interleaved,
+    summarize,
+)
+from grasprepro.transforms import ViewSettings
 
 
 def time_forward(predictor, x_batch, warmup: int = 3, repeats: int = 20) -> list[float]:

@@ -1,23 +1,22 @@
 """Training: loss goes down, runs are seeded and resumable, and a trained model beats trivial ones."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import torch
-
-from dataclasses import replace
+from prepared_examples import centre_baseline, validation_examples
 
 from grasprepro import GraspReproError
-from grasprepro.models.checkpoints import CheckpointHeader, load_checkpoint, load_model
 from grasprepro.data.formats import open_dataset
-from grasprepro.evaluate.evaluation import MetricSettings, centre_baseline, score_examples
-from grasprepro.evaluate.predictor import GraspPredictor
-from grasprepro.models.spec import ModelSpec
+from grasprepro.evaluate.evaluation import MetricSettings, score_examples
 from grasprepro.evaluate.postprocess import PostSettings
+from grasprepro.evaluate.predictor import GraspPredictor
+from grasprepro.models.checkpoints import CheckpointHeader, load_checkpoint, load_model
+from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import Provenance
 from grasprepro.train.training import TrainSettings, train
 from grasprepro.transforms import ViewSettings
-
-from prepared_examples import validation_examples
 
 SPEC = CheckpointHeader(ModelSpec("grcnn", width_mult=0.25), ViewSettings(160, 96), PostSettings.for_input(96, "scaled"),
                     "scale150", Provenance())

@@ -13,8 +13,8 @@ from dataclasses import dataclass
 from typing import Callable, Iterable, Sequence
 
 import numpy as np
-from scipy.stats import binomtest, chi2
 import shapely
+from scipy.stats import binomtest, chi2
 from shapely.geometry import Polygon
 
 from grasprepro.grasp import angle_difference, as_corners, corner_angle

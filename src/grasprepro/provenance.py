@@ -216,6 +216,9 @@ class Provenance:
 
 #: The ``prov_*`` columns of every table row that carries a provenance, in :meth:`Provenance.flat`'s order.
 PROV_COLUMNS = tuple(Provenance().flat())
+#: The simulation summary's provenance columns: what trained the policy, and where the trials ran.
+POLICY_PROV_COLUMNS = ("prov_synthetic", "prov_train_datasets", "prov_weights")
+RUN_PROV_COLUMNS = ("prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit")
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from grasprepro.evaluate.agreement import compare_verdicts
     from grasprepro.atomic import atomic_path
+    from grasprepro.evaluate.agreement import compare_verdicts
 
     summary, images = compare_verdicts(args.ours, args.theirs, args.their_column)
     if args.out:

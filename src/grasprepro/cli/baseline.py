@@ -41,12 +41,12 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.atomic import atomic_path, write_text_atomic
     from grasprepro.cli._options import json_block
     from grasprepro.data.record import load_record
-    from grasprepro.evaluate.evaluation import MetricSettings, median_opening
-    from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
-    from grasprepro.evaluate.protocol import PROTOCOL_IOU
-    from grasprepro.provenance import Provenance, RunIdentity
     from grasprepro.data.sample_store import ByteBudget, SampleStore
     from grasprepro.data.splits import ids_of, load_fold
+    from grasprepro.evaluate.evaluation import MetricSettings, median_opening
+    from grasprepro.evaluate.protocol import PROTOCOL_IOU
+    from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
+    from grasprepro.provenance import Provenance, RunIdentity
     from grasprepro.transforms import ViewSettings, prepare_example
 
     train_record = load_record(args.train_record)

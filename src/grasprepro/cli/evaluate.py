@@ -19,8 +19,8 @@ STANDALONE_METRIC = {"num_grasps": 1, "iou_threshold": 0.25, "max_angle_deg": 30
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from grasprepro.evaluate.protocol import PROTOCOLS
     from grasprepro.data.splits import PARTS
+    from grasprepro.evaluate.protocol import PROTOCOLS
 
     p = subparsers.add_parser("evaluate", help="score a run's best.pt and last.pt, or any one checkpoint, on a dataset",
                               description=__doc__.splitlines()[0])
@@ -102,12 +102,18 @@ def run(args: argparse.Namespace) -> int:
 
     from grasprepro import GraspReproError
     from grasprepro.atomic import atomic_path, write_text_atomic
-    from grasprepro.models.checkpoints import load_model
     from grasprepro.data.record import load_record
-    from grasprepro.layout import BEST_FILE, LAST_FILE, summary_of
     from grasprepro.data.sample_store import ByteBudget, SampleStore
-    from grasprepro.evaluate.scoring import (evaluation_provenance, evaluation_summary, evaluation_view, print_results,
-                                    score_checkpoints, split_by_protocol)
+    from grasprepro.evaluate.scoring import (
+        evaluation_provenance,
+        evaluation_summary,
+        evaluation_view,
+        print_results,
+        score_checkpoints,
+        split_by_protocol,
+    )
+    from grasprepro.layout import BEST_FILE, LAST_FILE, summary_of
+    from grasprepro.models.checkpoints import load_model
 
     metric = _metric(args)
     record = load_record(args.record)

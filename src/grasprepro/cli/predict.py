@@ -21,8 +21,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from grasprepro import GraspReproError
-    from grasprepro.evaluate.predictor import GraspPredictor
     from grasprepro.evaluate.prediction import draw_prediction, predict_image, prediction_json, write_prediction_json
+    from grasprepro.evaluate.predictor import GraspPredictor
 
     if args.num_grasps < 1:
         raise GraspReproError(f"--num-grasps must be at least 1, got {args.num_grasps}")

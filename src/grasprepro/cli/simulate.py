@@ -66,11 +66,11 @@ def _positive(name: str, value: int) -> None:
 
 def run_simulate(args: argparse.Namespace) -> int:
     """Handler of `grasprepro simulate`."""
-    from grasprepro.simulation.scene import Camera
     from grasprepro.simulation.environment import setup_record
     from grasprepro.simulation.execute import ExecutionConfig
     from grasprepro.simulation.figure import trial_scene_figure
     from grasprepro.simulation.policy import describe_policy, make_policy, policy_provenance
+    from grasprepro.simulation.scene import Camera
     from grasprepro.simulation.summary import attempts_path_for
     from grasprepro.simulation.trials import run_trials
 

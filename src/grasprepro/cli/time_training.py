@@ -41,10 +41,10 @@ def run(args: argparse.Namespace) -> int:
     import torch
 
     from grasprepro.atomic import write_text_atomic
-    from grasprepro.models.checkpoints import CheckpointHeader
     from grasprepro.cli._options import model_spec_from_args
     from grasprepro.data.record import load_record
     from grasprepro.evaluate.postprocess import PostSettings
+    from grasprepro.models.checkpoints import CheckpointHeader
     from grasprepro.models.precision import bf16_support, choose_bf16
     from grasprepro.provenance import Provenance, cpu_capability, cpu_name
     from grasprepro.timing.timers import count_gflop, matmul_ceiling_gflops

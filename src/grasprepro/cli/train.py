@@ -33,15 +33,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from grasprepro import GraspReproError
-    from grasprepro.models.checkpoints import CheckpointHeader
     from grasprepro.cli._options import json_block, model_spec_from_args
     from grasprepro.data.record import load_record
+    from grasprepro.data.sample_store import ByteBudget, SampleStore
+    from grasprepro.data.splits import ids_of, load_fold
     from grasprepro.evaluate.evaluation import MetricSettings
     from grasprepro.evaluate.postprocess import PostSettings
+    from grasprepro.models.checkpoints import CheckpointHeader
     from grasprepro.models.precision import choose_bf16
     from grasprepro.provenance import Provenance, RunIdentity
-    from grasprepro.data.splits import ids_of, load_fold
-    from grasprepro.data.sample_store import ByteBudget, SampleStore
     from grasprepro.train.training import TrainSettings, pick_device, train
     from grasprepro.transforms import ViewSettings
 

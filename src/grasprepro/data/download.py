@@ -22,8 +22,8 @@ import jsonschema
 import yaml
 
 from grasprepro import GraspReproError
-from grasprepro.data.archives import archive_kind, extract
 from grasprepro.atomic import write_text_atomic
+from grasprepro.data.archives import archive_kind, extract
 
 _CHUNK = 1 << 20
 _CONTENT_RANGE = re.compile(r"^bytes (\d+)-(\d+)/(\d+|\*)$")

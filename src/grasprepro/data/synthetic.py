@@ -33,7 +33,16 @@ from grasprepro import GraspReproError, __version__
 from grasprepro.atomic import atomic_path, write_text_atomic
 from grasprepro.data.formats import FORMATS, cornell, images, jacquard, multi, rectfiles
 from grasprepro.grasp import GraspRectangle, wrap_angle
-from grasprepro.simulation.scene import N_RANDOM_URDFS, Camera, ObjectSpec, add_table, connect, drop_objects, render, sample_object_spec
+from grasprepro.simulation.scene import (
+    N_RANDOM_URDFS,
+    Camera,
+    ObjectSpec,
+    add_table,
+    connect,
+    drop_objects,
+    render,
+    sample_object_spec,
+)
 
 #: Written to ``synthetic.yaml``; bump it whenever the same settings would write different files.
 GENERATOR_VERSION = "grasprepro-synth/2"

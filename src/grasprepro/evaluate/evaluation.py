@@ -41,12 +41,16 @@ import torch
 import torch.nn.functional as F
 
 from grasprepro import GraspReproError
+from grasprepro.evaluate.protocol import PROTOCOL_IOU, PROTOCOLS
 from grasprepro.grasp import GraspRectangle
 from grasprepro.metrics import grasp_correct, rectangle_iou, rectangle_iou_raster, wilson_interval
-from grasprepro.data.formats.sample import GraspSample
-from grasprepro.evaluate.protocol import PROTOCOL_IOU, PROTOCOLS
-from grasprepro.transforms import (CROP_CENTRES, Example, ViewSettings, prepare_example, prepare_foreground_example,
-                                   prepare_public_example)
+from grasprepro.transforms import (
+    CROP_CENTRES,
+    Example,
+    prepare_example,
+    prepare_foreground_example,
+    prepare_public_example,
+)
 
 MAP_NAMES = ("quality", "cos", "sin", "width")
 METRIC_KEYS = ("num_grasps", "iou_threshold", "max_angle_deg")
@@ -68,13 +72,6 @@ def protocol_preparer(protocol: str) -> Callable[..., Example]:
     """The function that prepares an un-augmented example under `protocol`:
     ``prepare(sample, view, channels, width_encoding=...)``."""
     return PREPARERS[check_protocol(protocol)]
-
-
-def prepare_examples(samples: Sequence[GraspSample], view: ViewSettings, protocol: str, channels: str = "rgbd",
-                     width_encoding: str = "scale150") -> list[Example]:
-    """Un-augmented examples of `samples` at `view`, prepared under `protocol` (:func:`protocol_preparer`)."""
-    prepare = protocol_preparer(protocol)
-    return [prepare(s, view, channels, width_encoding=width_encoding) for s in samples]
 
 
 @dataclass(frozen=True)
@@ -231,13 +228,8 @@ def median_opening(examples: Iterable[Example]) -> float:
     return float(np.median(lengths))
 
 
-def centre_baseline(examples: Sequence[Example], length: float, metric: MetricSettings = MetricSettings()) -> pd.DataFrame:
-    """Per-image results of a trivial policy: one horizontal grasp of opening `length` at the crop centre
-    (jaw size half the opening, as a decoded grasp)."""
-    return pd.DataFrame([centre_grasp(e, length, metric) for e in examples])
-
-
 def centre_grasp(example: Example, length: float, metric: MetricSettings = MetricSettings()) -> dict:
-    """The per-image row of :func:`centre_baseline` for one example."""
+    """The centre baseline's per-image row for one example: one horizontal grasp of opening `length` at the crop
+    centre (jaw size half the opening, as a decoded grasp)."""
     c = (example.view.input_size - 1) / 2.0
     return judge_example(example, [GraspRectangle(c, c, 0.0, length, length / 2.0, 1.0)], metric)

@@ -17,10 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from grasprepro.atomic import atomic_path, write_text_atomic
-from grasprepro.grasp import GraspRectangle
 from grasprepro.data.formats.images import load_image_pair
-from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.evaluate.postprocess import smooth_maps
+from grasprepro.evaluate.predictor import GraspPredictor
+from grasprepro.grasp import GraspRectangle
 from grasprepro.transforms import View, transform_grasps
 
 

@@ -22,22 +22,22 @@ statistics estimated on synthetic scenes, ground truth drawn near the decision b
 
 from __future__ import annotations
 
-from copy import deepcopy
 import os
+from copy import deepcopy
 from typing import Sequence
 
 import numpy as np
 import torch
 from torch import nn
 
-from grasprepro.models.checkpoints import CheckpointHeader, load_model
-from grasprepro.evaluate.crops import prepare_input
 from grasprepro.data.formats.images import load_image_pair
-from grasprepro.models.fuse import cast_conv_weights, fold_batchnorm, fuse_heads
-from grasprepro.grasp import GraspRectangle
-from grasprepro.models.spec import ModelSpec
+from grasprepro.evaluate.crops import prepare_input
 from grasprepro.evaluate.postprocess import PostSettings, decode_maps
+from grasprepro.grasp import GraspRectangle
+from grasprepro.models.checkpoints import CheckpointHeader, load_model
+from grasprepro.models.fuse import cast_conv_weights, fold_batchnorm, fuse_heads
 from grasprepro.models.precision import resolve_device, resolve_dtype
+from grasprepro.models.spec import ModelSpec
 from grasprepro.transforms import View, ViewSettings, transform_grasps
 
 

@@ -18,13 +18,13 @@ from typing import Mapping, Sequence
 import pandas as pd
 import torch
 
-from grasprepro.models.checkpoints import CheckpointHeader
 from grasprepro.data.formats.sample import GraspSample
-from grasprepro.evaluate.evaluation import MetricSettings, accuracy_summary, protocol_preparer, score_batch
-from grasprepro.evaluate.summary import EvaluationSummary
-from grasprepro.evaluate.predictor import GraspPredictor
-from grasprepro.provenance import DatasetRef, Provenance
 from grasprepro.data.sample_store import chunks
+from grasprepro.evaluate.evaluation import MetricSettings, accuracy_summary, protocol_preparer, score_batch
+from grasprepro.evaluate.predictor import GraspPredictor
+from grasprepro.evaluate.summary import EvaluationSummary
+from grasprepro.models.checkpoints import CheckpointHeader
+from grasprepro.provenance import DatasetRef, Provenance
 from grasprepro.transforms import ViewSettings
 
 #: Images per forward pass, and per batch of images loaded (score_examples' default batch size).

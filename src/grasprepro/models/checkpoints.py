@@ -27,9 +27,9 @@ import torch
 
 from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path
+from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.grasp import WIDTH_TARGETS
 from grasprepro.models.spec import ModelSpec
-from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.provenance import Provenance, RunIdentity, weights_id
 from grasprepro.transforms import ViewSettings
 

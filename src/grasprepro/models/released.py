@@ -30,8 +30,8 @@ from typing import Any, Callable
 import torch
 
 from grasprepro import GraspReproError
-from grasprepro.models.spec import ModelSpec, scaled_channels
 from grasprepro.evaluate.postprocess import PostSettings
+from grasprepro.models.spec import ModelSpec, scaled_channels
 from grasprepro.provenance import Provenance, file_sha256
 
 #: torch's legacy serialisation starts with this pickled number.

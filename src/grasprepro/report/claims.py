@@ -19,10 +19,10 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from grasprepro import GraspReproError
-from grasprepro.models.spec import ARCHITECTURES, GRATTNET_VARIANTS
-from grasprepro.evaluate.protocol import PROTOCOLS
-from grasprepro.provenance import WEIGHTS_ORIGINS
 from grasprepro.data.splits import SPLIT_MODES
+from grasprepro.evaluate.protocol import PROTOCOLS
+from grasprepro.models.spec import ARCHITECTURES, GRATTNET_VARIANTS
+from grasprepro.provenance import WEIGHTS_ORIGINS
 from grasprepro.yamlfile import read_yaml
 
 CHECKS = frozenset({"params", "wilson", "halfwidth", "bound", "paired", "accuracy", "timing", "simulation"})

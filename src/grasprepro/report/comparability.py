@@ -18,8 +18,8 @@ import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from grasprepro.report.claims import AT_LEAST_CONDITIONS, CLAIM_FORMATS, Claim, Condition
 from grasprepro.models.spec import ModelSpec
+from grasprepro.report.claims import AT_LEAST_CONDITIONS, CLAIM_FORMATS, Claim, Condition
 
 #: A condition in words, as rows name it.
 CONDITION_WORDS = {

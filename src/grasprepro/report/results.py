@@ -32,11 +32,17 @@ import numpy as np
 import pandas as pd
 
 from grasprepro import GraspReproError, layout
+from grasprepro.evaluate.protocol import PROTOCOL_IOU, PROTOCOLS
 from grasprepro.evaluate.summary import EvaluationSummary, load_summary
 from grasprepro.layout import METRICS_COLUMNS, RUN
 from grasprepro.metrics import wilson_interval
-from grasprepro.evaluate.protocol import PROTOCOL_IOU, PROTOCOLS
-from grasprepro.provenance import PROV_COLUMNS, Provenance, derived_weights_origin
+from grasprepro.provenance import (
+    POLICY_PROV_COLUMNS,
+    PROV_COLUMNS,
+    RUN_PROV_COLUMNS,
+    Provenance,
+    derived_weights_origin,
+)
 from grasprepro.report.seeds import SeedAccuracy, SeedSummary, seed_summary
 
 BASELINE_ARCHITECTURE = "baseline"
@@ -51,8 +57,8 @@ ACCURACY_COLUMNS = (
 )
 #: A row's evaluation protocol is the evaluation's headline one, or one reported beside it (``also_protocols``).
 PROTOCOL_ROLES = ("headline", "sensitivity")
-SIMULATION_TEXTS = ("policy", "policy_architecture", "policy_scale", "prov_train_datasets", "prov_weights",
-                    "prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit")
+SIMULATION_TEXTS = ("policy", "policy_architecture", "policy_scale",
+                    *(c for c in (*POLICY_PROV_COLUMNS, *RUN_PROV_COLUMNS) if c != "prov_synthetic"))
 SIMULATION_REQUIRED = ("n_objects", "trials", "attempts", "successes", "success_rate", "ci_low", "ci_high",
                        "trial_successes", "trial_success_rate", "slippage", "occlusion", "recognition",
                        "prov_synthetic", *SIMULATION_TEXTS)

@@ -27,13 +27,23 @@ from typing import Any, Callable, Iterable, Sequence
 import pandas as pd
 
 from grasprepro.atomic import atomic_path, write_text_atomic
-from grasprepro.report.audit.rows import ARCHITECTURE, ARITHMETIC, AuditRow, BACK_SOLVED, CONSISTENT, INCONSISTENT, MEASURED, NOT_COMPARABLE, NO_BASIS, STATED_N
-from grasprepro.report.claims import CLAIM_FORMATS
-from grasprepro.report.audit.data_backed import NOT_RUN, claim_matches, rows_of, spec_of
-from grasprepro.report.claims import Claim
-from grasprepro.report.comparability import rehearsal_label
-from grasprepro.models.spec import FAMILY_LABELS
 from grasprepro.layout import RUN, TABLE_NAMES
+from grasprepro.models.spec import FAMILY_LABELS
+from grasprepro.report.audit.data_backed import NOT_RUN, claim_matches, rows_of, spec_of
+from grasprepro.report.audit.rows import (
+    ARCHITECTURE,
+    ARITHMETIC,
+    BACK_SOLVED,
+    CONSISTENT,
+    INCONSISTENT,
+    MEASURED,
+    NO_BASIS,
+    NOT_COMPARABLE,
+    STATED_N,
+    AuditRow,
+)
+from grasprepro.report.claims import CLAIM_FORMATS, Claim
+from grasprepro.report.comparability import rehearsal_label
 from grasprepro.report.results import BASELINE_ARCHITECTURE, GROUP_KEYS, SCORINGS, SEED_SUMMARY_FIELDS, LoadedResults
 from grasprepro.report.seeds import DETECT_ALPHA, DETECT_POWER, SPREAD_FLAG, SPREAD_RULE
 

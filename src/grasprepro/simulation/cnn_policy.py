@@ -7,10 +7,9 @@ import os
 import numpy as np
 
 from grasprepro import GraspReproError
+from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.foreground import region_centers, table_depth
 from grasprepro.grasp import GraspRectangle
-from grasprepro.evaluate.predictor import GraspPredictor
-
 
 POLICY_SCALES = ("metric", "pixels")
 

@@ -19,8 +19,8 @@ import math
 import numpy as np
 
 from grasprepro.grasp import GraspRectangle
-from grasprepro.simulation.scene import Camera
 from grasprepro.simulation.execute import ExecutionConfig, WorldGrasp, clip_opening, grasp_tcp_height
+from grasprepro.simulation.scene import Camera
 
 
 def centre_pixel(rect: GraspRectangle, shape: tuple[int, int]) -> tuple[int, int]:

@@ -24,8 +24,8 @@ import numpy as np
 from grasprepro import GraspReproError
 from grasprepro.grasp import GraspRectangle, wrap_angle
 from grasprepro.provenance import Provenance
-from grasprepro.simulation.scene import Camera
 from grasprepro.simulation.robot import GRIPPER_MAX_OPENING
+from grasprepro.simulation.scene import Camera
 
 HEURISTIC = "heuristic"
 

@@ -18,17 +18,13 @@ import pandas as pd
 
 from grasprepro import GraspReproError
 from grasprepro.metrics import wilson_interval
-from grasprepro.provenance import Provenance
+from grasprepro.provenance import POLICY_PROV_COLUMNS, RUN_PROV_COLUMNS, Provenance
 from grasprepro.simulation.failures import FailureType
 from grasprepro.simulation.trials import ATTEMPT_COLUMNS, TRIAL_COLUMNS
 
 TRIAL_KEY = ["policy", "n_objects", "seed", "trial"]
 #: Columns that hold names or codes (object names such as "000" must not become numbers).
 TEXT_COLUMNS = ("policy", "end", "target", "held", "failure_type", "failure_rule", "approach_contacts", "grasp_contacts", "lost")
-#: Provenance columns (:meth:`Provenance.flat`'s), from each chunk's ``provenance``: what trained the policy, and
-#: where the trials ran.
-POLICY_PROV_COLUMNS = ("prov_synthetic", "prov_train_datasets", "prov_weights")
-RUN_PROV_COLUMNS = ("prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit")
 SUMMARY_COLUMNS = [
     "policy", "n_objects", "trials", "trial_successes", "trial_success_rate", "trial_ci_low", "trial_ci_high",
     "attempts", "successes", "slippage", "occlusion", "recognition", "objects_lost",

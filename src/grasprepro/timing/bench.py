@@ -51,21 +51,31 @@ import torch
 
 from grasprepro import GraspReproError
 from grasprepro.atomic import write_text_atomic
-from grasprepro.models.checkpoints import load_model
 from grasprepro.data.formats import images
-from grasprepro.evaluate.crops import prepare_input
 from grasprepro.data.formats.images import load_image_pair
-from grasprepro.grasp import GraspRectangle
-from grasprepro.timing.host import CpuShare, environment
-from grasprepro.metrics import grasp_correct
-from grasprepro.models.spec import ModelSpec
+from grasprepro.evaluate.crops import prepare_input
 from grasprepro.evaluate.postprocess import PostSettings
-from grasprepro.models.precision import DTYPES, bf16_support, resolve_device
 from grasprepro.evaluate.predictor import GraspPredictor
+from grasprepro.grasp import GraspRectangle
+from grasprepro.metrics import grasp_correct
+from grasprepro.models.checkpoints import load_model
+from grasprepro.models.precision import DTYPES, bf16_support, resolve_device
+from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance
-from grasprepro.timing.timers import (ImagePair, count_gflop, forward_timer, matmul_ceiling_gflops, pipeline_timer,
-                               profile_operators, reference_timer, run_interleaved, stage_samples, stages_timer,
-                               summarize)
+from grasprepro.timing.host import CpuShare, environment
+from grasprepro.timing.timers import (
+    ImagePair,
+    count_gflop,
+    forward_timer,
+    matmul_ceiling_gflops,
+    pipeline_timer,
+    profile_operators,
+    reference_timer,
+    run_interleaved,
+    stage_samples,
+    stages_timer,
+    summarize,
+)
 from grasprepro.transforms import ViewSettings
 
 IMAGE_FORMATS = ("cornell", "jacquard", "multi")

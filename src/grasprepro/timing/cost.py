@@ -19,9 +19,16 @@ import torch
 
 from grasprepro import GraspReproError
 from grasprepro.models.spec import ModelSpec
+from grasprepro.preset_jobs import (
+    NETWORK,
+    evaluation_jobs,
+    policy_kind,
+    simulation_jobs,
+    timing_jobs,
+    training_runs,
+    training_samples,
+)
 from grasprepro.timing.overheads import ESTIMATE, MEASURED, Figure, Overheads
-from grasprepro.preset_jobs import (NETWORK, evaluation_jobs, policy_kind, simulation_jobs, timing_jobs, training_runs,
-                                    training_samples)
 
 #: The assumed sustained training throughput: 40% of an NVIDIA A100's 19.5 TFLOP/s (float32).
 ASSUMED_TFLOPS = 7.8

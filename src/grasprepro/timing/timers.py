@@ -16,9 +16,9 @@ from torch.utils.flop_counter import FlopCounterMode
 
 from grasprepro import GraspReproError
 from grasprepro.data.formats.images import load_image_pair
+from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.grasp import GraspRectangle
 from grasprepro.models.spec import ModelSpec
-from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.timing.public_loop import reference_predict_files
 from grasprepro.transforms import ViewSettings
 

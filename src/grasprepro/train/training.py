@@ -39,14 +39,14 @@ import torch
 
 from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path
-from grasprepro.models.checkpoints import CheckpointHeader, load_checkpoint, save_checkpoint
 from grasprepro.data.formats.sample import GraspSample
-from grasprepro.evaluate.evaluation import MAP_NAMES, MetricSettings, grasp_loss, protocol_preparer, score_examples
-from grasprepro.grasp import WIDTH_TARGETS
-from grasprepro.evaluate.predictor import GraspPredictor
-from grasprepro.layout import BEST_FILE, LAST_FILE, METRICS_COLUMNS, METRICS_FILE, RUN_FILES
-from grasprepro.train.recipe import RECIPE_KEYS
 from grasprepro.data.sample_store import ByteBudget, CachedSequence, prepared
+from grasprepro.evaluate.evaluation import MAP_NAMES, MetricSettings, grasp_loss, protocol_preparer, score_examples
+from grasprepro.evaluate.predictor import GraspPredictor
+from grasprepro.grasp import WIDTH_TARGETS
+from grasprepro.layout import BEST_FILE, LAST_FILE, METRICS_COLUMNS, METRICS_FILE, RUN_FILES
+from grasprepro.models.checkpoints import CheckpointHeader, load_checkpoint, save_checkpoint
+from grasprepro.train.recipe import RECIPE_KEYS
 from grasprepro.transforms import Example, prepare_example, random_augmentation
 
 PROGRESS = "progress"

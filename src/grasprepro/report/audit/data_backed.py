@@ -29,6 +29,8 @@ from typing import Iterable, Sequence
 import pandas as pd
 
 from grasprepro import GraspReproError
+from grasprepro.metrics import exact_mcnemar_p
+from grasprepro.models.spec import FAMILY_LABELS, ModelSpec
 from grasprepro.report.audit.data_free import bound_verdict
 from grasprepro.report.audit.rows import (
     CONSISTENT,
@@ -53,8 +55,6 @@ from grasprepro.report.comparability import (
     simulation_measured,
     timing_mismatches,
 )
-from grasprepro.metrics import exact_mcnemar_p
-from grasprepro.models.spec import FAMILY_LABELS, ModelSpec
 from grasprepro.report.results import SCORING_LABELS, LoadedResults
 from grasprepro.report.seeds import (
     detectable_words,

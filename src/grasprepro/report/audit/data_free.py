@@ -8,6 +8,7 @@ from dataclasses import dataclass, replace
 from typing import Sequence
 
 from grasprepro import GraspReproError
+from grasprepro.metrics import exact_mcnemar_p, wilson_interval
 from grasprepro.report.audit.rows import (
     ARCHITECTURE,
     ARITHMETIC,
@@ -39,7 +40,6 @@ from grasprepro.report.audit.wilson import (
     wilson_halfwidth_pct,
 )
 from grasprepro.report.claims import DATA_FREE_CHECKS, Claim
-from grasprepro.metrics import exact_mcnemar_p, wilson_interval
 
 # --------------------------------------------------------------------------- parameter counts
 

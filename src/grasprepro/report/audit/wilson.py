@@ -8,8 +8,8 @@ from typing import Iterable, NamedTuple
 import numpy as np
 from scipy.stats import norm
 
-from grasprepro.report.audit.rows import pct, pct_interval
 from grasprepro.metrics import wilson_interval
+from grasprepro.report.audit.rows import pct, pct_interval
 
 
 class WilsonFit(NamedTuple):
