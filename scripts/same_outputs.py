@@ -25,7 +25,9 @@ SKIPPED = ("timing", "benchmarks", "logs", ".snakemake")
 TIMING_COLUMNS = {"timing_status", "timing_device", "timing_weights", "timing_invalid_reasons", "forward_ms",
                   "pipeline_ms", "reference_pipeline_ms", "gflop"}
 AUDIT_TIMING_COLUMNS = {"reproduced", "why", "mismatches", "verdict_text"}
-RENDERED = (".md", ".tex", ".png", ".pdf", ".html")  # rendered from the CSVs beside them
+#: Files rendered from the CSV beside them (same folder, same name): a difference there counts as explained only
+#: when that CSV differs in timing alone.
+RENDERED = (".md", ".tex")
 
 
 def masked(data: bytes) -> bytes:
@@ -79,12 +81,19 @@ def provenance_only(a: Path, b: Path) -> bool:
     return ja == jb
 
 
+def rendered_from(rel: Path, known: set[Path]) -> Path | None:
+    """The CSV a Markdown or LaTeX file is rendered from (``audit.md`` from ``audit.csv``), if there is one."""
+    source = rel.with_suffix(".csv")
+    return source if source in known else None
+
+
 def compare(base: Path, new: Path, allow_part_header: bool = False) -> list[str]:
     """One line per difference that is not explained by provenance or timing."""
     found, explained = [], {"timing-derived": 0, "part header": 0, "setup provenance": 0, "rendered": 0}
+    timing_csvs: set[Path] = set()
     a, b = files(base), files(new)
     found += [f"only in {base}: {rel}" for rel in sorted(a - b)] + [f"only in {new}: {rel}" for rel in sorted(b - a)]
-    for rel in sorted(a & b):
+    for rel in sorted(a & b, key=lambda r: (r.suffix in RENDERED, str(r))):
         x, y = base / rel, new / rel
         if rel.suffix == ".pt":
             if not same_checkpoint(x, y):
@@ -94,11 +103,12 @@ def compare(base: Path, new: Path, allow_part_header: bool = False) -> list[str]
             continue
         if rel.suffix == ".csv" and rel.parts[0] != "train" and rel.parts[0] != "baseline" and timing_only(rel, x, y):
             explained["timing-derived"] += 1
+            timing_csvs.add(rel)
         elif allow_part_header and rel.suffix == ".csv" and rel.name.startswith("eval-") and part_header_only(x, y):
             explained["part header"] += 1
         elif allow_part_header and rel.name.endswith(".setup.json") and provenance_only(x, y):
             explained["setup provenance"] += 1
-        elif rel.suffix in RENDERED:
+        elif rel.suffix in RENDERED and rendered_from(rel, a & b) in timing_csvs:
             explained["rendered"] += 1
         else:
             found.append(f"differs: {rel}")

@@ -30,12 +30,20 @@ def test_the_schema_lists_the_owners_vocabularies():
     assert tuple(dataset["format"]["enum"]) == FORMATS
 
 
-def test_the_timing_bench_knows_every_format():
-    from grasprepro.timing.bench import (
-        IMAGE_FORMATS,  # a second list of the formats, until timing.py imports the owner's
-    )
+def test_the_timing_bench_uses_the_formats_owner():
+    from grasprepro.timing import bench
 
-    assert IMAGE_FORMATS == FORMATS
+    assert bench.FORMATS is FORMATS and set(bench.SYNTHETIC_SHAPES) == set(FORMATS)
+
+
+def test_the_schema_lists_the_split_modes_and_the_sources_of_their_owners():
+    from grasprepro.data.splits import SPLIT_MODES
+    from grasprepro.provenance import SOURCES
+
+    split = SCHEMA["properties"]["splits"]["additionalProperties"]["properties"]
+    assert tuple(split["mode"]["enum"]) == SPLIT_MODES
+    dataset = SCHEMA["properties"]["datasets"]["additionalProperties"]["properties"]
+    assert tuple(dataset["source"]["enum"]) == SOURCES
 
 
 def test_the_schema_checks_the_evaluation_resources_keys():

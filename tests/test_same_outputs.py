@@ -46,3 +46,12 @@ def test_the_part_header_is_accepted_only_when_asked(tmp_path):
     new = _tree(tmp_path / "b", COMMIT_A, part="part")
     assert same_outputs.compare(base, new) == ["differs: train/run/eval-x.csv"]
     assert same_outputs.compare(base, new, allow_part_header=True) == []
+
+
+def test_a_rendered_file_is_explained_only_by_a_timing_only_csv(tmp_path):
+    base = _tree(tmp_path / "a", COMMIT_A)
+    new = _tree(tmp_path / "b", COMMIT_A, forward_ms="99.0")
+    for root, value in ((base, "12.0"), (new, "99.0")):
+        (root / "paper_tables" / "table3.tex").write_text(f"grcnn & 0.5 & {value} \\\\\n")
+        (root / "paper_tables" / "table2.tex").write_text(f"grcnn & {value}\n")  # no table2.csv beside it
+    assert same_outputs.compare(base, new) == ["differs: paper_tables/table2.tex"]

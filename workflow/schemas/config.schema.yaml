@@ -144,7 +144,7 @@ properties:
       num_grasps: {type: integer, minimum: 1}
       iou_threshold: {type: number, minimum: 0, maximum: 1}
       max_angle_deg: {type: number, exclusiveMinimum: 0, maximum: 90}
-      protocol: {enum: [public, exact, foreground]}  # grasprepro.evaluate.evaluation.PROTOCOLS
+      protocol: {enum: [public, exact, foreground]}  # grasprepro.evaluate.protocol.PROTOCOLS
       also_protocols: {type: array, items: {enum: [public, exact, foreground]}, uniqueItems: true}
       # what the evaluate and baseline rules ask the scheduler for (grasprepro.job_resources; defaults there):
       # runtime + ceil(images read x s_per_image / 60) minutes

@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.cli._options import json_block
     from grasprepro.data.record import load_record
     from grasprepro.data.sample_store import ByteBudget, SampleStore
-    from grasprepro.data.splits import ids_of, load_fold
+    from grasprepro.data.splits import EVALUATED_PARTS, ids_of, load_fold
     from grasprepro.evaluate.evaluation import MetricSettings, median_opening
     from grasprepro.evaluate.protocol import PROTOCOL_IOU
     from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     train_ref = train_record.ref("train", split["name"], split["mode"], manifest_path)
     if args.record is None:
         record, index = train_record, train_index
-        parts = {part: ids_of(manifest, part) for part in ("val", "test") if ids_of(manifest, part)}
+        parts = {part: ids_of(manifest, part) for part in EVALUATED_PARTS if ids_of(manifest, part)}
         eval_ref = train_record.ref("evaluate", split["name"], split["mode"], manifest_path)
     else:
         record = load_record(args.record)

@@ -63,14 +63,14 @@ def _metric(args: argparse.Namespace):
 def _run_parts(args: argparse.Namespace, index, record) -> tuple[dict[str, list[str]], object]:
     """--run: the image ids per part, and the evaluated dataset's provenance entry."""
     from grasprepro import GraspReproError
-    from grasprepro.data.splits import ids_of, load_fold
+    from grasprepro.data.splits import EVALUATED_PARTS, ids_of, load_fold
 
     if args.all_images:
         return {"test": index.ids}, record.ref("evaluate")
     if args.splits is None or args.fold is None:
         raise GraspReproError("--run needs --splits with --fold, or --all-images")
     split, manifest_path, manifest = load_fold(args.splits, args.fold)
-    parts = {part: ids_of(manifest, part) for part in ("val", "test") if ids_of(manifest, part)}
+    parts = {part: ids_of(manifest, part) for part in EVALUATED_PARTS if ids_of(manifest, part)}
     return parts, record.ref("evaluate", split["name"], split["mode"], manifest_path)
 
 

@@ -36,6 +36,8 @@ from grasprepro.atomic import atomic_path, write_text_atomic
 
 SPLIT_MODES = ("image", "object", "sequential", "ordered")
 PARTS = ("train", "val", "test")
+#: The parts the evaluations score (training images are never scored).
+EVALUATED_PARTS = PARTS[1:]
 #: A manifest's columns; the last (:data:`PART_COLUMN`) holds each image's part, under the header ``split`` that
 #: every manifest written so far has.
 MANIFEST_COLUMNS = ("image_id", "object_id", "split")

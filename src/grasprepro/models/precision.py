@@ -23,8 +23,6 @@ import torch
 
 from grasprepro import GraspReproError
 
-#: Values of the config's ``training.bf16``.
-BF16_SETTINGS = ("auto", True, False)
 #: bf16 counts as native only when the probe's bf16 convolution is faster than float32's.
 NATIVE_MAX_RATIO = 1.0
 

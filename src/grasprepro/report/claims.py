@@ -43,8 +43,6 @@ OPTIONAL_KEYS = (
     "interval", "resolution", "kernels", "variants", "trials", "objects", "refs", "factor", "bound", "tolerance",
     "measures", "device_class", "images", "conditions",
 )
-#: How a number of claims.yaml was obtained: printed in its `source` sentence, or derived (the entry says how).
-NUMBER_BASES = ("stated", "derived")
 #: The conditions a claim can imply, in the order rows list them (one owner: claims.yaml and the comparability rule).
 CONDITIONS = ("architecture", "variant", "kernels", "width", "input_size", "dataset", "dataset_images", "data_source",
               "split_mode", "protocol", "weights", "device_class", "device_model", "runs", "simulator")

@@ -32,6 +32,7 @@ import numpy as np
 import pandas as pd
 
 from grasprepro import GraspReproError, layout
+from grasprepro.data.splits import EVALUATED_PARTS
 from grasprepro.evaluate.protocol import PROTOCOL_IOU, PROTOCOLS
 from grasprepro.evaluate.summary import EvaluationSummary, load_summary
 from grasprepro.layout import METRICS_COLUMNS, RUN
@@ -47,7 +48,6 @@ from grasprepro.report.seeds import SeedAccuracy, SeedSummary, seed_summary
 
 BASELINE_ARCHITECTURE = "baseline"
 CHECKPOINTS = ("best", "last", "none")
-PARTS = ("val", "test")
 ACCURACY_COLUMNS = (
     "train_dataset", "split", "split_mode", "fold", "seed", "model", "eval_dataset", "transfer",
     "architecture", "description", "model_spec", "parameters", "parameters_full_width",
@@ -204,7 +204,7 @@ def load_accuracy(path: str | Path) -> pd.DataFrame:
     out["prov_synthetic"] = _booleans(frame, path, "prov_synthetic")
     out["transfer"] = _booleans(frame, path, "transfer")
     out["checkpoint"] = _choices(frame, path, "checkpoint", CHECKPOINTS)
-    out["part"] = _choices(frame, path, "part", PARTS)
+    out["part"] = _choices(frame, path, "part", EVALUATED_PARTS)
     out["protocol"] = _choices(frame, path, "protocol", PROTOCOLS)
     out["protocol_role"] = _choices(frame, path, "protocol_role", PROTOCOL_ROLES)
     for column in ("fold", "seed", "epoch", "parameters", "parameters_full_width", "train_images", "eval_images",

@@ -273,16 +273,6 @@ def drop_objects(
     return bodies
 
 
-def remove_fallen(client: int, bodies: list[int], radius: float) -> list[int]:
-    """Remove bodies whose centre left the square of half side `radius`; returns those kept."""
-    kept = []
-    for body in bodies:
-        (x, y, _), _ = pb.getBasePositionAndOrientation(body, physicsClientId=client)
-        if abs(x) <= radius and abs(y) <= radius:
-            kept.append(body)
-        else:
-            pb.removeBody(body, physicsClientId=client)
-    return kept
 
 
 @dataclass(frozen=True)

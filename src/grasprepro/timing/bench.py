@@ -51,7 +51,7 @@ import torch
 
 from grasprepro import GraspReproError
 from grasprepro.atomic import write_text_atomic
-from grasprepro.data.formats import images
+from grasprepro.data.formats import FORMATS, images
 from grasprepro.data.formats.images import load_image_pair
 from grasprepro.evaluate.crops import prepare_input
 from grasprepro.evaluate.postprocess import PostSettings
@@ -78,7 +78,6 @@ from grasprepro.timing.timers import (
 )
 from grasprepro.transforms import ViewSettings
 
-IMAGE_FORMATS = ("cornell", "jacquard", "multi")
 SYNTHETIC_SHAPES = {"cornell": (480, 640), "multi": (480, 640), "jacquard": (1024, 1024)}
 
 
@@ -126,8 +125,8 @@ def write_synthetic_pairs(folder: str | os.PathLike, n: int, fmt: str = "cornell
     cornell: 640x480 RGB PNG + float32 TIFF; jacquard: 1024x1024 PNG + TIFF; multi: 640x480
     JPEG + 16-bit PNG in millimetres.
     """
-    if fmt not in IMAGE_FORMATS:
-        raise GraspReproError(f"unknown image format {fmt!r}; expected one of {', '.join(IMAGE_FORMATS)}")
+    if fmt not in FORMATS:
+        raise GraspReproError(f"unknown image format {fmt!r}; expected one of {', '.join(FORMATS)}")
     folder = Path(folder)
     rng = np.random.default_rng(seed)
     pairs: list[ImagePair] = []
@@ -279,8 +278,8 @@ class TimedModel:
 
 
 def _check_settings(settings: BenchSettings) -> None:
-    if settings.format not in IMAGE_FORMATS:
-        raise GraspReproError(f"unknown --format {settings.format!r}; expected one of {', '.join(IMAGE_FORMATS)}")
+    if settings.format not in FORMATS:
+        raise GraspReproError(f"unknown --format {settings.format!r}; expected one of {', '.join(FORMATS)}")
     if settings.repeats < 1 or settings.warmup < 0:
         raise GraspReproError(f"--repeats must be >= 1 and --warmup >= 0, got {settings.repeats} and {settings.warmup}")
     if (settings.checkpoint is None) == (settings.spec is None):

@@ -29,7 +29,6 @@ from grasprepro.data.formats import images, rectfiles
 from grasprepro.data.formats.sample import GraspSample
 
 WIDTH, HEIGHT = 640, 480
-PCD_FIELDS = ["x", "y", "z", "rgb", "index"]
 _ID = re.compile(r"^pcd(\d{4})r\.png$")
 
 
