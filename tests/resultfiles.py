@@ -279,8 +279,7 @@ def write_timing(results: Path, model: str, forward: float, pipeline: float, ref
     prov = provenance(train_refs + (images_ref,), weights=weights, device=device)
     data = {
         "model": label or model, "architecture": spec.name, "description": spec.label, "spec": spec.as_dict(),
-        "parameters": full, "checkpoint": "best.pt" if trained else None, "weights": weights,
-        "trained_on": train.name if trained and train is not None else None,
+        "parameters": full, "checkpoint": "best.pt" if trained else None,
         "input_size": input_size, "input_shape": [1, 1 if spec.channels == "depth" else 4, input_size, input_size],
         "crop_size": 224, "post": PostSettings().as_dict(), "batch": 1, "warmup": 3, "repeats": 20, "images": source,
         "gflop": forward_gflop(spec, input_size), "forward_ms_median": forward, "forward_ms_p90": forward * 1.1,

@@ -372,3 +372,10 @@ def test_bench_on_cuda_uses_events(tmp_path) -> None:
     result = bench(BenchSettings(**{**TINY, "device": "cuda"}))
     assert result["provenance"]["device"] == "cuda" and result["cuda_version"]
     assert result["forward_ms_median"] > 0 and result["fast_pipeline_ms_median"] > 0
+
+
+def test_the_timing_json_names_each_provenance_field_once() -> None:
+    """Device, its name, torch, dtype, weights and training data are the provenance block's; no key repeats them."""
+    result = bench(BenchSettings(**{**TINY, "repeats": 1, "warmup": 0}, profile=False, fast=False, reference=False))
+    repeated = {"device", "device_name", "torch_version", "dtype", "weights", "trained_on", "cpu_capability"}
+    assert not repeated & set(result) and repeated - {"trained_on"} <= set(result["provenance"])

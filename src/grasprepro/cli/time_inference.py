@@ -67,7 +67,7 @@ def summary_lines(result: dict) -> list[str]:
         "INVALID timing, not used by the tables or the audit: " + "; ".join(result["invalid_reasons"])
         + f" (load average {result['load_average_before']:.1f} before, {result['load_average_after']:.1f} after)"]
     where_run = result["provenance"]
-    lines += [f"{result['description']} ({result['weights'][:19]}) on {where_run['device_name']} ({where_run['device']}, "
+    lines += [f"{result['description']} ({where_run['weights'][:19]}) on {where_run['device_name']} ({where_run['device']}, "
              f"{result['threads']} threads, torch {where_run['torch_version']}), crop {result['crop_size']} -> input "
              f"{result['input_size']}x{result['input_size']}, {result['repeats']} repeats, images: {where} "
              f"({images['source']}, {images['shape'][1]}x{images['shape'][0]})",

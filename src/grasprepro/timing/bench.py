@@ -272,7 +272,6 @@ class TimedModel:
     post: PostSettings
     weights: str
     train_datasets: tuple[DatasetRef, ...] = ()
-    trained_on: str = ""
     weights_origin: str = ""  # the checkpoint's (trained_here | released); empty: derived from `weights`
     weights_source: str = ""
 
@@ -295,8 +294,8 @@ def _timed_model(settings: BenchSettings, record, image_shape: tuple[int, int]) 
         crop = record.crop_size if record is not None else trained.view.crop_size
         view = ViewSettings(crop, trained.view.input_size, trained.view.crop_metres)
         return TimedModel(model, trained.spec, view, trained.post, trained.weights,
-                          trained.provenance.datasets_of("train"), trained.identity.dataset if trained.identity else "",
-                          trained.provenance.weights_origin, trained.provenance.weights_source)
+                          trained.provenance.datasets_of("train"), trained.provenance.weights_origin,
+                          trained.provenance.weights_source)
     size = settings.size or 224
     crop = settings.crop_size or (record.crop_size if record is not None else
                                   (min(image_shape) if settings.format == "jacquard" else size))
@@ -380,8 +379,6 @@ def _bench_rows(settings: BenchSettings, device: torch.device, timed: TimedModel
         "spec": spec.as_dict(),
         "parameters": spec.parameters(),
         "checkpoint": settings.checkpoint,
-        "weights": timed.weights,
-        "trained_on": timed.trained_on,
         "load_average_before": os.getloadavg()[0],
         **environment(device),
         "channels_last": False,
