@@ -13,6 +13,7 @@ A policy implements :class:`Policy`. Two kinds exist:
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -157,13 +158,19 @@ def make_policy(spec: str, scale: str = "metric") -> Policy:
 HEURISTIC_WEIGHTS = "none (geometric heuristic)"
 
 
+@functools.lru_cache(maxsize=None)
+def _checkpoint_header(path: str):
+    """A checkpoint's header, read once per process (the setup's description and its provenance both need it)."""
+    from grasprepro.models.checkpoints import load_checkpoint, read_header
+
+    return read_header(load_checkpoint(path), path)
+
+
 def describe_policy(spec: str, scale: str) -> dict:
     """What a policy is, as recorded beside its trials: architecture, model spec, crop scale (and training view)."""
     if spec == HEURISTIC:
         return {"policy_architecture": HEURISTIC, "policy_spec": None, "policy_scale": None}
-    from grasprepro.models.checkpoints import load_model
-
-    _, trained = load_model(spec)
+    trained = _checkpoint_header(spec)
     return {"policy_architecture": trained.spec.name, "policy_spec": trained.spec.as_dict(), "policy_scale": scale,
             "policy_view": trained.view.as_dict()}
 
@@ -173,9 +180,7 @@ def policy_provenance(spec: str) -> Provenance:
     the trials run (this machine's CPU, torch, the harness's version and commit; the policy runs on the CPU)."""
     if spec == HEURISTIC:
         return Provenance.here(weights=HEURISTIC_WEIGHTS, device="cpu")
-    from grasprepro.models.checkpoints import load_model
-
-    _, trained = load_model(spec)
+    trained = _checkpoint_header(spec)
     weights = trained.provenance
     return Provenance.here(weights.datasets, weights=trained.weights, device="cpu",
                            weights_origin=weights.weights_origin, weights_source=weights.weights_source)
