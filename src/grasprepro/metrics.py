@@ -14,7 +14,6 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 import shapely
-from scipy.stats import binomtest, chi2
 from shapely.geometry import Polygon
 
 from grasprepro.grasp import angle_difference, as_corners, corner_angle
@@ -87,6 +86,8 @@ def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tu
     """Wilson score interval for a binomial proportion (scipy's implementation)."""
     if trials <= 0:
         raise ValueError("a Wilson interval needs at least one trial")
+    from scipy.stats import binomtest  # here, not at the top: scipy.stats costs a training job 0.9 s to import
+
     ci = binomtest(int(successes), int(trials)).proportion_ci(confidence_level=confidence, method="wilson")
     return float(ci.low), float(ci.high)
 
@@ -95,6 +96,8 @@ def exact_mcnemar_p(b: int, c: int) -> float:
     """The exact McNemar test's two-sided p-value: the binomial test of b of the b + c discordant pairs at 1/2 (scipy)."""
     if b + c == 0:
         return 1.0
+    from scipy.stats import binomtest
+
     return float(binomtest(int(b), int(b + c), 0.5, alternative="two-sided").pvalue)
 
 
@@ -135,6 +138,8 @@ def cochran_mantel_haenszel(tables: Sequence[tuple[int, int, int, int]]) -> Mant
                    for a, b, c, d in used)
     correction = 0.5 if abs(delta) >= 0.5 else 0.0
     statistic = (abs(delta) - correction) ** 2 / variance
+    from scipy.stats import chi2
+
     return MantelHaenszel(float(odds_ratio), float(statistic), float(chi2.sf(statistic, 1)), len(used), skipped)
 
 

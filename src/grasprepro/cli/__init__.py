@@ -1,9 +1,11 @@
 """The `grasprepro` command line.
 
-Each module in this package defines one subcommand through two functions:
-``register(subparsers)`` adds its parser and sets ``func`` to a handler
-``(args) -> int``. Modules are discovered, so adding a subcommand touches one file;
-modules whose name starts with ``_`` hold options shared by several subcommands.
+Each module in this package defines one subcommand, named as the module with ``-`` for ``_``
+(``time_inference`` defines ``time-inference``), through two functions: ``register(subparsers)``
+adds its parser and sets ``func`` to a handler ``(args) -> int``. Modules are discovered, so adding
+a subcommand touches one file; modules whose name starts with ``_`` hold options shared by several
+subcommands. A command line that names a subcommand imports and registers that module alone, so a
+workflow job pays for its own imports only (``--help`` and unknown commands build the full parser).
 """
 
 from __future__ import annotations
@@ -16,22 +18,28 @@ import sys
 from grasprepro import GraspReproError, __version__
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The top-level parser with every discovered subcommand."""
+def command_modules() -> dict[str, str]:
+    """Subcommand name -> module name, one per module of this package (``_`` modules excluded)."""
+    return {info.name.replace("_", "-"): info.name for info in pkgutil.iter_modules(__path__)
+            if not info.name.startswith("_")}
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The top-level parser: with every subcommand, or with ``command``'s alone when it names one."""
     parser = argparse.ArgumentParser(prog="grasprepro", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"grasprepro {__version__}")
     subparsers = parser.add_subparsers(dest="command", required=True)
-    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
-        if info.name.startswith("_"):
-            continue
-        module = importlib.import_module(f"{__name__}.{info.name}")
-        module.register(subparsers)
+    modules = command_modules()
+    names = [modules[command]] if command in modules else sorted(modules.values())
+    for name in names:
+        importlib.import_module(f"{__name__}.{name}").register(subparsers)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run one subcommand; a GraspReproError becomes one line on stderr and exit code 2."""
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser(argv[0] if argv else None).parse_args(argv)
     try:
         return int(args.func(args) or 0)
     except GraspReproError as error:
