@@ -118,14 +118,15 @@ def test_the_cli_exits_1_when_a_part_failed(tmp_path, monkeypatch):
     assert main(["gpu-check", "--preset", str(PRESET), "--out-dir", str(tmp_path / "out")]) == 1
 
 
-def test_the_cuda_rehearsal_differs_from_the_cpu_one_only_in_its_name_timing_device_and_gpu_request():
+def test_the_cuda_rehearsal_differs_from_the_cpu_one_only_in_its_name_timing_device_batch_and_gpu_request():
     config = read_yaml(PRESET, "preset")
     cpu, cuda = rehearsal_config(config, "p").config, rehearsal_config(config, "p", "cuda").config
     assert (cpu["preset"], cuda["preset"]) == ("paper-core-rehearsal", "paper-core-rehearsal-cuda")
     assert (cpu["timing"]["device"], cuda["timing"]["device"]) == ("cpu", "cuda")
     assert (cpu["training"]["resources"]["gpu"], cuda["training"]["resources"]["gpu"]) == (0, 1)
+    assert (cpu["training"]["batch_size"], cuda["training"]["batch_size"]) == (2, config["training"]["batch_size"])
     for c in (cpu, cuda):
-        c.pop("preset"), c["timing"].pop("device"), c["training"]["resources"].pop("gpu")
+        c.pop("preset"), c["timing"].pop("device"), c["training"]["resources"].pop("gpu"), c["training"].pop("batch_size")
     assert cpu == cuda
     epoch = epoch_config(config, "p")
     assert epoch["preset"] == "paper-core-epoch-cuda" and epoch["training"]["batches_per_epoch"] == 1000

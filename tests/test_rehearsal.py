@@ -16,7 +16,7 @@ from grasprepro import GraspReproError
 from grasprepro.cli import main
 from grasprepro.data.record import check_block
 from grasprepro.data.splits import SplitSettings, make_folds
-from grasprepro.rehearsal import MIN_PER_PART, REAL_ONLY_KEYS, VIEWS_PER_OBJECT, rehearsal_config, write_rehearsal
+from grasprepro.rehearsal import CPU_BATCH_SIZE, MIN_PER_PART, REAL_ONLY_KEYS, VIEWS_PER_OBJECT, rehearsal_config, write_rehearsal
 from grasprepro.report.audit.data_backed import NOT_RUN, as_rehearsal
 from grasprepro.report.audit.rows import CONSISTENT, NOT_CHECKABLE, NOT_COMPARABLE, AuditRow
 from grasprepro.report.tables import RUN, Column, PaperTable
@@ -119,8 +119,9 @@ def test_minimal_budgets_but_the_real_width_and_input_sizes(pair):
     paper, rehearsal, _ = pair
     training = rehearsal["training"]
     assert (training["epochs"], training["batches_per_epoch"]) == (1, 1)
-    for key in ("width_mult", "input_size", "batch_size", "width_target", "peak_distance", "lr", "augment"):
+    for key in ("width_mult", "input_size", "width_target", "peak_distance", "lr", "augment"):
         assert training[key] == paper["training"][key], key
+    assert training["batch_size"] == CPU_BATCH_SIZE < paper["training"]["batch_size"]
     assert training["resources"]["gpu"] == 0 and training["resources"]["threads"] == 1
     assert training["resources"]["mem_mb"] == paper["training"]["resources"]["mem_mb"]
     assert rehearsal["timing"]["repeats"] == 2 and rehearsal["timing"]["device"] == "cpu"

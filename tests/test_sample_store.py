@@ -18,7 +18,7 @@ from grasprepro.data.synthetic import SynthSettings, generate
 from grasprepro.evaluate.evaluation import MetricSettings, accuracy_summary, score_examples
 from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.evaluate.predictor import GraspPredictor
-from grasprepro.evaluate.scoring import score_checkpoints
+from grasprepro.evaluate.scoring import score_checkpoints, scoring_twins
 from grasprepro.models.checkpoints import CheckpointHeader
 from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import Provenance
@@ -151,6 +151,27 @@ def test_evaluation_a_batch_at_a_time_equals_scoring_every_image_at_once(index):
     for label in checkpoints:
         assert pd.concat(got_frames[label]).to_csv() == pd.concat(expected_frames[label]).to_csv()
     assert all(s.kept == 0 and s.loads == len(s) for s in stores.values())  # each image read once
+
+
+def test_a_checkpoint_with_the_same_weights_is_scored_once_and_gets_the_same_rows(index):
+    torch.manual_seed(0)
+    best = MODEL.spec.build().eval()
+    same = MODEL.spec.build().eval()
+    same.load_state_dict(best.state_dict())  # a run whose best epoch is its last: another object, the same weights
+    other = MODEL.spec.build().eval()
+    with torch.no_grad():
+        other.load_state_dict(best.state_dict())
+        next(other.parameters()).add_(1e-3)
+    view = ViewSettings(224, 64)
+    checkpoints = {"best": (best, MODEL, view), "last": (same, MODEL, view), "other": (other, MODEL, view),
+                   "wider": (same, MODEL, ViewSettings(300, 64))}
+    assert scoring_twins(checkpoints) == {"last": "best"}
+    stores = {"val": SampleStore(index, index.ids[:3], ByteBudget(0))}
+    once, once_frames = score_checkpoints(checkpoints, stores, METRIC)
+    each, each_frames = score_checkpoints(checkpoints, stores, METRIC, twins={})
+    assert once == each and once["last"] == once["best"]
+    for label in checkpoints:
+        assert pd.concat(once_frames[label]).to_csv() == pd.concat(each_frames[label]).to_csv()
 
 
 def test_baseline_image_by_image_equals_the_baseline_on_lists(index):

@@ -14,9 +14,11 @@ cases and simulation policies, and the same number of simulation chunks. What ch
   ``expected_rectangles``, ``subset``, ``metres_per_pixel``) are dropped: the stand-in is checked
   against its own generator's count instead (:mod:`grasprepro.data.record`);
 * budgets are minimal (1 epoch of 1 batch, 2 timing repeats on the CPU, 1 trial per simulation
-  chunk, 1 thread and no GPU) while width_mult, input_size, batch_size and every model's own
-  settings stay, so that memory and shapes are those of the real run; with ``device="cuda"``
-  (``scripts/gpu-check.sh``) the timing stays on CUDA and the trainings keep their GPU request;
+  chunk, 1 thread and no GPU) while width_mult, input_size and every model's own settings stay, so
+  that the shapes are those of the real run; on the CPU the one batch holds
+  :data:`CPU_BATCH_SIZE` images (a full batch's forward and backward pass at the real width is most
+  of a training job there); with ``device="cuda"`` (``scripts/gpu-check.sh``) the batch size stays,
+  so that memory is the real run's, the timing stays on CUDA and the trainings keep their GPU request;
 * the preset is named ``<original>-rehearsal`` (``-rehearsal-cuda`` on CUDA) and says ``rehearsal: true``,
   which the tables and the audit read: every row says "rehearsal (synthetic)" and no claim gets a verdict.
 
@@ -46,7 +48,7 @@ FOLDER_PREFIX = "rehearsal-"
 #: Dataset keys that check the real data; a synthetic stand-in cannot satisfy them (dataset_record refuses them).
 REAL_ONLY_KEYS = ("manifest_name", "expected_images", "min_images", "expected_rectangles", "subset", "metres_per_pixel")
 #: Images (or objects, object-wise) every validation fold and every train part gets at least.
-MIN_PER_PART = 2
+MIN_PER_PART = 1
 #: Views of one synthetic object (Cornell and Jacquard hold several images of each object).
 VIEWS_PER_OBJECT = 2
 #: Images of a stand-in that only ever evaluates (a transfer target) or is only timed.
@@ -61,6 +63,8 @@ LAYOUT_WORDS = {
 }
 #: The minimal budgets (training recipe and resources, timing, simulation).
 TRAINING_BUDGET = {"epochs": 1, "batches_per_epoch": 1}
+#: Images in the one batch of a CPU rehearsal's training (a CUDA rehearsal keeps the preset's batch size).
+CPU_BATCH_SIZE = 2
 RESOURCES = {"threads": 1, "gpu": 0, "runtime": 60}
 TIMING_REPEATS = 2
 TIMING_DEVICE = "cpu"
@@ -167,9 +171,9 @@ def stand_in(config: Mapping[str, Any], name: str, index: int, source: str) -> t
 
 
 def minimal_training(training: Mapping[str, Any], source: str, device: str = "cpu") -> tuple[dict, list[str]]:
-    """The training block at minimal budgets and resources (on CUDA: its GPU request kept); width, input size and
-    batch size kept."""
-    for key in (*TRAINING_BUDGET, "resources"):
+    """The training block at minimal budgets and resources; width and input size kept. On the CPU one batch of
+    CPU_BATCH_SIZE images; on CUDA the batch size and the GPU request kept."""
+    for key in (*TRAINING_BUDGET, "batch_size", "resources"):
         if key not in training:
             raise GraspReproError(f"{_where(source, 'training', key)} missing")
     out = copy.deepcopy(dict(training))
@@ -177,6 +181,10 @@ def minimal_training(training: Mapping[str, Any], source: str, device: str = "cp
     for key, value in TRAINING_BUDGET.items():
         lines.append(f"training.{key}: {value} (was {out[key]})")
         out[key] = value
+    if device == "cpu" and int(out["batch_size"]) > CPU_BATCH_SIZE:
+        lines.append(f"training.batch_size: {CPU_BATCH_SIZE} (was {out['batch_size']}; the memory of a full batch is "
+                     "measured on a GPU: scripts/gpu-check.sh)")
+        out["batch_size"] = CPU_BATCH_SIZE
     resources = dict(out["resources"])
     for key, value in RESOURCES.items():
         if device == "cuda" and key == "gpu":
@@ -265,8 +273,9 @@ def rehearsal_config(config: Mapping[str, Any], source: str, device: str = "cpu"
     changes += lines
     out["simulation"], lines = minimal_simulation(config["simulation"], source)
     changes += lines
+    kept_batch = ", batch_size" if device == "cuda" else ""
     changes.append("kept: experiments, transfer, splits, models (each one's input_size and width_target), "
-                   "training width_mult, input_size, batch_size and recipe, evaluation, timing cases and targets, "
+                   f"training width_mult, input_size{kept_batch} and recipe, evaluation, timing cases and targets, "
                    "simulation objects, seed and policies")
     return Rehearsal(out, source, changes, device)
 

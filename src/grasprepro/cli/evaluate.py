@@ -110,6 +110,7 @@ def run(args: argparse.Namespace) -> int:
         evaluation_view,
         print_results,
         score_checkpoints,
+        scoring_twins,
         split_by_protocol,
     )
     from grasprepro.layout import BEST_FILE, LAST_FILE, summary_of
@@ -139,7 +140,10 @@ def run(args: argparse.Namespace) -> int:
         checkpoints[label] = (model, trained, view)
         provenance[label] = evaluation_provenance(trained, eval_ref).as_dict()
         epochs[label] = trained.epoch
-    by_checkpoint, label_frames = score_checkpoints(checkpoints, samples, metric)
+    twins = scoring_twins(checkpoints)
+    for label, earlier in twins.items():
+        print(f"{label}: the same weights, architecture, decoder and view as {earlier}; scored once", flush=True)
+    by_checkpoint, label_frames = score_checkpoints(checkpoints, samples, metric, twins=twins)
     frames = [f.assign(checkpoint=label) for label in checkpoints for f in label_frames[label]]
     results, sensitivity = split_by_protocol(by_checkpoint, metric)
     summary = evaluation_summary(trained, view, metric, record.name, results, sensitivity, provenance,

@@ -9,6 +9,8 @@ judges them with its own IoU.
 The images are read once, a batch at a time (:data:`BATCH` images, the batches of
 :func:`~grasprepro.evaluate.evaluation.score_examples`), and every checkpoint and protocol scores each batch
 before the next is loaded, so no more than one batch of full images is held whatever the number of images.
+A checkpoint that would score every image as an earlier one does (identical weights, architecture, decoder,
+width target and view: a run whose best epoch is its last) is scored once, and its rows are the earlier one's.
 """
 
 from __future__ import annotations
@@ -36,19 +38,48 @@ def evaluation_view(crop_size: int, trained: CheckpointHeader, crop_metres: floa
     return ViewSettings(int(crop_size), trained.view.input_size, crop_metres)
 
 
-def score_checkpoints(checkpoints: Mapping[str, tuple[torch.nn.Module, CheckpointHeader, ViewSettings]],
-                      samples: Mapping[str, Sequence[GraspSample]], metric: MetricSettings,
-                      batch: int = BATCH) -> tuple[dict, dict[str, list[pd.DataFrame]]]:
+Scored = tuple[torch.nn.Module, CheckpointHeader, ViewSettings]
+
+
+def score_alike(a: Scored, b: Scored) -> bool:
+    """Whether two checkpoints (model, header, view) score every image alike: the same architecture, decoder, width
+    target and view, and identical weights."""
+    (model_a, trained_a, view_a), (model_b, trained_b, view_b) = a, b
+    if (trained_a.spec, trained_a.post, trained_a.width_target, view_a) != (trained_b.spec, trained_b.post,
+                                                                            trained_b.width_target, view_b):
+        return False
+    state_a, state_b = model_a.state_dict(), model_b.state_dict()
+    return state_a.keys() == state_b.keys() and all(torch.equal(state_a[k], state_b[k]) for k in state_a)
+
+
+def scoring_twins(checkpoints: Mapping[str, Scored]) -> dict[str, str]:
+    """``{label: earlier label}`` for each checkpoint that scores alike (:func:`score_alike`) an earlier, scored one."""
+    twins: dict[str, str] = {}
+    labels = list(checkpoints)
+    for i, label in enumerate(labels):
+        twin = next((e for e in labels[:i] if e not in twins and score_alike(checkpoints[e], checkpoints[label])), None)
+        if twin is not None:
+            twins[label] = twin
+    return twins
+
+
+def score_checkpoints(checkpoints: Mapping[str, Scored], samples: Mapping[str, Sequence[GraspSample]],
+                      metric: MetricSettings, batch: int = BATCH,
+                      twins: Mapping[str, str] | None = None) -> tuple[dict, dict[str, list[pd.DataFrame]]]:
     """``{checkpoint: {protocol: {part: accuracy summary}}}`` for every checkpoint (model, its record, the view it
     is evaluated at) and every protocol of `metric`, and per checkpoint its per-image frames (columns ``protocol``
-    and ``part``), protocol by protocol, each part in turn; the images of each part are read once, `batch` at a time."""
+    and ``part``), protocol by protocol, each part in turn; the images of each part are read once, `batch` at a time.
+    A checkpoint in `twins` (default: :func:`scoring_twins`) gets the rows of the one it names, unscored."""
+    twins = scoring_twins(checkpoints) if twins is None else twins
     predictors = {label: GraspPredictor.from_trained(model, trained, view=view)
-                  for label, (model, trained, view) in checkpoints.items()}
+                  for label, (model, trained, view) in checkpoints.items() if label not in twins}
     rows: dict[tuple[str, str, str], list[dict]] = {}
     for part, part_samples in samples.items():
         for images in chunks(part_samples, batch):
             prepared: dict[tuple, list] = {}  # checkpoints that crop alike (best and last) share the batch's examples
             for label, (_, trained, view) in checkpoints.items():
+                if label in twins:
+                    continue
                 for protocol in metric.protocols:
                     key = (protocol, view, trained.spec.channels, trained.width_target)
                     if key not in prepared:
@@ -61,7 +92,7 @@ def score_checkpoints(checkpoints: Mapping[str, tuple[torch.nn.Module, Checkpoin
     for label in checkpoints:
         for protocol in metric.protocols:
             for part in samples:
-                per_image = pd.DataFrame(rows.get((label, protocol, part), []))
+                per_image = pd.DataFrame(rows.get((twins.get(label, label), protocol, part), []))
                 results[label][protocol][part] = accuracy_summary(per_image)
                 frames[label].append(per_image.assign(part=part))
     return results, frames
