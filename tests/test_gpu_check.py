@@ -133,9 +133,10 @@ def test_the_cuda_rehearsal_differs_from_the_cpu_one_only_in_its_name_timing_dev
 
 
 def test_the_committed_rehearsal_preset_is_what_grasprepro_rehearsal_writes(tmp_path, monkeypatch):
+    """The preset of the recorded run of the paper's rehearsal (docs/rehearsal/README.md) is today's rehearsal."""
     monkeypatch.chdir(ROOT)
-    write_rehearsal("config/paper-core.yaml", tmp_path / "r.yaml")
-    committed = ROOT / "docs" / "rehearsal" / "paper-core-rehearsal.yaml"
+    write_rehearsal("config/paper.yaml", tmp_path / "r.yaml")
+    committed = ROOT / "docs" / "rehearsal" / "paper-rehearsal.yaml"
     assert (tmp_path / "r.yaml").read_text() == committed.read_text()
 
 

@@ -7,7 +7,7 @@ import pytest
 
 from grasprepro import GraspReproError
 from grasprepro.cli import main
-from grasprepro.timing.jobtimes import job_times, stage_times
+from grasprepro.timing.jobtimes import job_times, rule_times, stage_times
 
 HEADER = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
 
@@ -31,6 +31,28 @@ def test_jobs_are_summed_per_stage(tmp_path, capsys):
     assert main(["job-times", str(tmp_path / "cpu"), str(tmp_path / "data"), "--jobs-out", str(tmp_path / "j.csv"),
                  "--stages-out", str(tmp_path / "r.csv")]) == 0
     assert pd.read_csv(tmp_path / "r.csv")["job_s_sum"].tolist() == [7.25, 3.0, 140.5]
+
+
+def test_jobs_are_summed_per_rule_and_an_unknown_benchmark_file_is_named(tmp_path):
+    write(tmp_path / "p" / "evaluate" / "baseline_cornell_image_fold0_cornell.tsv", 4.0, 300.0, cpu=3.0)
+    write(tmp_path / "p" / "evaluate" / "cornell_image_grcnn_fold0_seed0_cornell.tsv", 9.0, 600.0, cpu=8.0)
+    write(tmp_path / "p" / "evaluate" / "cornell_image_grcnn_fold1_seed0_cornell.tsv", 7.0, 500.0, cpu=6.0)
+    write(tmp_path / "p" / "evaluate" / "collect.tsv", 1.0, 100.0, cpu=0.5)
+    write(tmp_path / "p" / "simulation" / "heuristic_n5_chunk0.tsv", 5.0, 200.0, cpu=4.0)
+    write(tmp_path / "p" / "simulation" / "summary.tsv", 2.0, 100.0, cpu=1.5)
+    write(tmp_path / "p" / "paper_tables.tsv", 3.0, 400.0, cpu=2.5)
+    write(tmp_path / "data" / "synth_x.tsv", 3.0, 100.0)
+    rules = rule_times(job_times([tmp_path / "p", tmp_path / "data"])).set_index("rule")
+    assert list(rules.index) == ["baseline", "collect_accuracy", "evaluate", "paper_tables", "simulate_chunk",
+                                 "simulate_summary", "synth_dataset"]
+    assert rules.loc["evaluate", "jobs"] == 2 and rules.loc["evaluate", "cpu_s_sum"] == pytest.approx(14.0)
+    assert rules.loc["evaluate", "cpu_s_mean"] == pytest.approx(7.0) and rules.loc["evaluate", "longest_job_s"] == 9.0
+    assert main(["job-times", str(tmp_path / "p"), "--jobs-out", str(tmp_path / "j.csv"), "--stages-out",
+                 str(tmp_path / "s.csv"), "--rules-out", str(tmp_path / "r.csv")]) == 0
+    assert pd.read_csv(tmp_path / "r.csv")["rule"].tolist()[:2] == ["baseline", "collect_accuracy"]
+    write(tmp_path / "p" / "mystery" / "x.tsv", 1.0, 1.0)
+    with pytest.raises(GraspReproError, match="mystery/x.tsv: no workflow rule"):
+        rule_times(job_times([tmp_path / "p"]))
 
 
 def test_a_folder_without_benchmarks_is_a_clear_error(tmp_path):

@@ -16,7 +16,14 @@ from grasprepro import GraspReproError
 from grasprepro.cli import main
 from grasprepro.data.record import check_block
 from grasprepro.data.splits import SplitSettings, make_folds
-from grasprepro.rehearsal import CPU_BATCH_SIZE, MIN_PER_PART, REAL_ONLY_KEYS, VIEWS_PER_OBJECT, rehearsal_config, write_rehearsal
+from grasprepro.rehearsal import (
+    CPU_BATCH_SIZE,
+    MIN_PER_PART,
+    REAL_ONLY_KEYS,
+    VIEWS_PER_OBJECT,
+    rehearsal_config,
+    write_rehearsal,
+)
 from grasprepro.report.audit.data_backed import NOT_RUN, as_rehearsal
 from grasprepro.report.audit.rows import CONSISTENT, NOT_CHECKABLE, NOT_COMPARABLE, AuditRow
 from grasprepro.report.tables import RUN, Column, PaperTable

@@ -13,6 +13,9 @@ from pathlib import Path
 import pytest
 import yaml
 
+from grasprepro import layout
+from grasprepro.timing.jobtimes import job_times, rule_times
+
 ROOT = Path(__file__).resolve().parents[1]
 PARTS = ["Snakefile", "workflow", "config", "profiles", "paper_tables", "envs"]
 # Outputs that must be byte-identical between runs (timing files aside: they hold wall times).
@@ -74,13 +77,43 @@ def test_unknown_key_and_unknown_model_are_named(tmp_path):
 
 
 @pytest.mark.slow
-def test_interrupted_run_resumes_and_matches_an_uninterrupted_one(tmp_path):
-    a = workflow_copy(tmp_path / "a")
+@pytest.fixture(scope="module")
+def finished_tiny(tmp_path_factory) -> Path:
+    """A copy of the workflow in which the tiny preset ran to the end, uninterrupted."""
+    a = workflow_copy(tmp_path_factory.mktemp("tiny") / "a")
     done = snakemake(a, "--cores", "2", "--configfile", "config/tiny.yaml")
     assert done.returncode == 0, done.stderr[-3000:]
     for rel in METRIC_FILES:
         assert (a / rel).exists(), rel
+    return a
 
+
+def test_the_html_report_of_a_finished_run_holds_every_table_figure_and_the_audit(finished_tiny):
+    """`snakemake --report` (the README's command) renders, and embeds what the rules mark report(...)."""
+    made = snakemake(finished_tiny, "--report", "report.html", "--configfile", "config/tiny.yaml")
+    assert made.returncode == 0, made.stderr[-3000:]
+    html = (finished_tiny / "report.html").read_text(errors="replace")
+    for name in layout.TABLE_NAMES:
+        assert f"{name}.csv" in html, name
+    for name in layout.FIGURE_NAMES:
+        assert f"{name}.{layout.FIGURE_FORMATS[0]}" in html, name
+    for name in ("audit.md", "accuracy.csv", "summary.csv", "metrics.csv"):
+        assert name in html, name
+
+
+def test_every_benchmark_file_of_a_run_is_told_its_rule(finished_tiny):
+    """`grasprepro job-times --rules-out` names each job's rule from its benchmark file: the rules of the tiny
+    preset's DAG (Snakemake's own job table), each with as many jobs."""
+    listed = snakemake(finished_tiny, "-n", "--forceall", "--configfile", "config/tiny.yaml")
+    assert listed.returncode == 0, listed.stderr[-3000:]
+    table = listed.stdout[listed.stdout.index("Job stats:"):].split("\n\n")[0].splitlines()[3:-1]
+    expected = {row.split()[0]: int(row.split()[1]) for row in table if row.split()[0] != "all"}
+    rules = rule_times(job_times([finished_tiny / "benchmarks" / "tiny", finished_tiny / "benchmarks" / "data"]))
+    assert dict(zip(rules["rule"], rules["jobs"])) == expected
+
+
+def test_interrupted_run_resumes_and_matches_an_uninterrupted_one(tmp_path, finished_tiny):
+    a = finished_tiny
     b = workflow_copy(tmp_path / "b")
     proc = subprocess.Popen([sys.executable, "-m", "snakemake", "--cores", "2", "--configfile", "config/tiny.yaml"],
                             cwd=b, env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)

@@ -3,7 +3,9 @@
 Snakemake writes one TSV per job under ``benchmarks/<preset>/<stage>/`` (the preset's jobs) and
 ``benchmarks/data/`` (the datasets, shared by presets), with columns ``s``, ``h:m:s``, ``max_rss``,
 ``cpu_time``, .... :func:`job_times` reads them all; :func:`stage_times` sums them per stage
-folder (jobs, job wall seconds summed, the longest job, CPU seconds summed, peak memory). Wall seconds grow with whatever else the machine runs; CPU seconds much less so, which
+folder (jobs, job wall seconds summed, the longest job, CPU seconds summed, peak memory), and
+:func:`rule_times` the same per workflow rule, each job's rule told by its folder and name
+(:data:`RULES`). Wall seconds grow with whatever else the machine runs; CPU seconds much less so, which
 makes them the figure to compare between a loaded and a quiet run. The README's tables of
 time per rule are copies of what ``grasprepro job-times`` writes.
 """
@@ -11,15 +13,31 @@ time per rule are copies of what ``grasprepro job-times`` writes.
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 from typing import Sequence
 
 import pandas as pd
 
 from grasprepro import GraspReproError
+from grasprepro.layout import BASELINE_JOB
 
 JOB_COLUMNS = ("stage", "job", "s", "cpu_s", "max_rss_mb")
 STAGE_COLUMNS = ("stage", "jobs", "job_s_sum", "longest_job_s", "cpu_s_sum", "max_rss_mb")
+RULE_COLUMNS = ("rule", "jobs", "job_s_sum", "cpu_s_sum", "cpu_s_mean", "longest_job_s", "max_rss_mb")
+#: The rule of a benchmark file, by its stage folder: (regular expression of the job's name, rule), first match wins;
+#: the file of ``paper_tables`` lies in the preset's folder itself. ``tests/test_jobtimes.py`` checks this against the
+#: benchmark paths of workflow/rules/*.smk.
+RULES = {
+    "data": ((r"synth_", "synth_dataset"), (r"fetch_", "fetch_dataset"), (r"convert_", "convert_cornell_depth")),
+    "datasets": ((r"", "dataset_record"),),
+    "splits": ((r"", "splits"),),
+    "train": ((r"", "train"),),
+    "evaluate": ((BASELINE_JOB.regex().pattern, "baseline"), (r"collect$", "collect_accuracy"), (r"", "evaluate")),
+    "timing": ((r"", "time_inference"),),
+    "simulation": ((r"summary$", "simulate_summary"), (r"paired$", "simulate_paired"), (r"", "simulate_chunk")),
+}
+PRESET_RULES = {"paper_tables": "paper_tables"}
 
 
 def job_times(folders: Sequence[str | os.PathLike]) -> pd.DataFrame:
@@ -48,3 +66,23 @@ def stage_times(jobs: pd.DataFrame) -> pd.DataFrame:
     out = pd.DataFrame({"jobs": grouped.size(), "job_s_sum": grouped["s"].sum(), "longest_job_s": grouped["s"].max(),
                         "cpu_s_sum": grouped["cpu_s"].sum(), "max_rss_mb": grouped["max_rss_mb"].max()}).reset_index()
     return out[list(STAGE_COLUMNS)]
+
+
+def rule_of(stage: str, job: str) -> str:
+    """The workflow rule whose benchmark file is ``<stage>/<job>.tsv``; an unknown one is an error naming it."""
+    for pattern, rule in RULES.get(stage, ()):
+        if re.match(pattern, job):
+            return rule
+    if stage not in RULES and job in PRESET_RULES:
+        return PRESET_RULES[job]
+    raise GraspReproError(f"{stage}/{job}.tsv: no workflow rule writes this benchmark file (grasprepro.timing.jobtimes.RULES)")
+
+
+def rule_times(jobs: pd.DataFrame) -> pd.DataFrame:
+    """Per rule: number of jobs, their wall and CPU seconds summed, the mean CPU seconds, the longest job, the peak memory."""
+    named = jobs.assign(rule=[rule_of(stage, job) for stage, job in zip(jobs["stage"], jobs["job"])])
+    grouped = named.groupby("rule", sort=True)
+    out = pd.DataFrame({"jobs": grouped.size(), "job_s_sum": grouped["s"].sum(), "cpu_s_sum": grouped["cpu_s"].sum(),
+                        "cpu_s_mean": grouped["cpu_s"].mean(), "longest_job_s": grouped["s"].max(),
+                        "max_rss_mb": grouped["max_rss_mb"].max()}).reset_index()
+    return out[list(RULE_COLUMNS)]
