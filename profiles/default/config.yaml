@@ -6,6 +6,10 @@ keep-going: false
 # The greedy scheduler: the ILP one solves a linear program before every round of jobs, which costs more than it
 # saves on a few cores and a DAG of a thousand jobs (config/paper.yaml).
 scheduler: greedy
+# Before each round Snakemake looks up the input files of every ready job; with hundreds ready (config/paper.yaml
+# readies its 430 trainings at once) that kept the main process busy most of a core. It considers a random 20 of
+# them instead, the highest priority first among those; the jobs and their results are the same.
+scheduler-subsample: 20
 show-failed-logs: true
 default-resources:
   mem_mb: 2000
