@@ -10,6 +10,11 @@ scheduler: greedy
 # readies its 430 trainings at once) that kept the main process busy most of a core. It considers a random 20 of
 # them instead, the highest priority first among those; the jobs and their results are the same.
 scheduler-subsample: 20
+# Snakemake's default rate limit (100 jobs a second) re-runs the scheduler a second after every round, and every job
+# that finishes starts one more such chain of rounds: after a few hundred jobs its main process spent most of a core
+# on them (config/paper.yaml's rehearsal). A limit no local run reaches, over a day, leaves only the rounds that jobs
+# finishing start.
+max-jobs-per-timespan: 100000/1d
 show-failed-logs: true
 default-resources:
   mem_mb: 2000
