@@ -76,7 +76,6 @@ def test_unknown_key_and_unknown_model_are_named(tmp_path):
     assert out.returncode != 0 and "unknown model 'resnet'" in out.stdout + out.stderr
 
 
-@pytest.mark.slow
 @pytest.fixture(scope="module")
 def finished_tiny(tmp_path_factory) -> Path:
     """A copy of the workflow in which the tiny preset ran to the end, uninterrupted."""
@@ -88,6 +87,7 @@ def finished_tiny(tmp_path_factory) -> Path:
     return a
 
 
+@pytest.mark.slow
 def test_the_html_report_of_a_finished_run_holds_every_table_figure_and_the_audit(finished_tiny):
     """`snakemake --report` (the README's command) renders, and embeds what the rules mark report(...)."""
     made = snakemake(finished_tiny, "--report", "report.html", "--configfile", "config/tiny.yaml")
@@ -101,6 +101,7 @@ def test_the_html_report_of_a_finished_run_holds_every_table_figure_and_the_audi
         assert name in html, name
 
 
+@pytest.mark.slow
 def test_every_benchmark_file_of_a_run_is_told_its_rule(finished_tiny):
     """`grasprepro job-times --rules-out` names each job's rule from its benchmark file: the rules of the tiny
     preset's DAG (Snakemake's own job table), each with as many jobs."""
@@ -112,6 +113,7 @@ def test_every_benchmark_file_of_a_run_is_told_its_rule(finished_tiny):
     assert dict(zip(rules["rule"], rules["jobs"])) == expected
 
 
+@pytest.mark.slow
 def test_interrupted_run_resumes_and_matches_an_uninterrupted_one(tmp_path, finished_tiny):
     a = finished_tiny
     b = workflow_copy(tmp_path / "b")
