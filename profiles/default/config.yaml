@@ -12,9 +12,10 @@ scheduler: greedy
 scheduler-subsample: 20
 # Snakemake's default rate limit (100 jobs a second) re-runs the scheduler a second after every round, and every job
 # that finishes starts one more such chain of rounds: after a few hundred jobs its main process spent most of a core
-# on them (config/paper.yaml's rehearsal). A limit no local run reaches, over a day, leaves only the rounds that jobs
-# finishing start.
-max-jobs-per-timespan: 100000/1d
+# on them (config/paper.yaml's rehearsal). Over 10 seconds, with a limit no local run reaches, the chains run ten
+# times less often. Snakemake waits for the last of them before it exits, so at most 10 s after the last job (over a
+# day, as first tried, it waited for a day).
+max-jobs-per-timespan: 100000/10s
 show-failed-logs: true
 default-resources:
   mem_mb: 2000
