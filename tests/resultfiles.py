@@ -30,7 +30,6 @@ import pandas as pd
 from grasprepro import layout
 from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
-from grasprepro.metrics import wilson_interval
 from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance, RunIdentity
 from grasprepro.report.results import ACCURACY_COLUMNS, accuracy_rows
@@ -153,9 +152,7 @@ def image_ids(dataset: Dataset, part: str, fold: int, n: int) -> list[str]:
 
 def _part_summary(correct: Sequence[bool]) -> dict:
     n, k = len(correct), int(sum(correct))
-    lo, hi = wilson_interval(k, n)
-    return {"n": n, "exact": {"correct": k, "accuracy": k / n, "ci95": [lo, hi]},
-            "raster": {"correct": k, "accuracy": k / n, "ci95": [lo, hi]}}
+    return {"n": n, "exact": {"correct": k, "accuracy": k / n}, "raster": {"correct": k, "accuracy": k / n}}
 
 
 def _per_image_rows(ids: Sequence[str], correct: Sequence[bool], checkpoint: str, part: str) -> pd.DataFrame:

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import torch
 
-from grasprepro.rehearsal import rehearsal_config, write_rehearsal
+from grasprepro.rehearsal import CPU_BATCH_SIZE, rehearsal_config, write_rehearsal
 from grasprepro.timing.gpu_check import FAILED, RAN, SKIPPED, CheckSettings, Cuda, epoch_config, run_check
 from grasprepro.yamlfile import read_yaml
 
@@ -124,7 +124,7 @@ def test_the_cuda_rehearsal_differs_from_the_cpu_one_only_in_its_name_timing_dev
     assert (cpu["preset"], cuda["preset"]) == ("paper-core-rehearsal", "paper-core-rehearsal-cuda")
     assert (cpu["timing"]["device"], cuda["timing"]["device"]) == ("cpu", "cuda")
     assert (cpu["training"]["resources"]["gpu"], cuda["training"]["resources"]["gpu"]) == (0, 1)
-    assert (cpu["training"]["batch_size"], cuda["training"]["batch_size"]) == (2, config["training"]["batch_size"])
+    assert (cpu["training"]["batch_size"], cuda["training"]["batch_size"]) == (CPU_BATCH_SIZE, config["training"]["batch_size"])
     for c in (cpu, cuda):
         c.pop("preset"), c["timing"].pop("device"), c["training"]["resources"].pop("gpu"), c["training"].pop("batch_size")
     assert cpu == cuda

@@ -16,6 +16,7 @@ import pandas as pd
 import pytest
 import torch
 import yaml
+from probe import modules_after_main
 
 from grasprepro import GraspReproError
 from grasprepro.cli import main
@@ -27,6 +28,7 @@ from grasprepro.evaluate.protocol import PROTOCOLS
 from grasprepro.evaluate.summary import EvaluationSummary
 from grasprepro.grasp import GraspRectangle
 from grasprepro.job_resources import metric_keys
+from grasprepro.metrics import wilson_interval
 from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
 from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import DatasetRef, Provenance
@@ -197,21 +199,32 @@ def test_evaluate_any_checkpoint_without_a_run_folder(tmp_path, jacquard_record,
     assert "protocol=public n=1" in capsys.readouterr().out
 
 
+def test_an_evaluation_job_imports_neither_scipy_stats_nor_matplotlib(tmp_path, jacquard_record):
+    """The summary holds counts; the accuracy table adds the interval. scipy.stats would cost each job a second."""
+    ckpt = write_released_like(tmp_path / "gg.pt", ModelSpec("ggcnn", width_mult=0.25), 96)
+    seen = modules_after_main(["evaluate", "--checkpoint", str(ckpt), "--record", str(jacquard_record), "--protocol",
+                               "public", "--per-image", str(tmp_path / "per-image.csv")], ["scipy.stats", "matplotlib"])
+    assert seen == {"scipy.stats": False, "matplotlib": False}
+    assert json.loads((tmp_path / "per-image.json").read_text())["results"]["checkpoint"]["all"]["n"] == 1
+
+
 def test_accuracy_rows_carry_protocol_and_role():
     summary = json.loads(json.dumps({
         "run": {"dataset": "d", "split": "s", "split_mode": "image", "fold": 0, "seed": 0, "model": "m"},
         "eval_dataset": "d", "model_spec": {"name": "ggcnn"}, "description": "GG-CNN", "parameters": 1,
         "parameters_full_width": 1, "best_epoch": 1, "epochs": 2, "metric": {"num_grasps": 1}, "protocol": "public",
         "also_protocols": ["exact"], "checkpoint_path": None, "view": {"crop_size": 10, "input_size": 10}, "post": {"min_distance": 20}, "width_target": "public",
-        "results": {"best": {"val": {"n": 4, "exact": {"correct": 1, "accuracy": 0.25, "ci95": [0, 1]},
-                                     "raster": {"correct": 3, "accuracy": 0.75, "ci95": [0, 1]}}}},
-        "sensitivity": {"exact": {"best": {"val": {"n": 4, "exact": {"correct": 2, "accuracy": 0.5, "ci95": [0, 1]},
-                                                   "raster": {"correct": 2, "accuracy": 0.5, "ci95": [0, 1]}}}}},
+        "results": {"best": {"val": {"n": 4, "exact": {"correct": 1, "accuracy": 0.25},
+                                     "raster": {"correct": 3, "accuracy": 0.75}}}},
+        "sensitivity": {"exact": {"best": {"val": {"n": 4, "exact": {"correct": 2, "accuracy": 0.5},
+                                                   "raster": {"correct": 2, "accuracy": 0.5}}}}},
         "provenance": {"best": Provenance.here([DatasetRef("train", "d", "jacquard", "manual", 4),
                                                 DatasetRef("evaluate", "d", "jacquard", "manual", 4)]).as_dict()},
     }))
     rows = accuracy_rows(EvaluationSummary.from_dict(summary))
     assert [(r["protocol"], r["protocol_role"], r["correct"]) for r in rows] == [("public", "headline", 3), ("exact", "sensitivity", 2)]
+    # the interval comes from the verdict's counts (the summary holds no interval): scipy's Wilson interval
+    assert [(r["ci95_lo"], r["ci95_hi"]) for r in rows] == [wilson_interval(3, 4), wilson_interval(2, 4)]
     with pytest.raises(GraspReproError, match="s.json: evaluation summary's protocol must be one of"):
         EvaluationSummary.from_dict({**summary, "protocol": "loose"}, "s.json")
 

@@ -12,6 +12,7 @@ import pandas as pd
 import pybullet as pb
 import pytest
 import torch
+from probe import modules_after_main
 
 from grasprepro import GraspReproError
 from grasprepro.cli import main
@@ -176,6 +177,15 @@ def test_same_seed_gives_identical_results():
         assert a.to_csv(index=False) == b.to_csv(index=False)
     attempts, trials = first
     assert len(trials) == 1 and trials.loc[0, "attempts"] == len(attempts) >= 2 - trials.loc[0, "objects_lost"]
+
+
+def test_a_simulation_chunk_imports_matplotlib_only_for_its_figure(tmp_path):
+    """A chunk without ``--figure`` (the workflow's every chunk but the first) does not pay matplotlib's import."""
+    argv = ["simulate", "--objects", "1", "--trials", "1", "--policy", "heuristic", "--seed", "20"]
+    assert modules_after_main([*argv, "--out", str(tmp_path / "a.csv")], ["matplotlib"]) == {"matplotlib": False}
+    with_figure = [*argv, "--out", str(tmp_path / "b.csv"), "--figure", str(tmp_path / "b.png")]
+    assert modules_after_main(with_figure, ["matplotlib"]) == {"matplotlib": True}
+    assert (tmp_path / "b.png").stat().st_size > 1000
 
 
 def test_cli_runs_chunks_and_summarises_them(tmp_path):

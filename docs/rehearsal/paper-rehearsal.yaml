@@ -11,7 +11,7 @@
 #   - datasets.multi-cornell: synthetic multi-format stand-in of 4 images (multi-object scenes in the grasp_multiObject layout: rgbd/ and annotations/) in resources/datasets/rehearsal-multi-cornell (was source download, manifest_name multi-cornell, expected_images 96, expected_rectangles 2904 dropped)
 #   - training.epochs: 1 (was 50)
 #   - training.batches_per_epoch: 1 (was 1000)
-#   - training.batch_size: 2 (was 8; the memory of a full batch is measured on a GPU: scripts/gpu-check.sh)
+#   - training.batch_size: 1 (was 8; the memory of a full batch is measured on a GPU: scripts/gpu-check.sh)
 #   - training.resources.threads: 1 (was 4)
 #   - training.resources.gpu: 0 (was 1)
 #   - training.resources.runtime: 60 (was 720)
@@ -82,7 +82,7 @@ training:
   input_size: 224
   epochs: 1
   batches_per_epoch: 1
-  batch_size: 2
+  batch_size: 1
   lr: 0.001
   lr_schedule: constant
   augment: true

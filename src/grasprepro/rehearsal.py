@@ -63,8 +63,9 @@ LAYOUT_WORDS = {
 }
 #: The minimal budgets (training recipe and resources, timing, simulation).
 TRAINING_BUDGET = {"epochs": 1, "batches_per_epoch": 1}
-#: Images in the one batch of a CPU rehearsal's training (a CUDA rehearsal keeps the preset's batch size).
-CPU_BATCH_SIZE = 2
+#: Images in the one batch of a CPU rehearsal's training (a CUDA rehearsal keeps the preset's batch size): one,
+#: since each image's forward and backward pass at the real width and input size is most of a training job there.
+CPU_BATCH_SIZE = 1
 RESOURCES = {"threads": 1, "gpu": 0, "runtime": 60}
 TIMING_REPEATS = 2
 TIMING_DEVICE = "cpu"

@@ -44,7 +44,6 @@ def run_simulate(args: argparse.Namespace) -> int:
     """Handler of `grasprepro simulate`."""
     from grasprepro.simulation.environment import setup_record
     from grasprepro.simulation.execute import ExecutionConfig
-    from grasprepro.simulation.figure import trial_scene_figure
     from grasprepro.simulation.policy import describe_policy, make_policy, policy_provenance
     from grasprepro.simulation.scene import Camera
     from grasprepro.simulation.summary import attempts_path_for
@@ -70,6 +69,8 @@ def run_simulate(args: argparse.Namespace) -> int:
              **setup_record(camera, config)}
     write_text_atomic(setup_out, json.dumps(setup, indent=2) + "\n")
     if args.figure:
+        from grasprepro.simulation.figure import trial_scene_figure  # here: matplotlib costs a chunk 0.7 s to import
+
         trial_scene_figure(args.objects, args.seed, args.first_trial, policy, args.figure)
     with atomic_path(out) as tmp:
         trials.to_csv(tmp, index=False)

@@ -43,7 +43,7 @@ import torch.nn.functional as F
 from grasprepro import GraspReproError
 from grasprepro.evaluate.protocol import PROTOCOL_IOU, PROTOCOLS
 from grasprepro.grasp import GraspRectangle
-from grasprepro.metrics import grasp_correct, rectangle_iou, rectangle_iou_raster, wilson_interval
+from grasprepro.metrics import grasp_correct, rectangle_iou, rectangle_iou_raster
 from grasprepro.transforms import (
     CROP_CENTRES,
     Example,
@@ -204,9 +204,11 @@ def score_batch(predictor, batch: Sequence[Example], metric: MetricSettings, wit
 
 
 def accuracy_summary(per_image: pd.DataFrame) -> dict:
-    """Accuracy with its Wilson 95% interval under both IoU rules against the examples' ground truth:
-    ``exact`` (polygon IoU) and ``raster`` (the public code's); a protocol's verdict is ``PROTOCOL_IOU[protocol]``.
-    ``crop_centres`` counts the images by what their crop was centred on (:data:`CROP_CENTRES`)."""
+    """Correct images and accuracy under both IoU rules against the examples' ground truth: ``exact`` (polygon
+    IoU) and ``raster`` (the public code's); a protocol's verdict is ``PROTOCOL_IOU[protocol]``. The counts are
+    all a confidence interval needs: the accuracy table adds the Wilson interval (:mod:`grasprepro.report.results`),
+    so an evaluation job does not import scipy.stats. ``crop_centres`` counts the images by what their crop was
+    centred on (:data:`CROP_CENTRES`)."""
     n = int(len(per_image))
     summary: dict = {"n": n}
     if "crop_centre" in per_image:
@@ -214,8 +216,7 @@ def accuracy_summary(per_image: pd.DataFrame) -> dict:
         summary["crop_centres"] = {c: int(counts.get(c, 0)) for c in CROP_CENTRES if counts.get(c, 0)}
     for column, key in (("correct_polygon", "exact"), ("correct_raster", "raster")):
         k = int(per_image[column].sum()) if n else 0
-        lo, hi = wilson_interval(k, n) if n else (math.nan, math.nan)
-        summary[key] = {"correct": k, "accuracy": k / n if n else math.nan, "ci95": [lo, hi]}
+        summary[key] = {"correct": k, "accuracy": k / n if n else math.nan}
     return summary
 
 

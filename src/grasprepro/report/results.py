@@ -92,6 +92,7 @@ def accuracy_rows(summary: EvaluationSummary, path: str = "<summary>") -> list[d
             train, evaluated = _dataset_of(provenance, "train", path), _dataset_of(provenance, "evaluate", path)
             for part, r in parts.items():
                 verdict = r[PROTOCOL_IOU[protocol]]
+                ci95 = wilson_interval(verdict["correct"], r["n"]) if r["n"] else (math.nan, math.nan)
                 rows.append({
                     "train_dataset": run.dataset, "split": run.split, "split_mode": run.split_mode,
                     "fold": run.fold, "seed": run.seed, "model": run.model, "eval_dataset": summary.eval_dataset,
@@ -102,7 +103,7 @@ def accuracy_rows(summary: EvaluationSummary, path: str = "<summary>") -> list[d
                     "parameters": summary.parameters, "parameters_full_width": summary.parameters_full_width,
                     "checkpoint": checkpoint, "epoch": summary.best_epoch if checkpoint == "best" else summary.epochs,
                     "part": part, "n": r["n"], "correct": verdict["correct"], "accuracy": verdict["accuracy"],
-                    "ci95_lo": verdict["ci95"][0], "ci95_hi": verdict["ci95"][1],
+                    "ci95_lo": ci95[0], "ci95_hi": ci95[1],
                     "correct_raster": r["raster"]["correct"], "accuracy_raster": r["raster"]["accuracy"],
                     "train_format": train.format, "eval_format": evaluated.format, "train_source": train.source,
                     "eval_source": evaluated.source, "train_images": train.images, "eval_images": evaluated.images,
