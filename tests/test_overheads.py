@@ -13,7 +13,7 @@ import pytest
 from grasprepro.cli import main
 from grasprepro.preset_jobs import evaluation_jobs, simulation_jobs
 from grasprepro.timing.cost import PresetCost, cost_terms
-from grasprepro.timing.overheads import ESTIMATE, MEASURED, Figure, derive_overheads, read_overheads
+from grasprepro.timing.overheads import ESTIMATE, MEASURED, START_KINDS, Figure, derive_overheads, read_overheads
 from grasprepro.yamlfile import read_yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -32,27 +32,28 @@ RUN = {
     "training": {"epochs": 1, "batches_per_epoch": 1, "batch_size": 4},
 }
 
-#: Its job times (CPU seconds; wall seconds twice as much). Hand-derived: process start = median(6, 4, 5) = 5.
-JOBS_CSV = """stage,job,s,cpu_s,max_rss_mb
-datasets,c,12,6,1
-datasets,m,8,4,1
-splits,c_k5,10,5,1
-train,c_k5_g_fold0_seed0,99,99,1
-evaluate,c_k5_g_fold0_seed0_c,18,9,1
-evaluate,c_k5_g_fold1_seed0_c,26,13,1
-evaluate,c_k5_g_fold0_seed0_m,26,13,1
-evaluate,baseline_c_k5_fold0_c,12,6,1
-evaluate,baseline_c_k5_fold1_c,14,7,1
-evaluate,baseline_c_k5_fold0_m,10,5,1
-evaluate,collect,99,99,1
-simulation,heuristic_n1_chunk0,12,6,1
-simulation,heuristic_n1_chunk1,16,8,1
-simulation,heuristic_n5_chunk0,18,9,1
-simulation,heuristic_n5_chunk1,18,9,1
-simulation,g_n1_chunk0,30,15,1
-simulation,g_n1_chunk1,50,25,1
-simulation,g_n5_chunk0,90,45,1
-simulation,summary,99,99,1
+#: Its job times, with each job's clock (CPU seconds; wall seconds twice as much). Jobs without a clock (datasets,
+#: splits, the gathering jobs) leave the clock's columns empty.
+JOBS_CSV = """stage,job,s,cpu_s,max_rss_mb,set_up_s,set_up_cpu_s,work_s,work_cpu_s,units,unit
+datasets,c,12,6,1,,,,,,
+splits,c_k5,10,5,1,,,,,,
+train,c_k5_g_fold0_seed0,200,100,1,8,4,190,95,1,epoch
+train,c_k5_g_fold1_seed0,200,100,1,12,6,180,90,1,epoch
+evaluate,c_k5_g_fold0_seed0_c,20,10,1,10,5,8,4,2,image
+evaluate,c_k5_g_fold1_seed0_c,32,16,1,14,7,16,8,2,image
+evaluate,c_k5_g_fold0_seed0_m,30,15,1,12,6,16,8,4,image
+evaluate,baseline_c_k5_fold0_c,10,5,1,6,3,2,1,2,image
+evaluate,baseline_c_k5_fold1_c,8,4,1,4,2,4,2,2,image
+evaluate,baseline_c_k5_fold0_m,4,2,1,2,1,0,0,4,image
+evaluate,collect,99,99,1,,,,,,
+simulation,heuristic_n1_chunk0,8,4,1,4,2,2,1,1,trial
+simulation,heuristic_n1_chunk1,12,6,1,4,2,6,3,1,trial
+simulation,heuristic_n5_chunk0,16,8,1,6,3,8,4,1,trial
+simulation,heuristic_n5_chunk1,16,8,1,6,3,8,4,1,trial
+simulation,g_n1_chunk0,32,16,1,10,5,20,10,1,trial
+simulation,g_n1_chunk1,52,26,1,10,5,40,20,1,trial
+simulation,g_n5_chunk0,92,46,1,10,5,80,40,1,trial
+simulation,summary,99,99,1,,,,,,
 """
 
 
@@ -70,30 +71,40 @@ def test_jobs_of_the_hand_made_run_and_their_sizes():
     assert len(simulation_jobs(RUN)) == 8
 
 
-def test_overheads_from_hand_made_job_times():
+def test_overheads_from_hand_made_job_clocks():
     o = hand_made_overheads()
-    assert (o.process_start.seconds, o.process_start.jobs, o.process_start.low, o.process_start.high) == (5, 3, 4, 6)
-    # model evaluations: cornell (9 - 5) / 2 = 2 and (13 - 5) / 2 = 4, median 3; multi (13 - 5) / 4 = 2
+    # the median set-up per kind of job: training (4, 6), evaluation (5, 7, 6), baseline (3, 2, 1), chunks
+    assert {k: f.seconds for k, f in o.process_start.items()} == {
+        "training": 5.0, "evaluation": 6.0, "centre baseline": 2.0, "heuristic chunk": 2.5, "network chunk": 5.0}
+    assert list(o.process_start) == list(START_KINDS)
+    assert (o.process_start["evaluation"].jobs, o.process_start["evaluation"].low, o.process_start["evaluation"].high) == (3, 5, 7)
+    # model evaluations: cornell 4 / 2 = 2 and 8 / 2 = 4, median 3; multi 8 / 4 = 2
     assert {k: f.seconds for k, f in o.evaluation_image.items()} == {"cornell": 3.0, "multi": 2.0}
     assert (o.evaluation_image["cornell"].jobs, o.evaluation_image["cornell"].low, o.evaluation_image["cornell"].high) == (2, 2, 4)
-    # baselines: (6 - 5) / 2 = 0.5 and (7 - 5) / 2 = 1, median 0.75; multi (5 - 5) / 4 = 0
+    # baselines: 1 / 2 = 0.5 and 2 / 2 = 1, median 0.75; multi 0 / 4 = 0
     assert {k: f.seconds for k, f in o.baseline_image.items()} == {"cornell": 0.75, "multi": 0.0}
     # trials: heuristic n1 median(1, 3) = 2, n5 4; g n1 median(10, 20) = 15, n5 40 (its second chunk missing)
     assert {p: {n: f.seconds for n, f in by_n.items()} for p, by_n in o.trial.items()} == {
         "g": {1: 15.0, 5: 40.0}, "heuristic": {1: 2.0, 5: 4.0}}
     assert o.trial["g"][5].jobs == 1
-    assert all(f.source == MEASURED for f in [o.process_start, *o.evaluation_image.values()])
+    assert all(f.source == MEASURED for f in [*o.process_start.values(), *o.evaluation_image.values()])
 
 
 def test_wall_seconds_on_request():
     o = hand_made_overheads("s")
-    assert o.process_start.seconds == 10 and o.evaluation_image["cornell"].seconds == 6.0  # (18 - 10) / 2, (26 - 10) / 2
+    assert o.process_start["evaluation"].seconds == 12 and o.evaluation_image["cornell"].seconds == 6.0  # 8 / 2, 16 / 2
 
 
-def test_a_job_below_the_process_start_never_makes_a_negative_figure():
-    jobs = pd.read_csv(io.StringIO(JOBS_CSV.replace("baseline_c_k5_fold0_m,10,5", "baseline_c_k5_fold0_m,10,1")))
-    figure = derive_overheads(jobs, RUN).baseline_image["multi"]
-    assert figure.seconds == 0.0 and figure.low == -1.0
+def test_a_clock_that_counts_other_images_than_the_preset_is_refused():
+    jobs = pd.read_csv(io.StringIO(JOBS_CSV.replace("14,7,16,8,2,image", "14,7,16,8,3,image")))
+    with pytest.raises(Exception, match="c_k5_g_fold1_seed0_c: its clock counts 3 images, the preset 2"):
+        derive_overheads(jobs, RUN)
+
+
+def test_job_times_without_clocks_are_refused_with_the_command_that_adds_them():
+    jobs = pd.read_csv(io.StringIO(JOBS_CSV)).drop(columns=["set_up_cpu_s"])
+    with pytest.raises(Exception, match="no set_up_cpu_s column: .*--clocks"):
+        derive_overheads(jobs, RUN)
 
 
 def test_job_times_of_another_preset_are_refused():
@@ -117,13 +128,21 @@ def test_cost_terms_of_a_preset_with_hand_derived_hours():
 
     o = replace(hand_made_overheads(), loading_sample=Figure(0.01, 1, 0.01, 0.01, ESTIMATE, "by hand"))
     terms = {t.term: t for t in cost_terms(PRESET, PresetCost("p", 4, 1.0, 2.0, {"g": 4}), o, "o.json", tflops=1.0)}
-    assert list(terms) == ["training steps", "process start", "data loading", "evaluation", "centre baseline",
-                           "simulation (heuristic)", "simulation (h2, network)"]
+    assert list(terms) == ["training steps", "process start (training)", "process start (evaluation)",
+                           "process start (centre baseline)", "process start (heuristic chunk)",
+                           "process start (network chunk)", "process start (timing)", "data loading", "evaluation",
+                           "centre baseline", "simulation (heuristic)", "simulation (h2, network)"]
     assert (terms["training steps"].hours, terms["training steps"].seconds_each) == (2.0, 1800.0)
     assert terms["training steps"].source == "estimate (FLOPs at 1 TFLOP/s)"
-    # 4 trainings + 5 model evaluations + 3 baselines + 12 chunks + 1 timing = 25 jobs x 5 s
-    assert (terms["process start"].count, terms["process start"].hours * 3600) == (25, pytest.approx(125))
-    assert terms["process start"].source == f"{MEASURED} (o.json)"
+    # 4 trainings x 5 s, 5 model evaluations x 6 s, 3 baselines x 2 s, 6 chunks each x 2.5 and 5 s (h2 a network
+    # policy, as g), 1 timing job x 6 s (an evaluation's start: an estimate)
+    starts = {kind: (terms[f"process start ({kind})"].count, terms[f"process start ({kind})"].hours * 3600)
+              for kind in ("training", "evaluation", "centre baseline", "heuristic chunk", "network chunk", "timing")}
+    assert starts == {"training": (4, pytest.approx(20)), "evaluation": (5, pytest.approx(30)),
+                      "centre baseline": (3, pytest.approx(6)), "heuristic chunk": (6, pytest.approx(15)),
+                      "network chunk": (6, pytest.approx(30)), "timing": (1, pytest.approx(6))}
+    assert terms["process start (training)"].source == f"{MEASURED} (o.json)"
+    assert terms["process start (timing)"].source == f"{ESTIMATE} (timing jobs' start as an evaluation's, o.json)"
     assert (terms["data loading"].count, terms["data loading"].hours * 3600) == (96, pytest.approx(0.96))
     assert terms["data loading"].source.startswith(f"{ESTIMATE} (")
     # 4 x 20 cornell images x 3 s + 8 multi images x 2 s; baselines 2 x 20 x 0.75 + 8 x 0
@@ -191,7 +210,7 @@ def test_committed_cost_files_are_the_output_of_grasprepro_cost(capsys):
     assert printed.startswith(flops_only)  # the FLOP estimate's columns come first, unchanged
     assert flops_only.splitlines()[0].split() == ["preset", "trainings", "PFLOP", "GPU-hours", "(est.)", "per", "model"]
     assert len(flops_only.splitlines()) == 3
-    for term in ("process start", "data loading", "evaluation", "simulation (heuristic)"):
+    for term in ("process start (training)", "data loading", "evaluation", "simulation (heuristic)"):
         line = next(line for line in printed.splitlines() if line.startswith(f"paper-core   {term}"))
         assert line.endswith("docs/rehearsal/overheads.json)") and (f"{MEASURED} (" in line or f"{ESTIMATE} (" in line)
 

@@ -114,6 +114,27 @@ def test_every_benchmark_file_of_a_run_is_told_its_rule(finished_tiny):
 
 
 @pytest.mark.slow
+def test_every_training_evaluation_and_simulation_job_kept_its_clock(finished_tiny):
+    """Each such job of the tiny run wrote its clock (grasprepro --job-clock): a set-up, then as many images or trials
+    as the preset gives it (grasprepro.preset_jobs), and `grasprepro overheads` derives every figure from them."""
+    from grasprepro.preset_jobs import evaluation_jobs, simulation_jobs, training_runs
+    from grasprepro.timing.jobtimes import clock_times, with_clocks
+    from grasprepro.timing.overheads import START_KINDS, derive_overheads
+
+    config = yaml.safe_load((finished_tiny / "config" / "tiny.yaml").read_text())
+    jobs = with_clocks(job_times([finished_tiny / "benchmarks" / "tiny"]), clock_times([finished_tiny / "logs" / "tiny"]))
+    clocked = jobs.dropna(subset=["units"]).set_index(["stage", "job"])
+    expected = {("evaluate", job.name): (job.images, "image") for job in evaluation_jobs(config)}
+    expected |= {("simulation", job.name): (job.trials, "trial") for job in simulation_jobs(config)}
+    expected |= {("train", layout.TRAIN_JOB.format(dataset=d, split=s, model=m, fold=f, seed=e)): (config["training"]["epochs"], "epoch")
+                 for d, s, m, f, e in training_runs(config)}
+    assert {key: (int(row.units), row.unit) for key, row in clocked.iterrows()} == expected
+    assert (clocked["set_up_cpu_s"] > 0).all() and (clocked["set_up_s"] >= clocked["set_up_cpu_s"] * 0.4).all()
+    overheads = derive_overheads(jobs, config)
+    assert {"training", "evaluation", "centre baseline"} <= set(overheads.process_start) <= set(START_KINDS)
+
+
+@pytest.mark.slow
 def test_interrupted_run_resumes_and_matches_an_uninterrupted_one(tmp_path, finished_tiny):
     a = finished_tiny
     b = workflow_copy(tmp_path / "b")

@@ -9,6 +9,7 @@ from grasprepro.job_resources import RESOURCES_KEY, job_resources, metric_keys
 from grasprepro.models.spec import ModelSpec
 from grasprepro.train.recipe import RECIPE_KEYS
 from grasprepro.data.sample_store import cache_mb
+from grasprepro.timing.jobtimes import CLOCK_SUFFIX
 from grasprepro.workflow import ConfigReader, json_arg
 
 C = ConfigReader(config)
@@ -39,6 +40,11 @@ def wildcards(pattern):
 def job_file(folder, pattern, suffix):
     """A job's log or benchmark file: `folder` (LOGS or BENCH, with the rule's subfolder), the job's name as wildcards."""
     return f"{folder}/{pattern.template}{suffix}"
+
+
+def job_logs(folder, pattern):
+    """A job's log (`job`) and its own clock (`clock`, grasprepro --job-clock) under `folder`, as wildcards."""
+    return {"job": job_file(folder, pattern, ".log"), "clock": job_file(folder, pattern, CLOCK_SUFFIX)}
 
 
 # ---------------------------------------------------------------- datasets

@@ -16,7 +16,7 @@ rule evaluate:
         run=lambda wc, input: os.path.dirname(input.best),
         metric=metric_json(),
     log:
-        job_file(f"{LOGS}/evaluate", layout.EVALUATE_JOB, ".log"),
+        **job_logs(f"{LOGS}/evaluate", layout.EVALUATE_JOB),
     benchmark:
         job_file(f"{BENCH}/evaluate", layout.EVALUATE_JOB, ".tsv")
     conda:
@@ -26,8 +26,8 @@ rule evaluate:
         mem_mb=lambda wc: evaluation_resources("evaluate", wc)["mem_mb"],
         runtime=lambda wc: evaluation_resources("evaluate", wc)["runtime"],
     shell:
-        "grasprepro evaluate --run {params.run} --record {input.record} {params.images} --metric-json {params.metric}"
-        " --per-image {output.per_image} --summary {output.summary} > {log} 2>&1"
+        "grasprepro --job-clock {log.clock} evaluate --run {params.run} --record {input.record} {params.images} --metric-json {params.metric}"
+        " --per-image {output.per_image} --summary {output.summary} > {log.job} 2>&1"
 
 
 rule baseline:
@@ -43,7 +43,7 @@ rule baseline:
         input_size=C.get("training", "input_size"),
         metric=metric_json(),
     log:
-        job_file(f"{LOGS}/evaluate", layout.BASELINE_JOB, ".log"),
+        **job_logs(f"{LOGS}/evaluate", layout.BASELINE_JOB),
     benchmark:
         job_file(f"{BENCH}/evaluate", layout.BASELINE_JOB, ".tsv")
     conda:
@@ -53,9 +53,9 @@ rule baseline:
         mem_mb=lambda wc: evaluation_resources("baseline", wc)["mem_mb"],
         runtime=lambda wc: evaluation_resources("baseline", wc)["runtime"],
     shell:
-        "grasprepro baseline --train-record {input.train_record} --splits {input.splits} --fold {wildcards.fold}"
+        "grasprepro --job-clock {log.clock} baseline --train-record {input.train_record} --splits {input.splits} --fold {wildcards.fold}"
         " --input-size {params.input_size} {params.other} --metric-json {params.metric}"
-        " --per-image {output.per_image} --summary {output.summary} > {log} 2>&1"
+        " --per-image {output.per_image} --summary {output.summary} > {log.job} 2>&1"
 
 
 rule collect_accuracy:

@@ -15,7 +15,7 @@ rule simulate_chunk:
         trials=lambda wc: chunk_trials(int(wc.chunk)),
         first=lambda wc: int(wc.chunk) * C.get("simulation", "chunk"),
     log:
-        job_file(f"{LOGS}/simulation", layout.SIMULATE_JOB, ".log"),
+        **job_logs(f"{LOGS}/simulation", layout.SIMULATE_JOB),
     benchmark:
         job_file(f"{BENCH}/simulation", layout.SIMULATE_JOB, ".tsv")
     conda:
@@ -25,9 +25,9 @@ rule simulate_chunk:
         mem_mb=2000,
         runtime=60,
     shell:
-        "grasprepro simulate --objects {wildcards.objects} --trials {params.trials} --first-trial {params.first}"
+        "grasprepro --job-clock {log.clock} simulate --objects {wildcards.objects} --trials {params.trials} --first-trial {params.first}"
         " --seed {params.seed} --policy {params.policy} --policy-scale {params.scale} --policy-name {wildcards.policy}"
-        " --out {output.trials} --attempts-out {output.attempts} --setup-out {output.setup} > {log} 2>&1"
+        " --out {output.trials} --attempts-out {output.attempts} --setup-out {output.setup} > {log.job} 2>&1"
 
 
 rule simulate_summary:

@@ -24,7 +24,7 @@ rule train:
         out=lambda wc, output: os.path.dirname(output.best),
         cache_mb=lambda wc, resources: train_cache_mb(resources),
     log:
-        job_file(f"{LOGS}/train", layout.TRAIN_JOB, ".log"),
+        **job_logs(f"{LOGS}/train", layout.TRAIN_JOB),
     benchmark:
         job_file(f"{BENCH}/train", layout.TRAIN_JOB, ".tsv")
     conda:
@@ -36,7 +36,7 @@ rule train:
         runtime=C.get("training", "resources", "runtime"),
         gpu=C.get("training", "resources", "gpu"),
     shell:
-        "grasprepro train --record {input.record} --splits {input.splits} --fold {wildcards.fold}"
+        "grasprepro --job-clock {log.clock} train --record {input.record} --splits {input.splits} --fold {wildcards.fold}"
         " --model-key {wildcards.model} --model-spec {params.spec} --recipe-json {params.recipe}"
         " --input-size {params.input_size} --peak-distance {params.peak_distance} --metric-json {params.metric}"
-        " --seed {wildcards.seed} --threads {threads} --cache-mb {params.cache_mb} --out {params.out} > {log} 2>&1"
+        " --seed {wildcards.seed} --threads {threads} --cache-mb {params.cache_mb} --out {params.out} > {log.job} 2>&1"

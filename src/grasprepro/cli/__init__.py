@@ -6,6 +6,8 @@ adds its parser and sets ``func`` to a handler ``(args) -> int``. Modules are di
 a subcommand touches one file; modules whose name starts with ``_`` hold options shared by several
 subcommands. A command line that names a subcommand imports and registers that module alone, so a
 workflow job pays for its own imports only (``--help`` and unknown commands build the full parser).
+``--job-clock FILE`` before the subcommand writes the job's own clock (:mod:`grasprepro.timing.jobclock`) to FILE
+when the subcommand succeeds.
 """
 
 from __future__ import annotations
@@ -24,10 +26,27 @@ def command_modules() -> dict[str, str]:
             if not info.name.startswith("_")}
 
 
+#: The option, before the subcommand, that writes the job's clock.
+JOB_CLOCK = "--job-clock"
+
+
+def command_of(argv: list[str]) -> str | None:
+    """The subcommand `argv` names: its first word that is neither an option nor the value of ``--job-clock``."""
+    words = iter(argv)
+    for word in words:
+        if word == JOB_CLOCK:
+            next(words, None)
+        elif not word.startswith("-"):
+            return word
+    return None
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The top-level parser: with every subcommand, or with ``command``'s alone when it names one."""
     parser = argparse.ArgumentParser(prog="grasprepro", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"grasprepro {__version__}")
+    parser.add_argument(JOB_CLOCK, metavar="FILE", default=None, help="when the command succeeds, write its CPU and "
+                        "wall seconds to the end of its set-up and of each phase of its work (JSON)")
     subparsers = parser.add_subparsers(dest="command", required=True)
     modules = command_modules()
     names = [modules[command]] if command in modules else sorted(modules.values())
@@ -39,9 +58,14 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Run one subcommand; a GraspReproError becomes one line on stderr and exit code 2."""
     argv = sys.argv[1:] if argv is None else list(argv)
-    args = build_parser(argv[0] if argv else None).parse_args(argv)
+    args = build_parser(command_of(argv)).parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        if code == 0 and args.job_clock:
+            from grasprepro.timing.jobclock import write_clock
+
+            write_clock(args.job_clock, args.command)
+        return code
     except GraspReproError as error:
         print(f"grasprepro {args.command}: error: {error}", file=sys.stderr)
         return 2

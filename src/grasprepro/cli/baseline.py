@@ -47,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.evaluate.protocol import PROTOCOL_IOU
     from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
     from grasprepro.provenance import Provenance, RunIdentity
+    from grasprepro.timing import jobclock
     from grasprepro.transforms import ViewSettings, prepare_example
 
     train_record = load_record(args.train_record)
@@ -67,7 +68,9 @@ def run(args: argparse.Namespace) -> int:
         parts, eval_ref = {"test": index.ids}, record.ref("evaluate")
     view = ViewSettings(record.crop_size, args.input_size)
     samples = {part: SampleStore(index, ids, ByteBudget(0)) for part, ids in parts.items()}
+    jobclock.mark(jobclock.SET_UP)  # the training images' median opening is the set-up's
     by_protocol, frames = score_baseline(samples, view, opening, metric)
+    jobclock.mark("images", sum(len(ids) for ids in parts.values()), "image")
     results = by_protocol[metric.protocol]
     summary = EvaluationSummary(
         # no network, so no seed: the baseline records seed 0 beside the runs of every seed

@@ -52,19 +52,19 @@ def overhead_lines(configs, costs, overheads, where: str, tflops: float) -> list
     lines = [f"beside the FLOP estimate: overheads per job, image, sample and trial from {where} "
              f"({provenance.get('column', '?')} of the {provenance.get('preset_name', '?')} jobs in "
              f"{provenance.get('jobs_csv', '?')}; {provenance.get('note') or 'no note on the machine'})",
-             f"{'preset':12s} {'term':34s} {'count':>10s} {'unit':8s} {'s each':>8s} {'hours':>8s}  {'on':15s} source"]
+             f"{'preset':12s} {'term':36s} {'count':>10s} {'unit':8s} {'s each':>8s} {'hours':>8s}  {'on':15s} source"]
     for config, cost in zip(configs, costs):
         terms = cost_terms(config, cost, overheads, where, tflops)
         for t in terms:
             each = f"{t.seconds_each:8.4f}" if t.seconds_each < 1 else f"{t.seconds_each:8.1f}"
-            lines.append(f"{cost.preset:12s} {t.term:34s} {t.count:10d} {t.unit:8s} {each} {t.hours:8.1f}  {t.runs_on:15s} {t.source}")
+            lines.append(f"{cost.preset:12s} {t.term:36s} {t.count:10d} {t.unit:8s} {each} {t.hours:8.1f}  {t.runs_on:15s} {t.source}")
         gpu = sum(t.hours for t in terms if t.runs_on == GPU)
         waits = sum(t.hours for t in terms if t.runs_on not in (GPU, CPU))
         cpu = sum(t.hours for t in terms if t.runs_on == CPU)
-        lines.append(f"{cost.preset:12s} {'total':34s} {'':10s} {'':8s} {'':8s} {gpu + waits + cpu:8.1f}  "
+        lines.append(f"{cost.preset:12s} {'total':36s} {'':10s} {'':8s} {'':8s} {gpu + waits + cpu:8.1f}  "
                      f"GPU jobs {gpu + waits:.1f} (steps {gpu:.1f} + the GPU waiting on data loading {waits:.1f}) "
                      f"+ CPU jobs {cpu:.1f} core-hours")
     lines.append("not counted: " + "; ".join(NOT_COUNTED))
-    lines.append("per image and per trial: upper bounds (a rehearsal job scores 2-4 images and runs 1 trial, so its "
-                 "own set-up is counted per unit); each figure's basis and spread: " + where)
+    lines.append("process start, per image and per trial: each job's own clock, its set-up (to its first unit of work) "
+                 "apart from its images or trials; each figure's basis and spread: " + where)
     return lines

@@ -11,7 +11,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     p = subparsers.add_parser("overheads", help="derive per-job overheads (process start, per image, per trial) "
                               "from a run's job times", description=__doc__.splitlines()[0])
-    p.add_argument("jobs_csv", help="the run's jobs CSV (grasprepro job-times --jobs-out)")
+    p.add_argument("jobs_csv", help="the run's jobs CSV with each job's clock (grasprepro job-times --clocks ... --jobs-out)")
     p.add_argument("--preset", required=True, help="the preset that run used, e.g. its rehearsal file "
                    "(grasprepro rehearsal config/paper-core.yaml --out FILE)")
     p.add_argument("--training-timing", default=None, help="a grasprepro time-training JSON: its batch time gives the "
@@ -50,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
                   "training_timing": args.training_timing, "column": args.column, "note": args.note}
     overheads = dataclasses.replace(overheads, provenance=provenance)
     write_overheads(overheads, args.out)
-    print(f"process start {overheads.process_start.seconds:.2f} s ({overheads.process_start.jobs} jobs)")
+    print("process start: " + ", ".join(f"{k} {f.seconds:.2f} s ({f.jobs} jobs)" for k, f in overheads.process_start.items()))
     for title, figures in (("evaluation", overheads.evaluation_image), ("centre baseline", overheads.baseline_image)):
         print(f"{title} per image: " + ", ".join(f"{k} {f.seconds:.2f} s ({f.jobs} jobs)" for k, f in figures.items()))
     for policy, by_n in overheads.trial.items():

@@ -48,6 +48,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     from grasprepro.simulation.scene import Camera
     from grasprepro.simulation.summary import attempts_path_for
     from grasprepro.simulation.trials import run_trials
+    from grasprepro.timing import jobclock
 
     _positive("--objects", args.objects)
     _positive("--trials", args.trials)
@@ -56,8 +57,10 @@ def run_simulate(args: argparse.Namespace) -> int:
     policy = make_policy(args.policy, args.policy_scale)
     camera, config = Camera(), ExecutionConfig()
     name = args.policy_name or args.policy
+    jobclock.mark(jobclock.SET_UP)
     attempts, trials = run_trials(args.objects, args.trials, policy, args.seed, policy_name=name,
                                   first_trial=args.first_trial, camera=camera, config=config)
+    jobclock.mark("trials", args.trials, "trial")
     out = Path(args.out)
     attempts_out = Path(args.attempts_out) if args.attempts_out else attempts_path_for(out)
     setup_out = Path(args.setup_out) if args.setup_out else out.with_name(f"{out.stem}.setup.json")

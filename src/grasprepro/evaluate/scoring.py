@@ -27,6 +27,7 @@ from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.evaluate.summary import EvaluationSummary
 from grasprepro.models.checkpoints import CheckpointHeader
 from grasprepro.provenance import DatasetRef, Provenance
+from grasprepro.timing import jobclock
 from grasprepro.transforms import ViewSettings
 
 #: Images per forward pass, and per batch of images loaded (score_examples' default batch size).
@@ -73,6 +74,7 @@ def score_checkpoints(checkpoints: Mapping[str, Scored], samples: Mapping[str, S
     twins = scoring_twins(checkpoints) if twins is None else twins
     predictors = {label: GraspPredictor.from_trained(model, trained, view=view)
                   for label, (model, trained, view) in checkpoints.items() if label not in twins}
+    jobclock.mark(jobclock.SET_UP)
     rows: dict[tuple[str, str, str], list[dict]] = {}
     for part, part_samples in samples.items():
         for images in chunks(part_samples, batch):
@@ -87,6 +89,7 @@ def score_checkpoints(checkpoints: Mapping[str, Scored], samples: Mapping[str, S
                         prepared[key] = [prepare(s, view, key[2], width_encoding=key[3]) for s in images]
                     batch_rows, _ = score_batch(predictors[label], prepared[key], metric.under(protocol))
                     rows.setdefault((label, protocol, part), []).extend(batch_rows)
+    jobclock.mark("images", sum(len(part_samples) for part_samples in samples.values()), "image")
     results: dict = {label: {p: {} for p in metric.protocols} for label in checkpoints}
     frames: dict[str, list[pd.DataFrame]] = {label: [] for label in checkpoints}
     for label in checkpoints:

@@ -4,7 +4,7 @@ The estimate counts the training steps only (forward and backward ≈ 3 × the f
 the network at the preset's input size and width, per sample, for epochs × batches × batch
 size samples) and divides by an assumed sustained throughput. It is an estimate, stated as
 one. :func:`cost_terms` sets beside it what comes on top, from per-unit figures measured on a
-CPU (:mod:`grasprepro.timing.overheads`): a process start per job, the data loading of every training
+CPU (:mod:`grasprepro.timing.overheads`): a process start per job (by its kind), the data loading of every training
 sample (the training loop makes each batch on the CPU between two steps, so the GPU waits), each
 evaluated image and each simulation trial. Each term says where its figure comes from.
 """
@@ -28,7 +28,16 @@ from grasprepro.preset_jobs import (
     training_runs,
     training_samples,
 )
-from grasprepro.timing.overheads import ESTIMATE, MEASURED, Figure, Overheads
+from grasprepro.timing.overheads import (
+    BASELINE,
+    ESTIMATE,
+    EVALUATION,
+    MEASURED,
+    TRAINING,
+    Figure,
+    Overheads,
+    simulation_kind,
+)
 
 #: The assumed sustained training throughput: 40% of an NVIDIA A100's 19.5 TFLOP/s (float32).
 ASSUMED_TFLOPS = 7.8
@@ -143,6 +152,31 @@ def _trial_figure(trial: dict[str, dict[int, Figure]], policy: str, objects: int
     return by_n[nearest], reason
 
 
+#: Why the timing jobs' process start is an estimate.
+TIMING_START_REASON = f"timing jobs' start as an {EVALUATION}'s"
+
+
+def _start_figure(starts: Mapping[str, Figure], kind: str) -> Figure:
+    """The process start of jobs of `kind`; an overheads file that measured none is an error naming it."""
+    if kind not in starts:
+        raise GraspReproError(f"the overheads file measured no {kind} job's process start (it has {', '.join(starts)})")
+    return starts[kind]
+
+
+def start_parts(config: Mapping[str, Any], trainings: int, evaluations: list, chunks: list,
+                starts: Mapping[str, Figure]) -> list[tuple[str, int, tuple[Figure, str]]]:
+    """(kind, jobs, (figure, reason if an estimate)) of every kind of job the preset has, timing jobs last."""
+    counts = {TRAINING: trainings, EVALUATION: sum(job.kind == "model" for job in evaluations),
+              BASELINE: sum(job.kind == "baseline" for job in evaluations)}
+    for job in chunks:
+        counts[simulation_kind(job.kind)] = counts.get(simulation_kind(job.kind), 0) + 1
+    parts = [(kind, n, (_start_figure(starts, kind), "")) for kind, n in counts.items() if n]
+    timing = len(timing_jobs(config))
+    if timing:
+        parts.append(("timing", timing, (_start_figure(starts, EVALUATION), TIMING_START_REASON)))
+    return parts
+
+
 def cost_terms(config: Mapping[str, Any], cost: PresetCost, overheads: Overheads, where: str,
                tflops: float = ASSUMED_TFLOPS) -> list[CostTerm]:
     """The FLOP estimate's training steps, then each overhead on top of them (`where`: the overheads file's name)."""
@@ -150,8 +184,8 @@ def cost_terms(config: Mapping[str, Any], cost: PresetCost, overheads: Overheads
     terms = [CostTerm("training steps", trainings, "training", cost.gpu_hours * 3600 / max(trainings, 1), cost.gpu_hours,
                       GPU, f"{ESTIMATE} (FLOPs at {tflops:g} TFLOP/s)")]
     evaluations, chunks = evaluation_jobs(config), simulation_jobs(config)
-    jobs = trainings + len(evaluations) + len(chunks) + len(timing_jobs(config))
-    terms.append(_term("process start", "job", CPU, [(jobs, overheads.process_start, "")], where))
+    for kind, count, (figure, reason) in start_parts(config, trainings, evaluations, chunks, overheads.process_start):
+        terms.append(_term(f"process start ({kind})", "job", CPU, [(count, figure, reason)], where))
     if overheads.loading_sample is not None:
         terms.append(_term("data loading", "sample", CPU_GPU_WAITS,
                            [(trainings * training_samples(config), overheads.loading_sample, LOADING_REASON)], where))

@@ -8,6 +8,11 @@ folder (jobs, job wall seconds summed, the longest job, CPU seconds summed, peak
 (:data:`RULES`). Wall seconds grow with whatever else the machine runs; CPU seconds much less so, which
 makes them the figure to compare between a loaded and a quiet run. The README's tables of
 time per rule are copies of what ``grasprepro job-times`` writes.
+
+With ``--clocks``, each job's row also gets what the job measured of itself (:mod:`grasprepro.timing.jobclock`,
+``<stage>/<job>.clock.json`` under the run's log folders): its set-up (process start to its first unit of work) and
+its work (the phases that counted units: images, trials, epochs), in wall and CPU seconds, with the units
+(:data:`CLOCK_COLUMNS`); a job without a clock leaves them empty.
 """
 
 from __future__ import annotations
@@ -23,6 +28,9 @@ from grasprepro import GraspReproError
 from grasprepro.layout import BASELINE_JOB
 
 JOB_COLUMNS = ("stage", "job", "s", "cpu_s", "max_rss_mb")
+CLOCK_COLUMNS = ("set_up_s", "set_up_cpu_s", "work_s", "work_cpu_s", "units", "unit")
+#: How a job's clock file is named, beside its log (``<stage>/<job><CLOCK_SUFFIX>``).
+CLOCK_SUFFIX = ".clock.json"
 STAGE_COLUMNS = ("stage", "jobs", "job_s_sum", "longest_job_s", "cpu_s_sum", "max_rss_mb")
 RULE_COLUMNS = ("rule", "jobs", "job_s_sum", "cpu_s_sum", "cpu_s_mean", "longest_job_s", "max_rss_mb")
 #: The rule of a benchmark file, by its stage folder: (regular expression of the job's name, rule), first match wins;
@@ -58,6 +66,47 @@ def job_times(folders: Sequence[str | os.PathLike]) -> pd.DataFrame:
                      "cpu_s": pd.to_numeric(last.get("cpu_time", float("nan")), errors="coerce"),
                      "max_rss_mb": pd.to_numeric(last.get("max_rss", float("nan")), errors="coerce")})
     return pd.DataFrame(rows, columns=JOB_COLUMNS)
+
+
+def clock_row(record: dict, source: str) -> dict:
+    """A job clock's set-up and work (the phases that counted units, which must count one kind of unit)."""
+    from grasprepro.timing.jobclock import SET_UP, phase
+
+    set_up = phase(record, SET_UP)
+    work = [p for p in record["phases"] if p["units"] is not None]
+    units = {p["unit"] for p in work}
+    if len(units) > 1:
+        raise GraspReproError(f"{source}: its phases count units of {len(units)} kinds ({', '.join(sorted(units))})")
+    nan = float("nan")
+    return {"set_up_s": set_up["wall_s"] if set_up else nan, "set_up_cpu_s": set_up["cpu_s"] if set_up else nan,
+            "work_s": sum(p["wall_s"] for p in work) if work else nan,
+            "work_cpu_s": sum(p["cpu_s"] for p in work) if work else nan,
+            "units": sum(p["units"] for p in work) if work else nan, "unit": units.pop() if units else ""}
+
+
+def clock_times(folders: Sequence[str | os.PathLike]) -> pd.DataFrame:
+    """One row per job clock (``<stage>/<job>.clock.json``) under `folders`: stage, job and :data:`CLOCK_COLUMNS`."""
+    from grasprepro.timing.jobclock import read_clock
+
+    rows = []
+    for folder in map(Path, folders):
+        found = sorted(folder.glob(f"*{CLOCK_SUFFIX}")) + sorted(folder.glob(f"*/*{CLOCK_SUFFIX}"))
+        if not found:
+            raise GraspReproError(f"{folder}: no job clocks (<stage>/<job>{CLOCK_SUFFIX}) found")
+        for path in found:
+            rows.append({"stage": path.parent.name, "job": path.name[: -len(CLOCK_SUFFIX)],
+                         **clock_row(read_clock(path), str(path))})
+    return pd.DataFrame(rows, columns=["stage", "job", *CLOCK_COLUMNS])
+
+
+def with_clocks(jobs: pd.DataFrame, clocks: pd.DataFrame) -> pd.DataFrame:
+    """The job rows with their clocks' columns; a clock of a job without a benchmark file is an error naming it."""
+    keys = set(zip(jobs["stage"], jobs["job"]))
+    orphans = [f"{stage}/{job}" for stage, job in zip(clocks["stage"], clocks["job"]) if (stage, job) not in keys]
+    if orphans:
+        raise GraspReproError(f"job clocks without a benchmark file: {', '.join(orphans[:5])}"
+                              + (f" and {len(orphans) - 5} more" if len(orphans) > 5 else ""))
+    return jobs.merge(clocks, on=["stage", "job"], how="left")[[*JOB_COLUMNS, *CLOCK_COLUMNS]]
 
 
 def stage_times(jobs: pd.DataFrame) -> pd.DataFrame:

@@ -1,16 +1,16 @@
-"""Per-job overheads that the FLOP estimate leaves out, derived from a run's measured job times.
+"""Per-job overheads that the FLOP estimate leaves out, from the clocks a run's jobs kept of themselves.
 
-:func:`derive_overheads` reads a jobs CSV (``grasprepro job-times``) beside the preset that run used, usually a
-rehearsal (``grasprepro rehearsal``), which fixes every job's images and trials (:mod:`grasprepro.preset_jobs`):
+:func:`derive_overheads` reads a jobs CSV (``grasprepro job-times``, with each job's clock,
+:mod:`grasprepro.timing.jobclock`) beside the preset that run used, usually a rehearsal (``grasprepro rehearsal``),
+which says what each job is (:mod:`grasprepro.preset_jobs`):
 
-* **process start**: the median seconds of the jobs that do little beyond starting up, importing the package
-  and torch and reading a few files (the stages in :data:`START_STAGES`: dataset records, splits);
-* **evaluation per image**, per evaluated dataset's format, for the trained models (which it names) and for
-  the centre baseline apart: the median over jobs of (job - process start) / images. A rehearsal scores 2-4 images a job,
-  so the figure carries the job's own set-up (loading both checkpoints) too: an upper bound;
+* **process start**, per kind of job (:data:`START_KINDS`: training, evaluation, centre baseline, simulation chunk
+  by policy kind): the median of the jobs' set-up, from the process's start to its first unit of work (the
+  interpreter, the package and torch imported, inputs and checkpoints or policy loaded), as each job measured it;
+* **evaluation per image**, per evaluated dataset's format, for the trained models (which it names) and for the
+  centre baseline apart: the median over jobs of their scoring phase's seconds / its images;
 * **simulation per trial**, per policy (the heuristic, a trained network) and number of objects: the median over
-  chunks of (job - process start) / trials. With one trial a chunk it carries the chunk's set-up (the policy
-  loaded, PyBullet started): an upper bound for chunks of several trials;
+  chunks of their trials phase's seconds / its trials (each trial builds its scene and starts PyBullet);
 * **data loading per training sample** (from ``grasprepro time-training``'s JSON, when given): its time to make
   one batch (crop, augmentation, target maps, on the CPU) over the batch size. The training loop makes each
   batch between two steps, so on a GPU the device waits that long. Labelled an estimate: measured at the
@@ -33,15 +33,16 @@ import pandas as pd
 
 from grasprepro import GraspReproError
 from grasprepro.atomic import write_text_atomic
-from grasprepro.preset_jobs import evaluation_jobs, simulation_jobs
+from grasprepro.preset_jobs import HEURISTIC, NETWORK, evaluation_jobs, simulation_jobs
+from grasprepro.timing.jobtimes import CLOCK_COLUMNS
 
 #: Where a figure comes from: the two labels `grasprepro cost` prints.
 MEASURED = "measured on CPU"
 ESTIMATE = "estimate"
-#: Stages whose jobs do little beyond starting up (`grasprepro dataset-record`, `grasprepro splits`).
-START_STAGES = ("datasets", "splits")
+#: Kinds of job whose process start is measured apart (with the simulation chunks', :func:`simulation_kind`).
+TRAINING, EVALUATION, BASELINE = "training", "evaluation", "centre baseline"
 COLUMNS = ("cpu_s", "s")
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -72,7 +73,7 @@ def _round(value: float) -> float:
 class Overheads:
     """The figures of one run, and where they come from (the command, its inputs, a note on the machine)."""
 
-    process_start: Figure
+    process_start: dict[str, Figure]
     evaluation_image: dict[str, Figure]
     baseline_image: dict[str, Figure]
     trial: dict[str, dict[int, Figure]]
@@ -83,7 +84,7 @@ class Overheads:
     def as_dict(self) -> dict:
         """The JSON form (number-of-object keys as strings)."""
         return {"format_version": FORMAT_VERSION, **self.provenance,
-                "process_start_s": asdict(self.process_start),
+                "process_start_s": {k: asdict(v) for k, v in self.process_start.items()},
                 "evaluation_image_s": {k: asdict(v) for k, v in self.evaluation_image.items()},
                 "baseline_image_s": {k: asdict(v) for k, v in self.baseline_image.items()},
                 "trial_s": {policy: {str(n): asdict(f) for n, f in by_n.items()} for policy, by_n in self.trial.items()},
@@ -95,7 +96,7 @@ class Overheads:
         """Read the JSON form back."""
         keys = {"format_version", "process_start_s", "evaluation_image_s", "baseline_image_s", "trial_s", "loading_sample_s",
                 "evaluated_models"}
-        return cls(Figure(**data["process_start_s"]),
+        return cls({k: Figure(**v) for k, v in data["process_start_s"].items()},
                    {k: Figure(**v) for k, v in data["evaluation_image_s"].items()},
                    {k: Figure(**v) for k, v in data["baseline_image_s"].items()},
                    {policy: {int(n): Figure(**f) for n, f in by_n.items()} for policy, by_n in data["trial_s"].items()},
@@ -103,21 +104,27 @@ class Overheads:
                    tuple(data.get("evaluated_models", ())), {k: v for k, v in data.items() if k not in keys})
 
 
-# --------------------------------------------------------------------------- from job times
+# --------------------------------------------------------------------------- from the jobs' clocks
 
 
-def _seconds(jobs: pd.DataFrame, stage: str, column: str) -> dict[str, float]:
-    """Job name -> seconds of the stage's jobs."""
-    part = jobs[jobs["stage"] == stage]
-    return dict(zip(part["job"], part[column].astype(float)))
+def simulation_kind(policy_kind: str) -> str:
+    """The process-start kind of a simulation chunk of a policy of `policy_kind` (heuristic or network)."""
+    return f"{policy_kind} chunk"
 
 
-def process_start(jobs: pd.DataFrame, column: str = "cpu_s") -> Figure:
-    """The median seconds of the START_STAGES jobs."""
-    values = jobs.loc[jobs["stage"].isin(START_STAGES), column].astype(float).dropna()
-    if values.empty:
-        raise GraspReproError(f"no job of the stages {', '.join(START_STAGES)}: the process start cannot be measured")
-    return Figure.from_values(values, MEASURED, f"median {column} of the {', '.join(START_STAGES)} jobs")
+#: Every kind of job whose process start is measured apart, in the order the cost table lists them.
+START_KINDS = (TRAINING, EVALUATION, BASELINE, simulation_kind(HEURISTIC), simulation_kind(NETWORK))
+
+
+def _clocked(jobs: pd.DataFrame, column: str) -> dict[tuple[str, str], tuple[float, float, int]]:
+    """(stage, job) -> (set-up seconds, work seconds, units) of every job with a clock."""
+    missing = [c for c in CLOCK_COLUMNS if c not in jobs.columns]
+    if missing:
+        raise GraspReproError(f"the jobs table has no {', '.join(missing)} column: write it with `grasprepro job-times "
+                              "--clocks` from a run whose jobs kept their clocks")
+    part = jobs.dropna(subset=[f"set_up_{column}", f"work_{column}", "units"])
+    return {(stage, job): (float(a), float(b), int(n)) for stage, job, a, b, n in
+            zip(part["stage"], part["job"], part[f"set_up_{column}"], part[f"work_{column}"], part["units"])}
 
 
 def _grouped(items: Sequence[tuple[Any, float]], basis: Callable[[Any, int], str]) -> dict:
@@ -128,30 +135,62 @@ def _grouped(items: Sequence[tuple[Any, float]], basis: Callable[[Any, int], str
     return {key: Figure.from_values(values, MEASURED, basis(key, len(values))) for key, values in sorted(groups.items())}
 
 
-def per_image(jobs: pd.DataFrame, config: Mapping[str, Any], kind: str, start: float, column: str = "cpu_s") -> dict[str, Figure]:
+def _kinds(config: Mapping[str, Any]) -> dict[tuple[str, str], str]:
+    """(stage, job) -> process-start kind of every training, evaluation and simulation job of the preset."""
+    from grasprepro.layout import TRAIN_JOB
+    from grasprepro.preset_jobs import training_runs
+
+    kinds = {("train", TRAIN_JOB.format(dataset=d, split=s, model=m, fold=f, seed=e)): TRAINING
+             for d, s, m, f, e in training_runs(config)}
+    kinds.update({("evaluate", job.name): EVALUATION if job.kind == "model" else BASELINE for job in evaluation_jobs(config)})
+    kinds.update({("simulation", job.name): simulation_kind(job.kind) for job in simulation_jobs(config)})
+    return kinds
+
+
+def process_start(jobs: pd.DataFrame, config: Mapping[str, Any], column: str = "cpu_s") -> dict[str, Figure]:
+    """Per kind of job (:data:`START_KINDS`), the median of its jobs' set-up seconds."""
+    clocked, kinds = _clocked(jobs, column), _kinds(config)
+    items = [(kinds[key], values[0]) for key, values in clocked.items() if key in kinds]
+    order = {kind: i for i, kind in enumerate(START_KINDS)}
+    figures = _grouped(items, lambda kind, n: f"median over {n} {kind} jobs of their set-up {column}: from the "
+                                              "process's start to its first unit of work (each job's clock)")
+    return dict(sorted(figures.items(), key=lambda item: order[item[0]]))
+
+
+def _units(key: tuple[str, str], clocked: Mapping, expected: int, unit: str) -> int:
+    """A job's units by its clock; a count other than the preset's means another preset's run: an error naming it."""
+    units = clocked[key][2]
+    if units != expected:
+        raise GraspReproError(f"job {key[0]}/{key[1]}: its clock counts {units} {unit}s, the preset {expected} "
+                              "(job times of another preset?)")
+    return units
+
+
+def per_image(jobs: pd.DataFrame, config: Mapping[str, Any], kind: str, column: str = "cpu_s") -> dict[str, Figure]:
     """Seconds per evaluated image of `kind` (model or baseline) evaluation jobs, per evaluated dataset's format."""
-    seconds = _seconds(jobs, "evaluate", column)
-    items = [(job.format, (seconds[job.name] - start) / job.images)
-             for job in evaluation_jobs(config) if job.kind == kind and job.name in seconds]
-    return _grouped(items, lambda fmt, n: f"median over {n} {kind} evaluation jobs on {fmt}-format images of "
-                                          f"({column} - process start) / images")
+    clocked = _clocked(jobs, column)
+    items = [(job.format, clocked[("evaluate", job.name)][1] / _units(("evaluate", job.name), clocked, job.images, "image"))
+             for job in evaluation_jobs(config) if job.kind == kind and ("evaluate", job.name) in clocked]
+    return _grouped(items, lambda fmt, n: f"median over {n} {kind} evaluation jobs on {fmt}-format images of their "
+                                          f"scoring {column} / images (each job's clock)")
 
 
-def evaluated_models(jobs: pd.DataFrame, config: Mapping[str, Any]) -> tuple[str, ...]:
-    """The models whose evaluation jobs are in the job times (their per-image figures stand for them)."""
-    seconds = _seconds(jobs, "evaluate", "s")
-    return tuple(sorted({job.model for job in evaluation_jobs(config) if job.kind == "model" and job.name in seconds}))
+def evaluated_models(jobs: pd.DataFrame, config: Mapping[str, Any], column: str = "cpu_s") -> tuple[str, ...]:
+    """The models whose evaluation jobs kept their clocks (their per-image figures stand for them)."""
+    clocked = _clocked(jobs, column)
+    return tuple(sorted({job.model for job in evaluation_jobs(config) if job.kind == "model" and ("evaluate", job.name) in clocked}))
 
 
-def per_trial(jobs: pd.DataFrame, config: Mapping[str, Any], start: float, column: str = "cpu_s") -> dict[str, dict[int, Figure]]:
+def per_trial(jobs: pd.DataFrame, config: Mapping[str, Any], column: str = "cpu_s") -> dict[str, dict[int, Figure]]:
     """Seconds per trial of the simulation chunks, per policy and number of objects."""
-    seconds = _seconds(jobs, "simulation", column)
-    chunks = [job for job in simulation_jobs(config) if job.name in seconds]
+    clocked = _clocked(jobs, column)
+    chunks = [job for job in simulation_jobs(config) if ("simulation", job.name) in clocked]
     out: dict[str, dict[int, Figure]] = {}
     for policy in sorted({job.policy for job in chunks}):
-        items = [(job.objects, (seconds[job.name] - start) / job.trials) for job in chunks if job.policy == policy]
+        items = [(job.objects, clocked[("simulation", job.name)][1] / _units(("simulation", job.name), clocked, job.trials, "trial"))
+                 for job in chunks if job.policy == policy]
         out[policy] = _grouped(items, lambda n, count: f"median over {count} chunks of {policy} with {n} objects of "
-                                                       f"({column} - process start) / trials")
+                                                       f"their trials {column} / trials (each job's clock)")
     return out
 
 
@@ -169,15 +208,14 @@ def loading_from_training_timing(result: Mapping[str, Any], source: str) -> Figu
 
 def derive_overheads(jobs: pd.DataFrame, config: Mapping[str, Any], column: str = "cpu_s",
                      loading: Figure | None = None) -> Overheads:
-    """The figures from a jobs table (`grasprepro job-times`) and the preset that run used."""
+    """The figures from a jobs table (`grasprepro job-times --clocks`) and the preset that run used."""
     if column not in COLUMNS:
         raise GraspReproError(f"column must be one of {', '.join(COLUMNS)}, got {column!r}")
-    start = process_start(jobs, column)
-    models = per_image(jobs, config, "model", start.seconds, column)
+    models = per_image(jobs, config, "model", column)
     if not models:
-        raise GraspReproError(f"preset {config.get('preset')!r}: none of its evaluation jobs is in the job times")
-    return Overheads(start, models, per_image(jobs, config, "baseline", start.seconds, column),
-                     per_trial(jobs, config, start.seconds, column), loading, evaluated_models(jobs, config))
+        raise GraspReproError(f"preset {config.get('preset')!r}: none of its evaluation jobs kept a clock in the job times")
+    return Overheads(process_start(jobs, config, column), models, per_image(jobs, config, "baseline", column),
+                     per_trial(jobs, config, column), loading, evaluated_models(jobs, config, column))
 
 
 # --------------------------------------------------------------------------- the file

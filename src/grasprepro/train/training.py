@@ -46,6 +46,7 @@ from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.grasp import WIDTH_TARGETS
 from grasprepro.layout import BEST_FILE, LAST_FILE, METRICS_COLUMNS, METRICS_FILE, RUN_FILES
 from grasprepro.models.checkpoints import CheckpointHeader, load_checkpoint, save_checkpoint
+from grasprepro.timing import jobclock
 from grasprepro.train.recipe import RECIPE_KEYS
 from grasprepro.transforms import Example, prepare_example, random_augmentation
 
@@ -254,6 +255,7 @@ def train(trained: CheckpointHeader, train_samples: Sequence[GraspSample], val_s
     work.mkdir(exist_ok=True)
     val_examples = validation_example_store(val_samples, trained, metric.protocol, budget)
     show = sys.stderr.isatty() if progress is None else progress
+    jobclock.mark(jobclock.SET_UP)
     for epoch in range(start, settings.epochs + 1):
         rng = np.random.default_rng([settings.seed, epoch])
         n_needed = settings.batches_per_epoch * settings.batch_size
@@ -284,6 +286,7 @@ def train(trained: CheckpointHeader, train_samples: Sequence[GraspSample], val_s
         _write_metrics(rows, work / METRICS_FILE)
         print(f"epoch {epoch}/{settings.epochs}: train_loss {rows[-1]['train_loss']:.4f} val_loss {rows[-1]['val_loss']:.4f} "
               f"val_acc {accuracy:.3f} ({rows[-1]['val_correct']}/{len(per_image)})", flush=True)
+    jobclock.mark("epochs", settings.epochs + 1 - start, "epoch")
     if all((work / name).exists() for name in RUN_FILES):
         _publish(out)
     return pd.DataFrame(rows, columns=list(METRICS_COLUMNS))
