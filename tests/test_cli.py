@@ -57,3 +57,25 @@ def test_an_unknown_command_is_refused_with_every_choice(capsys):
         build_parser("no-such-command").parse_args(["no-such-command"])
     err = capsys.readouterr().err
     assert "invalid choice: 'no-such-command'" in err and "simulate-summary" in err and "train" in err
+
+
+def test_the_console_script_exits_with_the_commands_code_and_keeps_its_output(tmp_path):
+    """`python -m grasprepro` (what the `grasprepro` script runs) exits with main's code after gc.freeze: the
+    output a command wrote is whole, a failure still exits 2 with its message, and an exit handler still runs."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    clock = tmp_path / "clock.json"
+    ok = subprocess.run([sys.executable, "-m", "grasprepro", "--job-clock", str(clock), "cost", "config/tiny.yaml",
+                         "--overheads", "none"], cwd=root, capture_output=True, text=True)
+    assert ok.returncode == 0, ok.stderr
+    assert ok.stdout.splitlines()[1].split()[0] == "tiny" and clock.read_text().endswith("}\n")
+    bad = subprocess.run([sys.executable, "-m", "grasprepro", "cost", str(tmp_path / "none.yaml")], cwd=root,
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "grasprepro cost: error:" in bad.stderr
+    marker = tmp_path / "atexit.txt"
+    code = (f"import atexit, sys; atexit.register(lambda: open({str(marker)!r}, 'w').write('ran')); "
+            "sys.argv = ['grasprepro', 'cost', 'config/tiny.yaml', '--overheads', 'none']; "
+            "from grasprepro.cli import script; script()")
+    handler = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True)
+    assert handler.returncode == 0 and marker.read_text() == "ran"

@@ -1,5 +1,5 @@
 """`python -m grasprepro` runs the CLI."""
 
-from grasprepro.cli import main
+from grasprepro.cli import script
 
-raise SystemExit(main())
+script()

@@ -69,3 +69,19 @@ def main(argv: list[str] | None = None) -> int:
     except GraspReproError as error:
         print(f"grasprepro {args.command}: error: {error}", file=sys.stderr)
         return 2
+
+
+def script() -> None:
+    """The ``grasprepro`` console script and ``python -m grasprepro``: :func:`main`, then exit with its code.
+
+    Before the interpreter shuts down, every object is moved out of the garbage collector's reach (``gc.freeze``):
+    its final collections then skip the millions of objects torch's modules made, which cost a workflow job about
+    0.9 CPU s more on the 2-core AVX2 EPYC (``docs/rehearsal/README.md``). The shutdown is otherwise the usual one
+    (exit handlers, files flushed and closed). Not in :func:`main`, which tests call in their own process.
+    """
+    import gc
+
+    code = main()
+    gc.freeze()
+    raise SystemExit(code)
+

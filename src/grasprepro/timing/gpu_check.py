@@ -3,7 +3,8 @@
 Three parts, each made of this package's own commands and the workflow, run one after another:
 
 1. **rehearsal on CUDA**: ``grasprepro rehearsal PRESET --device cuda``, then Snakemake with one GPU
-   (``--resources gpu=1``, every job forced), then ``grasprepro job-times`` on its benchmark files;
+   (``--resources gpu=1``, every job forced), then ``grasprepro job-times`` on its benchmark files and its jobs'
+   own clocks (set-up apart from images, trials and epochs, :mod:`grasprepro.timing.jobclock`);
 2. **timing bench on CUDA**, for every (dataset, model) timing case of the preset at its full width and input size:
    ``grasprepro time-inference --device cuda`` times the kernel with CUDA events, the whole pipeline and the
    re-implemented public evaluation loop, at the preset's repeats;
@@ -126,8 +127,8 @@ def rehearsal_part(settings: CheckSettings, config: Mapping[str, Any]) -> Part:
     return Part("rehearsal", f"rehearsal of {settings.preset} on CUDA", [
         _grasprepro(settings, "rehearsal", str(settings.preset), "--out", str(preset_file), "--device", "cuda"),
         _snakemake(settings, preset_file, "--forceall"),
-        _grasprepro(settings, "job-times", f"benchmarks/{name}", "benchmarks/data", "--jobs-out", str(jobs),
-                    "--stages-out", str(stages)),
+        _grasprepro(settings, "job-times", f"benchmarks/{name}", "benchmarks/data", "--clocks", f"logs/{name}",
+                    "--jobs-out", str(jobs), "--stages-out", str(stages)),
     ], [jobs, stages])
 
 
