@@ -12,7 +12,7 @@ import pytest
 
 from grasprepro.cli import main
 from grasprepro.preset_jobs import evaluation_jobs, simulation_jobs
-from grasprepro.timing.cost import PresetCost, cost_terms
+from grasprepro.timing.cost import CHECKPOINTS_REASON, PresetCost, cost_terms
 from grasprepro.timing.overheads import ESTIMATE, MEASURED, START_KINDS, Figure, derive_overheads, read_overheads
 from grasprepro.yamlfile import read_yaml
 
@@ -145,9 +145,9 @@ def test_cost_terms_of_a_preset_with_hand_derived_hours():
     assert terms["process start (timing)"].source == f"{ESTIMATE} (timing jobs' start as an evaluation's, o.json)"
     assert (terms["data loading"].count, terms["data loading"].hours * 3600) == (96, pytest.approx(0.96))
     assert terms["data loading"].source.startswith(f"{ESTIMATE} (")
-    # 4 x 20 cornell images x 3 s + 8 multi images x 2 s; baselines 2 x 20 x 0.75 + 8 x 0
-    assert (terms["evaluation"].count, terms["evaluation"].hours * 3600) == (88, pytest.approx(256))
-    assert terms["evaluation"].source == f"{MEASURED} (o.json)"
+    # (4 x 20 cornell images x 3 s + 8 multi images x 2 s) x 2 checkpoints; baselines 2 x 20 x 0.75 + 8 x 0
+    assert (terms["evaluation"].count, terms["evaluation"].hours * 3600) == (88, pytest.approx(2 * 256))
+    assert terms["evaluation"].source == f"{ESTIMATE} ({CHECKPOINTS_REASON}, o.json)"
     assert (terms["centre baseline"].count, terms["centre baseline"].hours * 3600) == (48, pytest.approx(30))
     # heuristic: 10 trials each at 1, 5 and 10 objects (10 as 5, measured only up to 5): 10 x (2 + 4 + 4)
     assert terms["simulation (heuristic)"].hours * 3600 == pytest.approx(100)
@@ -160,8 +160,8 @@ def test_cost_terms_of_a_preset_with_hand_derived_hours():
 def test_a_format_never_measured_takes_the_largest_figure_as_an_estimate():
     preset = {**PRESET, "datasets": {**PRESET["datasets"], "m": {"format": "jacquard", "expected_images": 8}}}
     terms = {t.term: t for t in cost_terms(preset, PresetCost("p", 4, 1.0, 2.0, {"g": 4}), hand_made_overheads(), "o.json")}
-    assert terms["evaluation"].hours * 3600 == pytest.approx(4 * 20 * 3 + 8 * 3)
-    assert terms["evaluation"].source == f"{ESTIMATE} (no jacquard-format job measured: as cornell, o.json)"
+    assert terms["evaluation"].hours * 3600 == pytest.approx(2 * (4 * 20 * 3 + 8 * 3))
+    assert terms["evaluation"].source == f"{ESTIMATE} ({CHECKPOINTS_REASON}, no jacquard-format job measured: as cornell, o.json)"
     assert "data loading" not in terms  # no time-training figure in these overheads
 
 
@@ -170,8 +170,8 @@ def test_an_evaluated_model_never_measured_makes_the_evaluation_an_estimate():
     o = hand_made_overheads()
     assert o.evaluated_models == ("g",)
     terms = {t.term: t for t in cost_terms(preset, PresetCost("p", 8, 1.0, 2.0, {"g": 4, "h": 4}), o, "o.json")}
-    assert terms["evaluation"].hours * 3600 == pytest.approx(8 * 20 * 3 + 8 * 2)  # h at g's figures
-    assert terms["evaluation"].source == f"{ESTIMATE} (models other than g as those, o.json)"
+    assert terms["evaluation"].hours * 3600 == pytest.approx(2 * (8 * 20 * 3 + 8 * 2))  # h at g's figures
+    assert terms["evaluation"].source == f"{ESTIMATE} ({CHECKPOINTS_REASON}, models other than g as those, o.json)"
     assert terms["centre baseline"].source == f"{MEASURED} (o.json)"
 
 

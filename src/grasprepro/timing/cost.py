@@ -11,7 +11,7 @@ evaluated image and each simulation trial. Each term says where its figure comes
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from typing import Any, Mapping
 
@@ -125,6 +125,19 @@ def _model_reason(model: str | None, measured: tuple[str, ...]) -> str:
     return f"models other than {' and '.join(measured)} as those"
 
 
+#: Checkpoints an evaluation job scores on each image: best.pt and last.pt (the evaluate rule's inputs).
+SCORED_CHECKPOINTS = 2
+#: Why an evaluation's per-image figure is scaled, and so an estimate: a rehearsal trains one epoch, so its best and
+#: last checkpoints are the same weights, which an evaluation scores once (grasprepro.evaluate.scoring.scoring_twins).
+CHECKPOINTS_REASON = f"{SCORED_CHECKPOINTS} checkpoints an image, a rehearsal's figure of 1 (its best is its last)"
+
+
+def _every_checkpoint(figure: Figure, reason: str) -> tuple[Figure, str]:
+    """A rehearsal's per-image figure for an evaluation that scores :data:`SCORED_CHECKPOINTS` checkpoints apart."""
+    scaled = replace(figure, seconds=figure.seconds * SCORED_CHECKPOINTS)
+    return scaled, "; ".join(filter(None, [reason, CHECKPOINTS_REASON]))
+
+
 def _image_figure(figures: dict[str, Figure], fmt: str, reason: str = "") -> tuple[Figure, str]:
     """The figure of format `fmt`, else the largest measured one (an estimate); `reason`: why it is one already."""
     if not figures:
@@ -192,6 +205,8 @@ def cost_terms(config: Mapping[str, Any], cost: PresetCost, overheads: Overheads
     for kind, figures in (("model", overheads.evaluation_image), ("baseline", overheads.baseline_image)):
         parts = [(job.images, *_image_figure(figures, job.format, _model_reason(job.model, overheads.evaluated_models)))
                  for job in evaluations if job.kind == kind]
+        if kind == "model":
+            parts = [(n, *_every_checkpoint(figure, reason)) for n, figure, reason in parts]
         terms.append(_term("evaluation" if kind == "model" else "centre baseline", "image", CPU, parts, where))
     for policy in dict.fromkeys(job.policy for job in chunks):
         parts = [(job.trials, *_trial_figure(overheads.trial, policy, job.objects)) for job in chunks if job.policy == policy]
