@@ -29,7 +29,7 @@ from grasprepro.preset_jobs import (
     training_samples,
 )
 from grasprepro.timing.overheads import (
-    BASELINE,
+    CENTRE_BASELINE,
     ESTIMATE,
     EVALUATION,
     MEASURED,
@@ -180,7 +180,7 @@ def start_parts(config: Mapping[str, Any], trainings: int, evaluations: list, ch
                 starts: Mapping[str, Figure]) -> list[tuple[str, int, tuple[Figure, str]]]:
     """(kind, jobs, (figure, reason if an estimate)) of every kind of job the preset has, timing jobs last."""
     counts = {TRAINING: trainings, EVALUATION: sum(job.kind == "model" for job in evaluations),
-              BASELINE: sum(job.kind == "baseline" for job in evaluations)}
+              CENTRE_BASELINE: sum(job.kind == "baseline" for job in evaluations)}
     for job in chunks:
         counts[simulation_kind(job.kind)] = counts.get(simulation_kind(job.kind), 0) + 1
     parts = [(kind, n, (_start_figure(starts, kind), "")) for kind, n in counts.items() if n]

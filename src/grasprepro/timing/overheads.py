@@ -40,7 +40,7 @@ from grasprepro.timing.jobtimes import CLOCK_COLUMNS
 MEASURED = "measured on CPU"
 ESTIMATE = "estimate"
 #: Kinds of job whose process start is measured apart (with the simulation chunks', :func:`simulation_kind`).
-TRAINING, EVALUATION, BASELINE = "training", "evaluation", "centre baseline"
+TRAINING, EVALUATION, CENTRE_BASELINE = "training", "evaluation", "centre baseline"
 COLUMNS = ("cpu_s", "s")
 FORMAT_VERSION = 2
 
@@ -113,7 +113,7 @@ def simulation_kind(policy_kind: str) -> str:
 
 
 #: Every kind of job whose process start is measured apart, in the order the cost table lists them.
-START_KINDS = (TRAINING, EVALUATION, BASELINE, simulation_kind(HEURISTIC), simulation_kind(NETWORK))
+START_KINDS = (TRAINING, EVALUATION, CENTRE_BASELINE, simulation_kind(HEURISTIC), simulation_kind(NETWORK))
 
 
 def _clocked(jobs: pd.DataFrame, column: str) -> dict[tuple[str, str], tuple[float, float, int]]:
@@ -142,7 +142,7 @@ def _kinds(config: Mapping[str, Any]) -> dict[tuple[str, str], str]:
 
     kinds = {("train", TRAIN_JOB.format(dataset=d, split=s, model=m, fold=f, seed=e)): TRAINING
              for d, s, m, f, e in training_runs(config)}
-    kinds.update({("evaluate", job.name): EVALUATION if job.kind == "model" else BASELINE for job in evaluation_jobs(config)})
+    kinds.update({("evaluate", job.name): EVALUATION if job.kind == "model" else CENTRE_BASELINE for job in evaluation_jobs(config)})
     kinds.update({("simulation", job.name): simulation_kind(job.kind) for job in simulation_jobs(config)})
     return kinds
 
