@@ -26,7 +26,7 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import asdict, dataclass, field
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Mapping, NamedTuple, Sequence
 
 import numpy as np
 import pandas as pd
@@ -116,14 +116,24 @@ def simulation_kind(policy_kind: str) -> str:
 START_KINDS = (TRAINING, EVALUATION, CENTRE_BASELINE, simulation_kind(HEURISTIC), simulation_kind(NETWORK))
 
 
-def _clocked(jobs: pd.DataFrame, column: str) -> dict[tuple[str, str], tuple[float, float, int]]:
-    """(stage, job) -> (set-up seconds, work seconds, units) of every job with a clock."""
+class Clock(NamedTuple):
+    """One job's clock in one column (CPU or wall seconds): its set-up, its work and the units that work did."""
+    set_up: float
+    work: float
+    units: int
+
+
+Clocked = Mapping[tuple[str, str], Clock]
+
+
+def clocked_jobs(jobs: pd.DataFrame, column: str) -> dict[tuple[str, str], Clock]:
+    """(stage, job) -> :class:`Clock` of every job of the jobs table that kept its clock."""
     missing = [c for c in CLOCK_COLUMNS if c not in jobs.columns]
     if missing:
         raise GraspReproError(f"the jobs table has no {', '.join(missing)} column: write it with `grasprepro job-times "
                               "--clocks` from a run whose jobs kept their clocks")
     part = jobs.dropna(subset=[f"set_up_{column}", f"work_{column}", "units"])
-    return {(stage, job): (float(a), float(b), int(n)) for stage, job, a, b, n in
+    return {(stage, job): Clock(float(a), float(b), int(n)) for stage, job, a, b, n in
             zip(part["stage"], part["job"], part[f"set_up_{column}"], part[f"work_{column}"], part["units"])}
 
 
@@ -147,47 +157,44 @@ def _kinds(config: Mapping[str, Any]) -> dict[tuple[str, str], str]:
     return kinds
 
 
-def process_start(jobs: pd.DataFrame, config: Mapping[str, Any], column: str = "cpu_s") -> dict[str, Figure]:
+def process_start(clocked: Clocked, config: Mapping[str, Any], column: str) -> dict[str, Figure]:
     """Per kind of job (:data:`START_KINDS`), the median of its jobs' set-up seconds."""
-    clocked, kinds = _clocked(jobs, column), _kinds(config)
-    items = [(kinds[key], values[0]) for key, values in clocked.items() if key in kinds]
+    kinds = _kinds(config)
+    items = [(kinds[key], clock.set_up) for key, clock in clocked.items() if key in kinds]
     order = {kind: i for i, kind in enumerate(START_KINDS)}
     figures = _grouped(items, lambda kind, n: f"median over {n} {kind} jobs of their set-up {column}: from the "
                                               "process's start to its first unit of work (each job's clock)")
     return dict(sorted(figures.items(), key=lambda item: order[item[0]]))
 
 
-def _units(key: tuple[str, str], clocked: Mapping, expected: int, unit: str) -> int:
+def _units(key: tuple[str, str], clocked: Clocked, expected: int, unit: str) -> int:
     """A job's units by its clock; a count other than the preset's means another preset's run: an error naming it."""
-    units = clocked[key][2]
+    units = clocked[key].units
     if units != expected:
         raise GraspReproError(f"job {key[0]}/{key[1]}: its clock counts {units} {unit}s, the preset {expected} "
                               "(job times of another preset?)")
     return units
 
 
-def per_image(jobs: pd.DataFrame, config: Mapping[str, Any], kind: str, column: str = "cpu_s") -> dict[str, Figure]:
+def per_image(clocked: Clocked, config: Mapping[str, Any], kind: str, column: str) -> dict[str, Figure]:
     """Seconds per evaluated image of `kind` (model or baseline) evaluation jobs, per evaluated dataset's format."""
-    clocked = _clocked(jobs, column)
-    items = [(job.format, clocked[("evaluate", job.name)][1] / _units(("evaluate", job.name), clocked, job.images, "image"))
+    items = [(job.format, clocked[("evaluate", job.name)].work / _units(("evaluate", job.name), clocked, job.images, "image"))
              for job in evaluation_jobs(config) if job.kind == kind and ("evaluate", job.name) in clocked]
     return _grouped(items, lambda fmt, n: f"median over {n} {kind} evaluation jobs on {fmt}-format images of their "
                                           f"scoring {column} / images (each job's clock)")
 
 
-def evaluated_models(jobs: pd.DataFrame, config: Mapping[str, Any], column: str = "cpu_s") -> tuple[str, ...]:
+def evaluated_models(clocked: Clocked, config: Mapping[str, Any]) -> tuple[str, ...]:
     """The models whose evaluation jobs kept their clocks (their per-image figures stand for them)."""
-    clocked = _clocked(jobs, column)
     return tuple(sorted({job.model for job in evaluation_jobs(config) if job.kind == "model" and ("evaluate", job.name) in clocked}))
 
 
-def per_trial(jobs: pd.DataFrame, config: Mapping[str, Any], column: str = "cpu_s") -> dict[str, dict[int, Figure]]:
+def per_trial(clocked: Clocked, config: Mapping[str, Any], column: str) -> dict[str, dict[int, Figure]]:
     """Seconds per trial of the simulation chunks, per policy and number of objects."""
-    clocked = _clocked(jobs, column)
     chunks = [job for job in simulation_jobs(config) if ("simulation", job.name) in clocked]
     out: dict[str, dict[int, Figure]] = {}
     for policy in sorted({job.policy for job in chunks}):
-        items = [(job.objects, clocked[("simulation", job.name)][1] / _units(("simulation", job.name), clocked, job.trials, "trial"))
+        items = [(job.objects, clocked[("simulation", job.name)].work / _units(("simulation", job.name), clocked, job.trials, "trial"))
                  for job in chunks if job.policy == policy]
         out[policy] = _grouped(items, lambda n, count: f"median over {count} chunks of {policy} with {n} objects of "
                                                        f"their trials {column} / trials (each job's clock)")
@@ -211,11 +218,12 @@ def derive_overheads(jobs: pd.DataFrame, config: Mapping[str, Any], column: str 
     """The figures from a jobs table (`grasprepro job-times --clocks`) and the preset that run used."""
     if column not in COLUMNS:
         raise GraspReproError(f"column must be one of {', '.join(COLUMNS)}, got {column!r}")
-    models = per_image(jobs, config, "model", column)
+    clocked = clocked_jobs(jobs, column)
+    models = per_image(clocked, config, "model", column)
     if not models:
         raise GraspReproError(f"preset {config.get('preset')!r}: none of its evaluation jobs kept a clock in the job times")
-    return Overheads(process_start(jobs, config, column), models, per_image(jobs, config, "baseline", column),
-                     per_trial(jobs, config, column), loading, evaluated_models(jobs, config, column))
+    return Overheads(process_start(clocked, config, column), models, per_image(clocked, config, "baseline", column),
+                     per_trial(clocked, config, column), loading, evaluated_models(clocked, config))
 
 
 # --------------------------------------------------------------------------- the file
