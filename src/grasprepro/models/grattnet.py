@@ -10,13 +10,13 @@ independently (the paper's text says "Sigmoid"). The output is the weighted sum 
 branch outputs. Parameters: 16384·Σk² + 4608·n + 4128 at width 32 (n branches); neither the
 gate nor the squeeze activation adds any.
 
-What is taken from where, and what is assumed (the released network.py, zsliu0304/GR-AttNet,
+What is taken from where, and what is assumed (the released network.py, zsliu0304/GR-AttNet@20a9137,
 ships its attention class with an empty body: "still being organized"):
 
 * Residual blocks: ``released`` = the released file's ``ResidualBlock``, which returns
   ``relu(x + f(x))``; ``paper`` = GR-ConvNet's block (no ReLU after the sum), since the
   paper's counts (2.8M / 3.1M) need GR-CNN's five blocks.
-* Attention body: from another stored version of the same network.py that has one
+* Attention body: from the same network.py at 06f1e49 (a commit no longer on the repository's branch), which has one
   (branches conv+BN+ReLU, sum, mean over H and W, ``fc`` C->d, one fc d->C per branch,
   softmax over branches, weighted sum). Its squeeze has no activation; ``released`` follows
   it (squeeze activation ``none``). ASSUMPTION for ``paper``: a ReLU after the squeeze, as in
