@@ -37,8 +37,11 @@
 #             device_class take their value from the claim's model, kernels, dataset and
 #             device_class keys. A result gets a verdict only when every condition its check
 #             compares matches (accuracy: architecture, variant, kernels, width, input_size,
-#             dataset, dataset_images (at least), data_source, split_mode, protocol, weights,
-#             runs; timing: the same less split_mode, protocol and runs, plus device_class,
+#             dataset, dataset_images (at least), data_source, split_mode, folds, train_share (the
+#             nominal share of the labelled images a run trains on), protocol, iou_threshold,
+#             angle_limit, grasps_scored (the rectangle metric), scoring (which checkpoint on which
+#             part: val_best, val_last, test_best, test_last), weights, runs; timing: the same less
+#             the split, protocol, metric, scoring and runs, plus device_class,
 #             device_model and the FLOPs at the measured size; simulation: architecture, weights, data_source, simulator);
 #             otherwise it is "not comparable" and the row names each difference.
 # Optional keys:
@@ -67,7 +70,7 @@
 shared:
   architecture_grattnet: &arch_grattnet
     basis: reconstructed
-    reason: "GR-AttNet, the paper's network. Its attention module's body is not released (the released network.py leaves it empty); the harness's is taken from another stored version of that file, with the assumptions listed in grasprepro/models/grattnet.py."
+    reason: "GR-AttNet, the paper's network. Its attention module's body is not released (the released network.py, zsliu0304/GR-AttNet@20a9137, leaves it empty); the harness's is taken from that file at 06f1e49 (a commit no longer on the repository's branch), with the assumptions listed in grasprepro/models/grattnet.py."
   architecture_grcnn: &arch_grcnn
     basis: stated
     reason: "GR-CNN (Kumra et al.'s GR-ConvNet), the network of the public GR-ConvNet code."
@@ -145,6 +148,54 @@ shared:
     value: null
     basis: stated
     reason: "The paper does not state the split behind this number."
+  folds_cornell: &folds_cornell
+    value: 5
+    basis: stated
+    reason: "\"five-fold cross-validation is adopted\" on Cornell."
+  train_share_cornell: &train_share_cornell
+    value: 0.8
+    basis: derived
+    reason: "Five-fold cross-validation of the labelled set: each run trains on four folds (80% of the images) and is scored on the fifth; a test part held out first leaves each run less to train on."
+  folds_jacquard: &folds_jacquard
+    value: 1
+    basis: assumed
+    reason: "The paper gives no split for Jacquard; assumed: the public GR-ConvNet code's single cut (one fold)."
+  train_share_jacquard: &train_share_jacquard
+    value: 0.9
+    basis: assumed
+    reason: "The paper gives no split for Jacquard; assumed: the public GR-ConvNet code's default (--split 0.9: the first 90% of the sorted files train, the rest validate)."
+  folds_open: &folds_open
+    value: null
+    basis: stated
+    reason: "The paper does not state the split behind this number."
+  train_share_open: &train_share_open
+    value: null
+    basis: stated
+    reason: "The paper does not state the split behind this number."
+  iou_025: &iou_025
+    value: 0.25
+    basis: stated
+    reason: "\"The Jaccard index between the predicted grasping rectangle and the actual grasping rectangle is greater than 0.25.\""
+  angle_30: &angle_30
+    value: 30
+    basis: stated
+    reason: "\"The difference between the predicted grasping angle and the actual grasping angle is within 30°.\""
+  top_1: &top_1
+    value: 1
+    basis: assumed
+    reason: "The paper judges \"a grasping prediction\"; assumed: the single best grasp, as the public GR-ConvNet evaluation scores it (calculate_iou_match, no_grasps=1), which GR-AttNet's train.py calls."
+  scoring_val_best: &scoring_val_best
+    value: val_best
+    basis: assumed
+    reason: "The public code reports the best validation accuracy over all epochs, scored on the fold that selected it; the paper describes no test part. Assumed: that number (best-on-validation checkpoint, validation fold); a test part's scoring is another quantity."
+  scoring_transfer: &scoring_transfer
+    value: test_best
+    basis: assumed
+    reason: "The paper does not say which checkpoint it tested; assumed: the Cornell-trained network's best-on-validation checkpoint, scored on the multi-object images, none of which it trained on."
+  scoring_open: &scoring_open
+    value: null
+    basis: stated
+    reason: "A cited number: which checkpoint and images it was scored on is the cited paper's choice, not stated here."
   protocol_public: &protocol_public
     value: public
     basis: assumed
@@ -194,6 +245,9 @@ shared:
     input_size: *input_224_grattnet
     data_source: *real_data
     protocol: *protocol_public
+    iou_threshold: *iou_025
+    angle_limit: *angle_30
+    grasps_scored: *top_1
     weights: *weights_trained
   accuracy_grcnn: &accuracy_grcnn
     architecture: *arch_grcnn
@@ -201,6 +255,9 @@ shared:
     input_size: *input_224_grcnn
     data_source: *real_data
     protocol: *protocol_public
+    iou_threshold: *iou_025
+    angle_limit: *angle_30
+    grasps_scored: *top_1
     weights: *weights_trained
   timing_grattnet: &timing_grattnet
     architecture: *arch_grattnet
@@ -246,6 +303,9 @@ claims:
       dataset: *dataset_named
       dataset_images: *images_cornell
       split_mode: *split_cornell
+      folds: *folds_cornell
+      train_share: *train_share_cornell
+      scoring: *scoring_val_best
       runs: *runs_five
 
   - id: t2.grattnet.k3-7.params
@@ -283,6 +343,9 @@ claims:
       dataset: *dataset_named
       dataset_images: *images_jacquard
       split_mode: *split_jacquard
+      folds: *folds_jacquard
+      train_share: *train_share_jacquard
+      scoring: *scoring_val_best
       runs: *runs_five
 
   - id: t2.grattnet.k5-7.params
@@ -321,6 +384,9 @@ claims:
       dataset: *dataset_named
       dataset_images: *images_cornell
       split_mode: *split_cornell
+      folds: *folds_cornell
+      train_share: *train_share_cornell
+      scoring: *scoring_val_best
       runs: *runs_five
 
   - id: t3.grcnn.cornell.acc
@@ -339,6 +405,9 @@ claims:
       dataset: *dataset_named
       dataset_images: *images_cornell
       split_mode: *split_cornell
+      folds: *folds_cornell
+      train_share: *train_share_cornell
+      scoring: *scoring_val_best
       runs: *runs_open
 
   - id: t3.ggcnn.cornell.acc
@@ -360,7 +429,13 @@ claims:
       dataset_images: *images_cornell
       data_source: *real_data
       split_mode: *split_open
+      folds: *folds_open
+      train_share: *train_share_open
       protocol: *protocol_public
+      iou_threshold: *iou_025
+      angle_limit: *angle_30
+      grasps_scored: *top_1
+      scoring: *scoring_open
       weights: *weights_trained
       runs: *runs_open
 
@@ -437,6 +512,9 @@ claims:
       dataset: *dataset_named
       dataset_images: *images_jacquard
       split_mode: *split_jacquard
+      folds: *folds_jacquard
+      train_share: *train_share_jacquard
+      scoring: *scoring_val_best
       runs: *runs_open
 
   - id: t4.grcnn.jacquard.acc
@@ -455,6 +533,9 @@ claims:
       dataset: *dataset_named
       dataset_images: *images_jacquard
       split_mode: *split_jacquard
+      folds: *folds_jacquard
+      train_share: *train_share_jacquard
+      scoring: *scoring_val_best
       runs: *runs_open
 
   - id: t4.grattnet.jacquard.time
@@ -606,6 +687,9 @@ claims:
       dataset: *dataset_named
       dataset_images: *images_multi
       split_mode: *split_open
+      folds: *folds_open
+      train_share: *train_share_open
+      scoring: *scoring_transfer
       runs: *runs_open
 
   # --- Table 5: PyBullet simulation -----------------------------------------------

@@ -19,6 +19,7 @@ from typing import Any, Mapping
 
 import resultfiles as rf
 
+from grasprepro.data.splits import SplitSettings
 from grasprepro.evaluate.summary import BASELINE
 from grasprepro.models.spec import ModelSpec
 from grasprepro.timing.cost import training_runs
@@ -74,6 +75,13 @@ def _evaluate(results: Path, models: Mapping, train: rf.Dataset, evaluated: rf.D
                                best_epoch=BEST_EPOCH, epochs=EPOCHS, entry=(spec, full), input_size=size)
 
 
+def _on_split(dataset: rf.Dataset, config: Mapping[str, Any], split: str) -> rf.Dataset:
+    """`dataset` as a run on the preset's split `split` sees it: the split's name, mode, folds and train share."""
+    settings = SplitSettings.from_config(split, config["splits"][split])
+    return replace(dataset, split=split, split_mode=settings.mode, split_folds=settings.folds,
+                   split_train_share=settings.train_share)
+
+
 def write_evaluations(results: Path, config: Mapping[str, Any]) -> list[dict]:
     """Every in-dataset evaluation, transfer evaluation and centre baseline of the preset, with each run's metrics."""
     datasets, models = datasets_of(config), models_of(config)
@@ -81,20 +89,20 @@ def write_evaluations(results: Path, config: Mapping[str, Any]) -> list[dict]:
     in_dataset = {(e["dataset"], s, m, f, sd) for e in config["experiments"]
                   for s, m, f, sd in itertools.product(e["splits"], e["models"], e["folds"], e["seeds"])}
     for dataset, split, model, fold, seed in training_runs(config):
-        train = replace(datasets[dataset], split=split, split_mode=config["splits"][split]["mode"])
+        train = _on_split(datasets[dataset], config, split)
         rf.write_metrics(results, train, model, fold, seed, n=VAL_N, curve=CURVE)
         if (dataset, split, model, fold, seed) in in_dataset:
             parts = _in_dataset_parts(config, split)
             summaries.append(_evaluate(results, models, train, train, model, parts, fold, seed))
             baselines.add((dataset, split, fold, dataset))
     for t in config.get("transfer", []):
-        train = replace(datasets[t["train_dataset"]], split=t["split"], split_mode=config["splits"][t["split"]]["mode"])
+        train = _on_split(datasets[t["train_dataset"]], config, t["split"])
         for model, fold, seed in itertools.product(t["models"], t["folds"], t["seeds"]):
             summaries.append(_evaluate(results, models, train, datasets[t["evaluate_dataset"]], model,
                                        {"test": TEST_N}, fold, seed))
             baselines.add((t["train_dataset"], t["split"], fold, t["evaluate_dataset"]))
     for dataset, split, fold, evaluated in sorted(baselines):
-        train = replace(datasets[dataset], split=split, split_mode=config["splits"][split]["mode"])
+        train = _on_split(datasets[dataset], config, split)
         parts = _in_dataset_parts(config, split) if evaluated == dataset else {"test": TEST_N}
         summaries.append(_evaluate(results, models, train, datasets[evaluated] if evaluated != dataset else train,
                                    BASELINE, parts, fold, 0))
@@ -107,7 +115,7 @@ def _first_run(config: Mapping[str, Any], model: str, dataset: str | None = None
     for e in config["experiments"]:
         if model in e["models"] and dataset in (None, e["dataset"]):
             split = e["splits"][0]
-            return replace(datasets[e["dataset"]], split=split, split_mode=config["splits"][split]["mode"])
+            return _on_split(datasets[e["dataset"]], config, split)
     raise KeyError(f"no experiment trains {model!r}")
 
 

@@ -55,8 +55,10 @@ class Dataset:
     source: str  # synthetic | download | manual
     images: int
     crop_size: int = 224
-    split: str = SPLIT  # the split a run on this dataset used (its name and mode)
+    split: str = SPLIT  # the split a run on this dataset used (its name, mode, folds and train share)
     split_mode: str = SPLIT_MODE
+    split_folds: int = 5
+    split_train_share: float = 0.8
 
     def ref(self, role: str, split: bool = True) -> DatasetRef:
         if not split:
@@ -192,7 +194,7 @@ def write_evaluation(results: Path, model: str, train: Dataset, evaluated: Datas
         provenance_[checkpoint] = provenance((train_ref, eval_ref), weights=weights, device=device).as_dict()
     view = {"crop_size": evaluated.crop_size, "input_size": input_size, "crop_metres": None,
             "resize_factor": input_size / evaluated.crop_size, "training_crop_size": train.crop_size}
-    run = RunIdentity(train.name, train.split, train.split_mode, fold, seed, model)
+    run = RunIdentity(train.name, train.split, train.split_mode, fold, seed, model, train.split_folds, train.split_train_share)
     fields = {"eval_dataset": evaluated.name, "metric": dict(metric or METRIC), "view": view, "protocol": "exact",
               "also_protocols": (), "sensitivity": {}, "results": results_, "provenance": provenance_}
     if baseline:
@@ -250,12 +252,12 @@ def write_metrics(results: Path, dataset: Dataset, model: str, fold: int, seed: 
 def write_timing(results: Path, model: str, forward: float, pipeline: float, reference: float, *,
                  images: Dataset | None, train: Dataset | None = CORNELL, device: str = "cuda", trained: bool = True,
                  label: str | None = None, spec: ModelSpec | None = None, input_size: int = INPUT_SIZE,
-                 validity: tuple[bool, list[str]] | None = None, parameters: int | None = None) -> Path:
+                 validity: tuple[bool, list[str]] = (True, []), parameters: int | None = None) -> Path:
     """A ``grasprepro time-inference`` JSON at ``timing/<dataset>/<model>.json``, its FLOPs those of `spec` at `input_size`.
 
     `images`: the dataset whose files were timed (None: the bench wrote synthetic images itself);
     `train`: the dataset the timed checkpoint was trained on (ignored when untrained); `spec`: the
-    network (default: the model's); `validity`: the ``valid`` and ``invalid_reasons`` keys (None: absent);
+    network (default: the model's); `validity`: the ``valid`` and ``invalid_reasons`` keys;
     `parameters`: its count at full width (default: the MODELS entry's; a model not in MODELS needs `spec` and it).
     """
     from grasprepro.timing.cost import forward_gflop
@@ -284,8 +286,7 @@ def write_timing(results: Path, model: str, forward: float, pipeline: float, ref
         "reference_pipeline_ms_median": reference, "reference_pipeline_ms_p90": reference * 1.1,
         "provenance": prov.as_dict(), "dataset": dataset_name,
     }
-    if validity is not None:
-        data["valid"], data["invalid_reasons"] = validity
+    data["valid"], data["invalid_reasons"] = validity[0], list(validity[1])
     path = results / "timing" / (dataset_name or "bench") / f"{label or model}.json"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data, indent=2))
@@ -474,6 +475,6 @@ def matching_group(results, model: str = "grattnet-3-7", dataset: str = "cornell
                   & (frame["eval_dataset"] == dataset)].to_dict("records")[0]
     group.update({f"{p}_seeds": 5 for p in ("val_best", "val_last", "test_best", "test_last")})
     if dataset == JACQUARD.name:
-        group["split_mode"] = "ordered"
+        group.update(split_mode="ordered", split_folds=1, split_train_share=0.9)
     group.update(changes)
     return group

@@ -420,20 +420,23 @@ def test_real_accuracy_against_the_pooled_interval(real, by_id):
     claim = by_id["t3.grattnet.cornell.acc"]
     group = rf.matching_group(real)
     right = [judge_accuracy(claim, group, p) for p in ("val_best", "test_best")]
-    # val: 39 of 40, Wilson [87.1, 99.6] holds 98.1; test: 8 of 10, [49.0, 94.3] does not
-    assert [(r.reproduced, r.verdict) for r in right] == [(97.5, CONSISTENT), (80.0, INCONSISTENT)]
+    # val: 39 of 40, Wilson [87.1, 99.6] holds 98.1; the test part is another quantity than the claim's (its scoring:
+    # best-on-val on the validation fold), shown beside it with no verdict
+    assert [(r.reproduced, r.verdict) for r in right] == [(97.5, CONSISTENT), (80.0, NOT_COMPARABLE)]
+    assert right[1].mismatches == ("scoring",) and "scoring: test_best, the claim: val_best" in right[1].why
     assert right[0].interval == pytest.approx(wilson_pct(39, 40)) and not right[0].synthetic
     assert right[0].data == "cornell (download, 885 images)" and right[0].mismatches == ()
     assert "paper's protocol" in right[0].quantity and "held-out test" in right[1].quantity and "n=40" in right[0].quantity
-    assert right[0].rests_on == ("reconstructed architecture", "assumed input size, protocol, runs")
-    assert right[0].verdict_text == "consistent (reconstructed architecture; assumed input size, protocol, runs)"
+    assumed = "assumed input size, protocol, grasps scored, scoring, runs"
+    assert right[0].rests_on == ("reconstructed architecture", assumed)
+    assert right[0].verdict_text == f"consistent (reconstructed architecture; {assumed})"
     assert "rests on: reconstructed architecture" in right[0].why
     wrong = judge_accuracy(make_claim(id="wrong.claim", claimed=40.0, kernels=(3, 7)), group, "val_best")
     assert wrong.verdict == INCONSISTENT
     # the fixture's runs use one seed, the claim five: beside the claim, not judged
     found = audit_accuracy(claim, real)
     assert [(r.reproduced, r.verdict, r.mismatches) for r in found] == [
-        (97.5, NOT_COMPARABLE, ("runs",)), (80.0, NOT_COMPARABLE, ("runs",))]
+        (97.5, NOT_COMPARABLE, ("runs",)), (80.0, NOT_COMPARABLE, ("scoring", "runs"))]
     assert "runs: 1, the claim: 5" in found[0].why and found[0].verdict_text == "not comparable (runs)"
 
 
@@ -448,11 +451,14 @@ def test_trained_on_synthetic_and_scored_on_real_is_synthetic(real, by_id):
     rows = audit_accuracy(by_id["multicornell.grattnet.acc"], real)
     real_rows = [r for r in rows if "trained on cornell (download" in r.quantity]
     synthetic_rows = [r for r in rows if "trained on cornell-synth (synthetic" in r.quantity]
-    assert [r.verdict for r in real_rows] == [CONSISTENT, CONSISTENT]  # 21/24 and 20/24 hold 89.2
+    # 21/24 holds 89.2; the last epoch's 20/24 is another scoring than the claim's (best-on-val), no verdict
+    assert [r.verdict for r in real_rows] == [CONSISTENT, NOT_COMPARABLE]
     assert [r.reproduced for r in real_rows] == pytest.approx([87.5, 100 * 20 / 24])
-    assert "unstated kernels, split mode, runs" in real_rows[0].verdict_text  # the paper leaves them open
+    assert real_rows[1].mismatches == ("scoring",)
+    assert "unstated kernels, split mode, folds, train share, runs" in real_rows[0].verdict_text  # the paper leaves them open
     assert len(synthetic_rows) == 2
-    assert all(r.verdict == NOT_COMPARABLE and r.mismatches == ("data_source",) and r.synthetic for r in synthetic_rows)
+    assert all(r.verdict == NOT_COMPARABLE and r.synthetic for r in synthetic_rows)
+    assert [r.mismatches for r in synthetic_rows] == [("data_source",), ("data_source", "scoring")]
     assert "data source: synthetic" in synthetic_rows[0].why
     assert all("multi-cornell (download, 96 images)" in r.data for r in synthetic_rows)  # the images were real
 
@@ -621,12 +627,12 @@ def test_paired_on_per_image_results_per_fold_and_pooled(real, by_id):
         "grattnet-3-7 vs grcnn, fold 1 seed 0, test part", "grattnet-3-7 vs grcnn, fold 1 seed 0, val part",
         "grattnet-3-7 vs grcnn, seed 0, its 2 val folds pooled (disjoint images)"]
     fold0 = rows["grattnet-3-7 vs grcnn, fold 0 seed 0, val part"]  # b = 3, c = 0: p = 2 / 8
-    assert fold0.reproduced == 3 and fold0.verdict == INCONSISTENT and "p = 0.25 " in fold0.why
+    assert fold0.reproduced == 3 and fold0.verdict == NOT_CLAIMED and fold0.finding == "no significant difference at 0.05" and "p = 0.25 " in fold0.why
     fold1 = rows["grattnet-3-7 vs grcnn, fold 1 seed 0, val part"]  # b = 2, c = 1: p = 1
     assert fold1.reproduced == 1 and "2 images only the first model gets right, 1 only the second" in fold1.why
     assert "p = 1 " in fold1.why
     pooled = rows["grattnet-3-7 vs grcnn, seed 0, its 2 val folds pooled (disjoint images)"]  # b = 5, c = 1: p = 2 (1 + 6) / 64
-    assert pooled.reproduced == 4 and pooled.verdict == INCONSISTENT
+    assert pooled.reproduced == 4 and pooled.verdict == NOT_CLAIMED and pooled.finding == "no significant difference at 0.05"
     assert "5 images only the first model gets right, 1 only the second" in pooled.why and "p = 0.219 " in pooled.why
     assert "the same 40 images" in pooled.quantity and "the same 10 images" in rows[
         "grattnet-3-7 vs grcnn, fold 0 seed 0, test part"].quantity
@@ -637,15 +643,20 @@ def test_paired_on_per_image_results_can_show_an_improvement(real, by_id):
     claim_id = "t4.grattnet_vs_grcnn.jacquard.paired"
     apart = paired_rows(real, by_id, claim_id)  # the fixture's Jacquard runs use split mode 'image', the claims 'ordered'
     assert {r.verdict for r in apart.values()} == {NOT_COMPARABLE}
-    assert {r.mismatches for r in apart.values()} == {("split_mode",)}
+    assert {r.mismatches for r in apart.values()} == {("split_mode", "folds", "train_share")}
     assert "grattnet-5-7: split mode: image" in next(iter(apart.values())).why
+    assert "grattnet-5-7: folds: 5, the claim: 1" in next(iter(apart.values())).why
     frame = real.protocols.copy()
-    frame.loc[frame["train_dataset"] == rf.JACQUARD.name, "split_mode"] = "ordered"
+    jacquard = frame["train_dataset"] == rf.JACQUARD.name
+    frame.loc[jacquard, ["split_mode", "split_folds", "split_train_share"]] = ["ordered", 1, 0.9]
     rows = paired_rows(rf.with_protocols(real, frame), by_id, claim_id)
     val = rows["grattnet-5-7 vs grcnn, fold 0 seed 0, val part"]  # b = 6, c = 0: p = 2 / 64
-    assert val.reproduced == 6 and val.verdict == CONSISTENT and "p = 0.0312 (a significant improvement" in val.why
+    assert val.reproduced == 6 and val.verdict == NOT_CLAIMED and val.finding == "a significant improvement at 0.05"
+    assert "p = 0.0312 (a significant improvement" in val.why and "not a significant difference: no verdict" in val.why
+    # what the row rests on: both claims' conditions beyond the paper (the reconstructed GR-AttNet among them)
+    assert val.rests_on[0] == "reconstructed architecture" and val.verdict_text == "a significant improvement at 0.05"
     assert not any("pooled" in quantity for quantity in rows)  # one fold: nothing to pool
-    assert rows["grattnet-5-7 vs grcnn, fold 0 seed 0, test part"].verdict == INCONSISTENT  # b = 1, c = 0
+    assert rows["grattnet-5-7 vs grcnn, fold 0 seed 0, test part"].finding == "no significant difference at 0.05"  # b = 1, c = 0
 
 
 def test_paired_on_synthetic_results_is_not_comparable(synthetic, by_id):

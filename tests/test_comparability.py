@@ -46,7 +46,12 @@ ACCURACY_CHANGES = {
     "dataset_images": {"eval_images": 3},
     "data_source": {"synthetic": True},
     "split_mode": {"split_mode": "ordered"},
+    "folds": {"split_folds": 3},
+    "train_share": {"split_train_share": 0.64},  # 5 folds of what a 20% test part leaves
     "protocol": {"protocol": "exact"},
+    "iou_threshold": {"metric": json.dumps({"iou_threshold": 0.2, "max_angle_deg": 30.0, "num_grasps": 1})},
+    "angle_limit": {"metric": json.dumps({"iou_threshold": 0.25, "max_angle_deg": 45.0, "num_grasps": 1})},
+    "grasps_scored": {"metric": json.dumps({"iou_threshold": 0.25, "max_angle_deg": 30.0, "num_grasps": 5})},
     "weights": {"weights_origins": "untrained"},
     "runs": {"val_best_seeds": 1},
 }
@@ -63,6 +68,17 @@ def test_each_accuracy_condition_on_its_own(real, condition):
                          "val_best")
     assert row.verdict == NOT_COMPARABLE and row.mismatches == (condition,)
     assert row.why.startswith("not comparable: ") and row.reproduced == 97.5  # the number stands beside the claim
+
+
+def test_the_rectangle_metric_and_the_split_in_words(real):
+    claim = CLAIMS["t3.grattnet.cornell.acc"]
+    changes = {**ACCURACY_CHANGES["iou_threshold"], **ACCURACY_CHANGES["train_share"]}
+    row = judge_accuracy(claim, rf.matching_group(real, **changes), "val_best")
+    assert row.mismatches == ("train_share", "iou_threshold")
+    assert "train share: 0.64, the claim: 0.8" in row.why and "IoU threshold: 0.2, the claim: 0.25" in row.why
+    unrecorded = judge_accuracy(claim, rf.matching_group(real, metric="", split_folds=None), "val_best")
+    assert unrecorded.mismatches == ("folds", "iou_threshold", "angle_limit", "grasps_scored")
+    assert "folds not recorded (the claim: 5)" in unrecorded.why
 
 
 def test_architecture_on_its_own(real):
@@ -230,7 +246,7 @@ def _released_checkpoint(run: Path, record_path: Path) -> Path:
     provenance = Provenance.here([record.ref("train")], weights="(this checkpoint)", weights_origin="released",
                                  weights_source="example/GR-AttNet@0000000:weights/best.pt sha256:00")
     trained = CheckpointHeader(GRATTNET, ViewSettings(224, 224), PostSettings.for_input(224, "public"), "public", provenance,
-                           RunIdentity("cornell", "image-2fold", "image", 0, 0, "grattnet-3-7"), epoch=1)
+                           RunIdentity("cornell", "image-2fold", "image", 0, 0, "grattnet-3-7", 2, 0.5), epoch=1)
     run.mkdir(parents=True)
     for name in ("best.pt", "last.pt"):
         save_checkpoint(run / name, trained, model, epoch=1)  # one epoch, as a run folder records it
@@ -271,6 +287,7 @@ def test_full_size_released_weights_get_exactly_the_remaining_mismatches(full_si
     assert t["weights_origin"] == "released" and t["gflop"] == pytest.approx(28.0, abs=0.05) and t["input_size"] == 224
     rows = audit_accuracy(CLAIMS["t3.grattnet.cornell.acc"], full_size)
     assert [r.quantity.split("; ")[1] for r in rows] == ["best-on-val checkpoint on the held-out test split"]
-    # the 3 fixture images and one seed: nothing else (the evaluation ran under the claim's public protocol)
-    assert rows[0].mismatches == ("dataset_images", "runs")
+    # the 3 fixture images, their 2-fold split scored on its test part, and one seed: nothing else (the evaluation ran
+    # under the claim's public protocol and rectangle metric)
+    assert rows[0].mismatches == ("dataset_images", "folds", "train_share", "scoring", "runs")
     assert full_size.protocols["weights_origins"].tolist() == ["released"]

@@ -82,6 +82,10 @@ def test_pcd_round_trip_and_truncation(tmp_path):
     path.write_text("\n".join(lines[:-1]) + "\n")
     with pytest.raises(GraspReproError, match="POINTS 2 but 1 points"):
         cornell.read_pcd(path)
+    # without a POINTS line a truncated file could not be told from a whole one: an error, not a pass
+    path.write_text("\n".join(line for line in lines if not line.startswith("POINTS")) + "\n")
+    with pytest.raises(GraspReproError, match=r"pcd0100.txt: PCD header needs one POINTS count"):
+        cornell.read_pcd(path)
 
 
 def test_pcd_depth_layout_row_major_640():

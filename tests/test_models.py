@@ -357,3 +357,12 @@ def test_preset_cost_counts_trainings_and_their_flops():
     flop = 2 * 3 * 22.04e9 * 24  # two runs, backward = 2 x forward, 24 samples each
     assert cost.training_pflop == pytest.approx(flop / 1e15, rel=1e-3)
     assert cost.gpu_hours == pytest.approx(flop / 1e12 / 3600, rel=1e-3)
+
+
+def test_a_recorded_spec_needs_every_key_and_a_written_one_takes_defaults() -> None:
+    recorded = ModelSpec("grattnet", (3, 7), "paper", "softmax", 0.5).as_dict()
+    assert ModelSpec.from_dict(recorded).width_mult == 0.5
+    # a recorded spec without its width is an error, never read as width 1.0 (the paper's width)
+    with pytest.raises(GraspReproError, match=r"accuracy.csv: not a recorded model spec"):
+        ModelSpec.from_dict({k: v for k, v in recorded.items() if k != "width_mult"}, "accuracy.csv")
+    assert ModelSpec.from_json('{"name": "grattnet"}') == ModelSpec("grattnet", (3, 7), "paper", "softmax", 1.0)

@@ -210,7 +210,8 @@ def test_an_evaluation_job_imports_neither_scipy_stats_nor_matplotlib(tmp_path, 
 
 def test_accuracy_rows_carry_protocol_and_role():
     summary = json.loads(json.dumps({
-        "run": {"dataset": "d", "split": "s", "split_mode": "image", "fold": 0, "seed": 0, "model": "m"},
+        "run": {"dataset": "d", "split": "s", "split_mode": "image", "fold": 0, "seed": 0, "model": "m", "split_folds": 5,
+                "split_train_share": 0.8},
         "eval_dataset": "d", "model_spec": {"name": "ggcnn"}, "description": "GG-CNN", "parameters": 1,
         "parameters_full_width": 1, "best_epoch": 1, "epochs": 2, "metric": {"num_grasps": 1}, "protocol": "public",
         "also_protocols": ["exact"], "checkpoint_path": None, "view": {"crop_size": 10, "input_size": 10}, "post": {"min_distance": 20}, "width_target": "public",

@@ -15,7 +15,7 @@ import pytest
 import resultfiles as rf
 
 from grasprepro.report.audit.data_backed import audit_paired_results
-from grasprepro.report.audit.rows import CONSISTENT, INCONSISTENT
+from grasprepro.report.audit.rows import NOT_CLAIMED
 from grasprepro.report.claims import load_claims
 from grasprepro.report.results import SEED_COLUMNS, accuracy_by_seed, discover_inputs, load_results
 from grasprepro.report.seeds import (
@@ -182,7 +182,7 @@ def test_audit_pools_the_seeds_by_the_stratified_exact_test(few, by_id):
     assert sorted(rows) == ["test part", "val part"]
     val = rows["val part"]
     assert val.reproduced == 7 and "the same 60 (image, seed) pairs" in val.quantity  # b = 9, c = 2 over 3 x 20
-    assert "p = 0.0654 " in val.why and val.verdict == INCONSISTENT
+    assert "p = 0.0654 " in val.why and val.verdict == NOT_CLAIMED and val.finding == "no significant difference at 0.05"
     assert "per seed (b, c): seed 0: (3, 1), seed 1: (2, 0), seed 2: (4, 1)" in val.why
     assert "not on new images" in val.why and "11 discordant" in val.why
     assert val.detectable_pct == pytest.approx(minimum_detectable_difference(60, 11))
@@ -193,7 +193,7 @@ def test_audit_pools_the_seeds_by_the_stratified_exact_test(few, by_id):
 
 def test_audit_pooled_over_seeds_can_show_an_improvement(many, by_id):
     val = pooled_rows(many, by_id)["val part"]  # b = 30, c = 0: p = 2 / 2^30
-    assert val.reproduced == 30 and val.verdict == CONSISTENT and "p = 1.86e-09 " in val.why
+    assert val.reproduced == 30 and val.verdict == NOT_CLAIMED and val.finding == "a significant improvement at 0.05" and "p = 1.86e-09 " in val.why
     assert val.detectable_pct == pytest.approx(minimum_detectable_difference(600, 30))
 
 

@@ -23,7 +23,7 @@ from grasprepro.simulation import scene
 from grasprepro.simulation.execute import ExecutionConfig
 from grasprepro.simulation.failures import AttemptEvidence, FailureType, classify_failure
 from grasprepro.simulation.mapping import rectangle_to_world
-from grasprepro.simulation.policy import HeuristicPolicy, make_policy
+from grasprepro.simulation.policy import HeuristicPolicy, describe_policy, make_policy, policy_provenance
 from grasprepro.simulation.robot import GRIPPER_MAX_OPENING, READY_POSE, combined_urdf_text, ur5_urdf_path
 from grasprepro.simulation.summary import read_results, summarise
 from grasprepro.simulation.trials import run_attempt, run_trials
@@ -227,7 +227,9 @@ def test_summary_counts_failures_and_rates():
         "success": [True, False, False, True, False, True],
         "failure_type": ["", "slippage", "occlusion", "", "recognition", ""],
     })
-    summary = summarise(trials, attempts).set_index("n_objects")
+    heuristic = {"policy_source": "heuristic", **describe_policy("heuristic", "metric"),
+                 "provenance": policy_provenance("heuristic").as_dict(), "runs": []}
+    summary = summarise(trials, attempts, {"heuristic": heuristic}).set_index("n_objects")
     assert summary.loc[5, ["trials", "trial_successes", "attempts", "successes", "slippage", "occlusion", "recognition",
                            "objects_lost"]].tolist() == [2, 1, 4, 2, 1, 1, 0, 1]
     assert summary.loc[1, "success_rate"] == 0.5

@@ -102,3 +102,29 @@ def test_manifest_round_trip_and_errors(tmp_path):
         read_manifest(tmp_path / "bad.csv")
     with pytest.raises(GraspReproError, match="cannot make 5 folds"):
         make_folds(IDS[:4], OBJECTS, settings("image", k=5))
+
+
+def test_train_share_is_the_nominal_share_of_the_labelled_images_a_run_trains_on():
+    assert settings("image", k=5).train_share == 0.8  # 4 of 5 folds
+    assert settings("object", k=5, test_fraction=0.2).train_share == pytest.approx(0.64)  # 4/5 of the 80% left
+    assert SplitSettings("public-order", "ordered", train_fraction=0.9).train_share == 0.9
+    assert (settings("image", k=5).folds, SplitSettings("o", "ordered", train_fraction=0.9).folds) == (5, 1)
+
+
+def test_split_settings_from_a_summary_need_every_key():
+    block = settings("image", k=5).as_dict()
+    assert SplitSettings.from_dict(block) == settings("image", k=5)
+    with pytest.raises(GraspReproError, match=r"splits/s: expected the keys .*'test_fraction'"):
+        SplitSettings.from_dict({k: v for k, v in block.items() if k != "test_fraction"}, "splits/s")
+
+
+def test_a_run_identity_records_its_split_and_an_older_one_is_an_error():
+    from grasprepro.provenance import RunIdentity
+
+    run = RunIdentity.of_split("cornell", settings("object", k=5, test_fraction=0.2), 3, 1, "grcnn")
+    assert (run.split, run.split_mode, run.split_folds, run.split_train_share) == ("s", "object", 5, pytest.approx(0.64))
+    assert RunIdentity.from_dict(run.as_dict()) == run
+    older = {k: v for k, v in run.as_dict().items() if not k.startswith("split_") or k == "split_mode"}
+    with pytest.raises(GraspReproError, match=r"best.pt: run: malformed run identity \(missing \['split_folds', "
+                                              r"'split_train_share'\]"):
+        RunIdentity.from_dict(older, "best.pt: run")

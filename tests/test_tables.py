@@ -196,6 +196,13 @@ def test_timing_loader_names_file_and_key(tmp_path):
         ({"gflop": "lots"}, r"grcnn.json: key 'gflop'"),
         ({"provenance": {}}, r"grcnn.json: provenance: no provenance block"),
         ({"provenance": dict(good["provenance"], colour="red")}, r"grcnn.json: provenance: unknown provenance key"),
+        # a block without a field is an error naming it, never a default (no device read as the CPU)
+        ({"provenance": {k: v for k, v in good["provenance"].items() if k != "device"}},
+         r"grcnn.json: provenance: missing provenance key\(s\) \['device'\]"),
+        ({"provenance": dict(good["provenance"], weights_origin="")}, r"grcnn.json: provenance: weights_origin is empty"),
+        ({"provenance": dict(good["provenance"], datasets=[{"role": "images", "name": "c"}])},
+         r"grcnn.json: provenance: datasets\[0\]: expected the keys"),
+        ({"valid": None}, r"grcnn.json: key 'valid': expected true or false"),
     ]:
         data = dict(good, **change)
         if change.get("pipeline_ms_median", 0) is None:
@@ -224,6 +231,15 @@ def test_timing_loader_reads_conditions_from_provenance(tmp_path):
         load_timing([paths[0], twice])
 
 
+def test_a_policy_of_released_weights_stays_released_in_the_summary(tmp_path):
+    record = rf.policy_record("grattnet", rf.CORNELL, "grattnet-3-7")
+    source = "example/GR-AttNet@0000000:weights/best.pt sha256:00"
+    for block in (record["provenance"], *record["runs"]):
+        block.update(weights_origin="released", weights_source=source)
+    sim = load_simulation(rf.write_simulation(tmp_path, {"grattnet-3-7": record}))
+    assert set(sim["weights_origin"]) == {"released"} and set(sim["prov_weights_source"]) == {source}
+
+
 def test_simulation_loader(tmp_path):
     path = rf.write_simulation(tmp_path, {"grattnet-3-7": rf.policy_record("grattnet", rf.CORNELL, "grattnet-3-7")})
     sim = load_simulation(path)
@@ -233,6 +249,7 @@ def test_simulation_loader(tmp_path):
         assert (row["ci95_lo_pct"], row["ci95_hi_pct"]) == pytest.approx(wilson_pct(successes, attempts), abs=1e-9)
     assert sim["slippage"].tolist()[0] == 6 and sim["prov_synthetic"].tolist() == [False] * 4
     assert set(sim["prov_train_datasets"]) == {"cornell[download, 885 images]"}
+    assert set(sim["weights_origin"]) == {"trained_here"}
     frame = pd.read_csv(path)
     bad = frame.astype({"prov_synthetic": object})
     bad.loc[1, "prov_synthetic"] = "maybe"
@@ -351,6 +368,12 @@ def test_the_metric_is_read_from_the_results(tmp_path, real):
     path = results / "evaluate" / "accuracy.csv"
     frame = pd.read_csv(path)
     frame.loc[0, "metric"] = json.dumps({"num_grasps": 1, "iou_threshold": 0.3, "max_angle_deg": 30.0}, sort_keys=True)
+    frame.to_csv(path, index=False)
+    with pytest.raises(GraspReproError, match="record different metric values"):
+        load_results(discover_inputs(results)).metric
+    # one whole group at 0.3: its rows agree, the table's evaluations do not
+    group = (frame["model"] == frame.loc[0, "model"]) & (frame["train_dataset"] == frame.loc[0, "train_dataset"])
+    frame.loc[group, "metric"] = frame.loc[0, "metric"]
     frame.to_csv(path, index=False)
     with pytest.raises(GraspReproError, match="evaluations used different metrics"):
         load_results(discover_inputs(results)).metric

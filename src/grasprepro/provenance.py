@@ -184,16 +184,24 @@ class Provenance:
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any], where: str = "provenance") -> "Provenance":
-        if not isinstance(values, Mapping) or "datasets" not in values or "weights" not in values:
-            raise GraspReproError(f"{where}: no provenance block (needs 'datasets' and 'weights')")
-        known = set(cls.__dataclass_fields__) | {"synthetic"}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise GraspReproError(f"{where}: unknown provenance key(s) {unknown}")
-        try:
-            datasets = tuple(DatasetRef(**d) for d in values["datasets"])
-        except TypeError as error:
-            raise GraspReproError(f"{where}: a dataset entry is malformed ({error})") from None
+        """Rebuild from :meth:`as_dict` output. Every field is required, of the block and of each dataset entry: a
+        missing one is an error naming it, never a default (no device read as the CPU, no origin guessed)."""
+        if not isinstance(values, Mapping) or "datasets" not in values:
+            raise GraspReproError(f"{where}: no provenance block")
+        fields = set(cls.__dataclass_fields__)
+        missing, unknown = sorted(fields - set(values)), sorted(set(values) - fields - {"synthetic"})
+        if missing or unknown:
+            problems = ([f"missing provenance key(s) {missing}"] if missing else []) + \
+                ([f"unknown provenance key(s) {unknown}"] if unknown else [])
+            raise GraspReproError(f"{where}: {'; '.join(problems)} (written by another version?)")
+        ref_fields = set(DatasetRef.__dataclass_fields__)
+        for i, entry in enumerate(values["datasets"]):
+            if not isinstance(entry, Mapping) or set(entry) != ref_fields:
+                got = sorted(entry) if isinstance(entry, Mapping) else entry
+                raise GraspReproError(f"{where}: datasets[{i}]: expected the keys {sorted(ref_fields)}, got {got}")
+        if not values["weights_origin"]:
+            raise GraspReproError(f"{where}: weights_origin is empty (one of {', '.join(WEIGHTS_ORIGINS)})")
+        datasets = tuple(DatasetRef(**d) for d in values["datasets"])
         rest = {k: v for k, v in values.items() if k not in ("datasets", "synthetic")}
         return cls(datasets=datasets, **rest)
 
@@ -216,14 +224,16 @@ class Provenance:
 
 #: The ``prov_*`` columns of every table row that carries a provenance, in :meth:`Provenance.flat`'s order.
 PROV_COLUMNS = tuple(Provenance().flat())
-#: The simulation summary's provenance columns: what trained the policy, and where the trials ran.
-POLICY_PROV_COLUMNS = ("prov_synthetic", "prov_train_datasets", "prov_weights")
+#: The simulation summary's provenance columns: what trained the policy (its weights and where they come from), and
+#: where the trials ran.
+POLICY_PROV_COLUMNS = ("prov_synthetic", "prov_train_datasets", "prov_weights", "prov_weights_origin", "prov_weights_source")
 RUN_PROV_COLUMNS = ("prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit")
 
 
 @dataclass(frozen=True)
 class RunIdentity:
-    """Which training run a checkpoint is: dataset, split, fold, seed and the model's config key."""
+    """Which training run a checkpoint is: dataset, split (its name, mode, number of folds and the nominal share of
+    the labelled images a run trains on), fold, seed and the model's config key."""
 
     dataset: str
     split: str
@@ -231,16 +241,27 @@ class RunIdentity:
     fold: int
     seed: int
     model: str
+    split_folds: int
+    split_train_share: float
+
+    @classmethod
+    def of_split(cls, dataset: str, split: Any, fold: int, seed: int, model: str) -> "RunIdentity":
+        """The run `fold` and `seed` of `model` on `split` (a :class:`grasprepro.data.splits.SplitSettings`)."""
+        return cls(dataset, split.name, split.mode, fold, seed, model, split.folds, split.train_share)
 
     def as_dict(self) -> dict:
         return asdict(self)
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any], where: str = "run identity") -> "RunIdentity":
-        try:
-            return cls(**dict(values))
-        except TypeError as error:
-            raise GraspReproError(f"{where}: malformed run identity ({error})") from None
+        """Rebuild from :meth:`as_dict` output; every field is required (a checkpoint or summary of an older
+        version lacks the split's folds and train share: an error naming the file)."""
+        keys = set(cls.__dataclass_fields__)
+        given = set(values) if isinstance(values, Mapping) else set()
+        if given != keys:
+            raise GraspReproError(f"{where}: malformed run identity (missing {sorted(keys - given)}, unknown "
+                                  f"{sorted(given - keys)}); results of an older version: run the workflow again")
+        return cls(**dict(values))
 
 
 __all__ = [

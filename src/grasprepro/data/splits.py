@@ -97,6 +97,23 @@ class SplitSettings:
     def folds(self) -> int:
         return self.k
 
+    @property
+    def train_share(self) -> float:
+        """The nominal share of the labelled images one run trains on: ``train_fraction`` for ``ordered``; for k-fold
+        modes the k - 1 training folds of what the test part leaves, (1 - test_fraction) * (k - 1) / k."""
+        if self.mode == "ordered":
+            return float(self.train_fraction)
+        return round((1.0 - self.test_fraction) * (self.k - 1) / self.k, 9)
+
+    @classmethod
+    def from_dict(cls, values: Mapping[str, Any], where: str = "split settings") -> "SplitSettings":
+        """Rebuild from :meth:`as_dict` output (a split summary's ``split`` block); every key is required."""
+        keys = set(cls.__dataclass_fields__)
+        if not isinstance(values, Mapping) or set(values) != keys:
+            got = sorted(values) if isinstance(values, Mapping) else values
+            raise GraspReproError(f"{where}: expected the keys {sorted(keys)}, got {got}")
+        return cls(**dict(values))
+
     def as_dict(self) -> dict:
         return asdict(self)
 

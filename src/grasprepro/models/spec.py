@@ -235,7 +235,15 @@ class ModelSpec:
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any], where: str = "model spec") -> "ModelSpec":
-        """Rebuild from :meth:`as_dict` output (a checkpoint's, a JSON file's); unknown keys are an error."""
+        """Rebuild from :meth:`as_dict` output (a checkpoint's, a result file's): every key is required, so a width
+        or variant is never read from a default (a spec the user writes goes through :meth:`from_json`)."""
+        if set(values) != set(SPEC_KEYS):
+            raise GraspReproError(f"{where}: not a recorded model spec (keys {sorted(values)}; expected {list(SPEC_KEYS)})")
+        return cls._from_values(values, where)
+
+    @classmethod
+    def _from_values(cls, values: Mapping[str, Any], where: str) -> "ModelSpec":
+        """A spec of `name` and any of the other keys (the rest: the architecture's defaults); unknown keys: an error."""
         unknown = sorted(set(values) - set(SPEC_KEYS))
         if unknown or "name" not in values:
             raise GraspReproError(f"{where}: not a model spec (keys {sorted(values)}; expected {list(SPEC_KEYS)})")
@@ -254,7 +262,7 @@ class ModelSpec:
             raise GraspReproError(f"{where}: not valid JSON ({error})") from None
         if not isinstance(values, dict):
             raise GraspReproError(f"{where}: expected a JSON object such as {{\"name\": \"grcnn\"}}")
-        return cls.from_dict(values, where)
+        return cls._from_values(values, where)
 
     def as_dict(self) -> dict:
         values = asdict(self)

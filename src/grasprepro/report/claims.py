@@ -23,6 +23,7 @@ from grasprepro.data.splits import SPLIT_MODES
 from grasprepro.evaluate.protocol import PROTOCOLS
 from grasprepro.models.spec import ARCHITECTURES, GRATTNET_VARIANTS
 from grasprepro.provenance import WEIGHTS_ORIGINS
+from grasprepro.report.results import SCORINGS
 from grasprepro.yamlfile import read_yaml
 
 CHECKS = frozenset({"params", "wilson", "halfwidth", "bound", "paired", "accuracy", "timing", "simulation"})
@@ -45,7 +46,10 @@ OPTIONAL_KEYS = (
 )
 #: The conditions a claim can imply, in the order rows list them (one owner: claims.yaml and the comparability rule).
 CONDITIONS = ("architecture", "variant", "kernels", "width", "input_size", "dataset", "dataset_images", "data_source",
-              "split_mode", "protocol", "weights", "device_class", "device_model", "runs", "simulator")
+              "split_mode", "folds", "train_share", "protocol", "iou_threshold", "angle_limit", "grasps_scored", "scoring",
+              "weights", "device_class", "device_model", "runs", "simulator")
+#: The rectangle metric's conditions and the key of the recorded metric (``MetricSettings.metric_dict``) each reads.
+METRIC_CONDITIONS = {"iou_threshold": "iou_threshold", "angle_limit": "max_angle_deg", "grasps_scored": "num_grasps"}
 #: Conditions a result meets with a value at least the claim's (the others: one of the claim's values).
 AT_LEAST_CONDITIONS = ("dataset_images",)
 #: Conditions whose value is a field of the claim itself: claims.yaml gives their basis and reason only.
@@ -58,7 +62,7 @@ GRATTNET_CONDITIONS = ("variant", "kernels")
 #: The conditions each data-backed check compares (a claim with the check must state each of them).
 CHECK_CONDITIONS = {
     "accuracy": ("architecture", "variant", "kernels", "width", "input_size", "dataset", "dataset_images", "data_source",
-                 "split_mode", "protocol", "weights", "runs"),
+                 "split_mode", "folds", "train_share", "protocol", *METRIC_CONDITIONS, "scoring", "weights", "runs"),
     "timing": ("architecture", "variant", "kernels", "width", "input_size", "dataset", "dataset_images", "data_source",
                "weights", "device_class", "device_model"),
     "simulation": ("architecture", "weights", "data_source", "simulator"),
@@ -235,7 +239,7 @@ def _condition_value(name: str, value: Any, where: _Where) -> Any:
     """One accepted value of a condition, checked against its vocabulary or type."""
     key = f"conditions.{name}"
     vocabularies = {"variant": VARIANTS, "dataset": DATASETS, "data_source": DATA_SOURCES, "split_mode": SPLIT_MODES,
-                    "protocol": PROTOCOLS, "weights": WEIGHTS_ORIGINS, "simulator": SIMULATORS}
+                    "protocol": PROTOCOLS, "weights": WEIGHTS_ORIGINS, "simulator": SIMULATORS, "scoring": tuple(SCORINGS)}
     if name in vocabularies:
         if value not in vocabularies[name]:
             raise where.error(key, f"expected one of {list(vocabularies[name])}, got {value!r}")
@@ -245,8 +249,18 @@ def _condition_value(name: str, value: Any, where: _Where) -> Any:
         if number <= 0:
             raise where.error(key, f"must be positive, got {value!r}")
         return number
-    if name in ("input_size", "runs", "dataset_images"):
+    if name in ("input_size", "runs", "dataset_images", "folds", "grasps_scored"):
         return _positive_int(value, where, key)
+    if name in ("train_share", "iou_threshold"):
+        number = _number(value, where, key)
+        if not 0.0 < number < 1.0:
+            raise where.error(key, f"expected a fraction between 0 and 1, got {value!r}")
+        return number
+    if name == "angle_limit":
+        number = _number(value, where, key)
+        if not 0.0 < number <= 90.0:
+            raise where.error(key, f"expected degrees in (0, 90], got {value!r}")
+        return number
     return _text(value, where, key)  # architecture, device_model
 
 

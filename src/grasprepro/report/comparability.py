@@ -19,13 +19,16 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 from grasprepro.models.spec import ModelSpec
-from grasprepro.report.claims import AT_LEAST_CONDITIONS, CLAIM_FORMATS, Claim, Condition
+from grasprepro.report.claims import AT_LEAST_CONDITIONS, CLAIM_FORMATS, METRIC_CONDITIONS, Claim, Condition
 
+#: Conditions of real-valued settings: a result matches a value equal to within rounding.
+FRACTIONAL_CONDITIONS = ("width", "train_share", "iou_threshold", "angle_limit")
 #: A condition in words, as rows name it.
 CONDITION_WORDS = {
     "architecture": "architecture", "variant": "variant", "kernels": "kernels", "width": "width",
     "input_size": "input size", "dataset": "dataset", "dataset_images": "dataset size", "data_source": "data source", "split_mode": "split mode",
-    "protocol": "protocol", "weights": "weights", "device_class": "device class", "device_model": "device model",
+    "folds": "folds", "train_share": "train share", "iou_threshold": "IoU threshold", "angle_limit": "angle limit",
+    "grasps_scored": "grasps scored", "scoring": "scoring", "protocol": "protocol", "weights": "weights", "device_class": "device class", "device_model": "device model",
     "runs": "runs", "simulator": "simulator", "gflop": "FLOPs", "timing_valid": "invalid timing",
     "rehearsal": "rehearsal",
 }
@@ -67,7 +70,7 @@ def _shown(value: Any) -> str:
 def _accepts(condition: Condition, value: Any) -> bool:
     if condition.name == "kernels":
         return value is not None and tuple(sorted(value)) in condition.values
-    if condition.name == "width":
+    if condition.name in FRACTIONAL_CONDITIONS:
         return value is not None and any(math.isclose(float(value), v, rel_tol=1e-9) for v in condition.values)
     if condition.name == "dataset":
         return value in {CLAIM_FORMATS.get(v, v) for v in condition.values}
@@ -161,9 +164,20 @@ def _text_or_none(value: Any) -> Any:
     return value
 
 
-def accuracy_measured(group: Mapping[str, Any], protocol: str) -> dict:
-    """The conditions one accuracy group (a row of :attr:`LoadedResults.protocols`) was measured under."""
+def _metric_fields(metric: Any) -> dict:
+    """The rectangle metric's conditions from a group's recorded metric (JSON of ``MetricSettings.metric_dict``)."""
+    recorded = json.loads(metric) if isinstance(metric, str) and metric else {}
+    return {name: recorded.get(key) for name, key in METRIC_CONDITIONS.items()}
+
+
+def accuracy_measured(group: Mapping[str, Any], scoring: str) -> dict:
+    """The conditions one accuracy group (a row of :attr:`LoadedResults.protocols`) was measured under, scored as
+    `scoring` (a key of ``SCORINGS``: which checkpoint on which part)."""
     return {
+        **_metric_fields(group.get("metric")),
+        "folds": _text_or_none(group.get("split_folds")),
+        "train_share": _text_or_none(group.get("split_train_share")),
+        "scoring": scoring,
         **_spec_fields(_spec(group.get("model_spec", ""))),
         "input_size": _text_or_none(group.get("input_size")),
         "dataset": group["eval_format"],
@@ -172,7 +186,7 @@ def accuracy_measured(group: Mapping[str, Any], protocol: str) -> dict:
         "split_mode": _text_or_none(group.get("split_mode")),
         "protocol": _text_or_none(group.get("protocol")),
         "weights": _text_or_none(group.get("weights_origins")),
-        "runs": _text_or_none(group.get(f"{protocol}_seeds")),
+        "runs": _text_or_none(group.get(f"{scoring}_seeds")),
     }
 
 

@@ -17,6 +17,7 @@ A figure whose inputs a preset did not produce says "not run in this preset".
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 from typing import Sequence
@@ -157,7 +158,7 @@ def timing_figure(results: LoadedResults, claims: Sequence[Claim]) -> Figure:
         ax.bar(x + (i - (len(keys) - 1) / 2) * width, t[key], width, yerr=yerr, capsize=3, label=label, color=colour)
     starred = False
     for j, (spec_json, images_format) in enumerate(zip(t["model_spec"], t["images_format"])):
-        spec = ModelSpec.from_json(spec_json)
+        spec = ModelSpec.from_dict(json.loads(spec_json), "timing: model_spec")
         for claim in [c for c in claims if "timing" in c.checks and claim_matches(c, spec)
                       and CLAIM_FORMATS.get(c.dataset, images_format) == images_format]:
             if claim.claimed is None or claim.bound is not None:

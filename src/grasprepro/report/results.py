@@ -41,16 +41,16 @@ from grasprepro.provenance import (
     POLICY_PROV_COLUMNS,
     PROV_COLUMNS,
     RUN_PROV_COLUMNS,
+    WEIGHTS_ORIGINS,
     Provenance,
-    derived_weights_origin,
 )
 from grasprepro.report.seeds import SeedAccuracy, SeedSummary, seed_summary
 
 BASELINE_ARCHITECTURE = "baseline"
 CHECKPOINTS = ("best", "last", "none")
 ACCURACY_COLUMNS = (
-    "train_dataset", "split", "split_mode", "fold", "seed", "model", "eval_dataset", "transfer",
-    "architecture", "description", "model_spec", "parameters", "parameters_full_width",
+    "train_dataset", "split", "split_mode", "split_folds", "split_train_share", "fold", "seed", "model", "eval_dataset",
+    "transfer", "architecture", "description", "model_spec", "parameters", "parameters_full_width",
     "checkpoint", "epoch", "part", "n", "correct", "accuracy", "ci95_lo", "ci95_hi", "correct_raster", "accuracy_raster",
     "train_format", "eval_format", "train_source", "eval_source", "train_images", "eval_images",
     "eval_crop_size", "input_size", "width_target", "min_distance", "metric", "protocol", "protocol_role", *PROV_COLUMNS,
@@ -63,7 +63,7 @@ SIMULATION_REQUIRED = ("n_objects", "trials", "attempts", "successes", "success_
                        "trial_successes", "trial_success_rate", "slippage", "occlusion", "recognition",
                        "prov_synthetic", *SIMULATION_TEXTS)
 TIMING_REQUIRED = ("model", "dataset", "spec", "forward_ms_median", "pipeline_ms_median", "gflop", "images",
-                   "provenance")
+                   "provenance", "valid", "invalid_reasons")
 
 
 # --------------------------------------------------------------------------- accuracy.csv from the summaries
@@ -95,6 +95,7 @@ def accuracy_rows(summary: EvaluationSummary, path: str = "<summary>") -> list[d
                 ci95 = wilson_interval(verdict["correct"], r["n"]) if r["n"] else (math.nan, math.nan)
                 rows.append({
                     "train_dataset": run.dataset, "split": run.split, "split_mode": run.split_mode,
+                    "split_folds": run.split_folds, "split_train_share": run.split_train_share,
                     "fold": run.fold, "seed": run.seed, "model": run.model, "eval_dataset": summary.eval_dataset,
                     "transfer": summary.eval_dataset != run.dataset,
                     "architecture": BASELINE_ARCHITECTURE if summary.is_baseline else spec["name"],
@@ -211,6 +212,8 @@ def load_accuracy(path: str | Path) -> pd.DataFrame:
     for column in ("fold", "seed", "epoch", "parameters", "parameters_full_width", "train_images", "eval_images",
                    "eval_crop_size", "input_size"):
         out[column] = _numbers(frame, path, column, integer=True, lo=0)
+    out["split_folds"] = _numbers(frame, path, "split_folds", integer=True, lo=1)
+    out["split_train_share"] = _numbers(frame, path, "split_train_share", lo=0.0, hi=1.0)
     out["n"] = _numbers(frame, path, "n", integer=True, lo=1)
     out["correct"] = _numbers(frame, path, "correct", integer=True, lo=0)
     out["accuracy"] = _numbers(frame, path, "accuracy", lo=0.0, hi=1.0)
@@ -285,8 +288,8 @@ def _finite_number(value: Any, path: Path, key: str, positive: bool = True) -> f
 
 
 def _timing_valid(data: dict, path: Path) -> bool:
-    """The timing's own ``valid`` flag (figures that contradict each other); a file without it counts as valid."""
-    valid = data.get("valid", True)
+    """The timing's own ``valid`` flag (false: figures that contradict each other; required, as every key)."""
+    valid = data["valid"]
     if not isinstance(valid, bool):
         raise GraspReproError(f"{path}: key 'valid': expected true or false, got {valid!r}")
     return valid
@@ -318,7 +321,7 @@ def load_timing(paths: Sequence[str | Path]) -> pd.DataFrame:
             "images_count": images[0].images if images else 0,
             "image_shape": "x".join(str(v) for v in data["images"].get("shape", [])),
             "crop_size": data.get("crop_size"), "input_size": data.get("input_size"),
-            "valid": _timing_valid(data, path), "invalid_reasons": "; ".join(data.get("invalid_reasons", [])),
+            "valid": _timing_valid(data, path), "invalid_reasons": "; ".join(data["invalid_reasons"]),
         }
         for key in ("forward_ms_median", "pipeline_ms_median", "gflop"):
             row[key] = _finite_number(data[key], path, key)
@@ -347,8 +350,7 @@ def load_simulation(path: str | Path) -> pd.DataFrame:
     out["prov_synthetic"] = _booleans(frame, path, "prov_synthetic")
     for column in ("success_rate", "ci_low", "ci_high", "trial_success_rate"):
         out[column] = _numbers(frame, path, column, lo=0.0, hi=1.0)
-    out["weights_origin"] = (out["prov_weights_origin"] if "prov_weights_origin" in frame.columns
-                             else out["prov_weights"].map(derived_weights_origin))
+    out["weights_origin"] = _choices(frame, path, "prov_weights_origin", WEIGHTS_ORIGINS)
     out["success_rate_pct"] = 100.0 * out["success_rate"]
     out["ci95_lo_pct"], out["ci95_hi_pct"] = 100.0 * out["ci_low"], 100.0 * out["ci_high"]
     if out.duplicated(["objects", "policy"]).any():
@@ -452,6 +454,23 @@ def _distinct(values: pd.Series) -> str:
     return "; ".join(sorted({str(v) for v in values}))
 
 
+#: Fields every row of an accuracy group (its folds, seeds, checkpoints and parts) records alike: the conditions the
+#: audit compares and the tables show. Rows that differ mix results of different settings: an error naming them.
+GROUP_AGREED = ("transfer", "split_mode", "split_folds", "split_train_share", "train_format", "eval_format",
+                "architecture", "model_spec", "train_source", "eval_source", "train_images", "eval_images",
+                "eval_crop_size", "input_size", "width_target", "parameters", "parameters_full_width", "metric")
+
+
+def _agreed(group: pd.DataFrame, keys: tuple, column: str) -> Any:
+    """The one value of `column` in an accuracy group; rows that disagree are an error naming the group and values."""
+    values = group[column].drop_duplicates()
+    if len(values) != 1:
+        raise GraspReproError(f"accuracy table: the rows of {dict(zip(GROUP_KEYS, keys))} record different {column} "
+                              f"values {sorted(map(str, values))} (results of different settings mixed: run them again)")
+    value = values.iloc[0]
+    return value.item() if isinstance(value, np.generic) else value
+
+
 def _single(values: pd.Series) -> str | None:
     """A group's one value of a column (None when blank or when the group's rows disagree)."""
     found = {str(v) for v in values if isinstance(v, str) and v}
@@ -509,24 +528,21 @@ def accuracy_by_protocol(accuracy: pd.DataFrame) -> pd.DataFrame:
     """One row per dataset pair × split × model with the four protocols side by side (percent), and its provenance."""
     rows = []
     for keys, group in accuracy.groupby(GROUP_KEYS, sort=True):
-        first = group.iloc[0]
+        agreed = {column: _agreed(group, keys, column) for column in GROUP_AGREED}
         record = dict(zip(GROUP_KEYS, keys))
         record.update(
-            transfer=bool(first["transfer"]), split_mode=first["split_mode"], train_format=first["train_format"],
-            eval_format=first["eval_format"], architecture=first["architecture"], description=first["description"],
-            model_spec=first["model_spec"], synthetic=bool(group["prov_synthetic"].any()),
-            train_source=first["train_source"], eval_source=first["eval_source"], train_images=int(first["train_images"]),
-            eval_images=int(first["eval_images"]), eval_crop_size=int(first["eval_crop_size"]),
-            input_size=int(first["input_size"]), width_target=first["width_target"],
+            **{**agreed, "transfer": bool(agreed["transfer"])},
+            # the baseline's opening is each fold's own: the first fold's description stands for the group
+            description=group["description"].iloc[0], synthetic=bool(group["prov_synthetic"].any()),
             runs=int(group[["fold", "seed"]].drop_duplicates().shape[0]),
             protocol=_single(group["protocol"]) if "protocol" in group else None,
             weights_origins=_distinct(group["prov_weights_origin"]),
-            parameters_trained=int(first["parameters"]), parameters_full_width=int(first["parameters_full_width"]),
+            parameters_trained=int(agreed["parameters"]),
             devices=_distinct(group["prov_device_name"]), commits=_distinct(group["prov_commit"]),
             weights=_distinct(group["prov_weights"]), dtypes=_distinct(group["prov_dtype"]),
             torch_versions=_distinct(group["prov_torch"]), harness_versions=_distinct(group["prov_harness"]),
-            metric=first["metric"],
         )
+        del record["parameters"]
         for scoring, (checkpoint, part) in SCORINGS.items():
             selected = _protocol_rows(group, checkpoint, part)
             pooled = pooled_accuracy(selected) if len(selected) else None

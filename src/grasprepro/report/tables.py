@@ -810,8 +810,9 @@ def protocol_sensitivity_table(results: LoadedResults) -> PaperTable:
                       _frame(rows), tuple(columns), (note,))
 
 
-SCORING_LABELS = {"val_best": "best-on-val, val", "val_last": "last epoch, val", "test_best": "best-on-val, test",
-                  "test_last": "last epoch, test"}
+#: The scorings (results.SCORINGS) as a table column shows them, short.
+SCORING_COLUMN_LABELS = {"val_best": "best-on-val, val", "val_last": "last epoch, val", "test_best": "best-on-val, test",
+                         "test_last": "last epoch, test"}
 
 
 def seeds_table(results: LoadedResults) -> PaperTable:
@@ -833,7 +834,7 @@ def seeds_table(results: LoadedResults) -> PaperTable:
         Column("scored on", lambda r: _dataset_cell(r) if r.get("eval_dataset") else ""),
         Column("split", lambda r: r.get("split", "")),
         Column("model", lambda r: r.get("architecture", "")),
-        Column("scoring", lambda r: SCORING_LABELS.get(r.get("scoring"), "")),
+        Column("scoring", lambda r: SCORING_COLUMN_LABELS.get(r.get("scoring"), "")),
         Column("seed", lambda r: fmt_count(r.get("seed"))),
         Column("correct / n", lambda r: "" if _missing(r.get("n")) else f"{int(r['correct'])} / {int(r['n'])}",
                reproduced=True),

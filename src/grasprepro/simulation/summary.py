@@ -125,7 +125,7 @@ def _policy_columns(record: dict | None) -> dict:
             **{column: flat[column] for column in POLICY_PROV_COLUMNS}, **_run_columns(record.get("runs") or [])}
 
 
-def summarise(trials: pd.DataFrame, attempts: pd.DataFrame, records: dict[str, dict] | None = None) -> pd.DataFrame:
+def summarise(trials: pd.DataFrame, attempts: pd.DataFrame, records: dict[str, dict]) -> pd.DataFrame:
     """One row per (policy, n_objects): counts, failure types, success rates and their Wilson 95% intervals,
     and the policy's provenance from `records` (:func:`policy_records`)."""
     rows = []
@@ -143,22 +143,7 @@ def summarise(trials: pd.DataFrame, attempts: pd.DataFrame, records: dict[str, d
             **{kind.value: int(kinds.get(kind.value, 0)) for kind in FailureType},
             "objects_lost": int(group["objects_lost"].sum()),
             "success_rate": n_success / n_attempts if n_attempts else float("nan"), "ci_low": low, "ci_high": high,
-            **_policy_columns((records or {}).get(policy) if records is not None else _unrecorded(policy)),
+            **_policy_columns(records.get(policy)),
         })
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
 
-
-def _unrecorded(policy: str) -> dict:
-    """For summaries made without setups (tests, ad hoc): the heuristic is known; a CNN policy is an error."""
-    if policy != "heuristic":
-        raise GraspReproError(f"policy {policy!r}: its provenance needs the chunks' setup JSONs")
-    from grasprepro.simulation.policy import describe_policy, policy_provenance
-
-    return {"policy_source": "heuristic", **describe_policy("heuristic", "metric"),
-            "provenance": policy_provenance("heuristic").as_dict(), "runs": []}
-
-
-def summarise_files(trial_csvs, attempt_csvs=None, setups=None) -> pd.DataFrame:
-    """:func:`summarise` over CSV files (chunks of one or several runs) and their setup JSONs."""
-    attempts, trials = read_results(trial_csvs, attempt_csvs)
-    return summarise(trials, attempts, policy_records(setups) if setups else None)

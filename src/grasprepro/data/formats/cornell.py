@@ -192,7 +192,10 @@ def read_pcd(path: str | Path) -> pd.DataFrame:
         frame = pd.read_csv(path, sep=r"\s+", skiprows=lineno, header=None, names=fields, dtype=np.float64, engine="c")
     except (ValueError, pd.errors.ParserError) as error:
         raise GraspReproError(f"{path}: malformed PCD point data ({error})") from None
-    expected = int(header.get("POINTS", [len(frame)])[0])
+    if len(header.get("POINTS", [])) != 1 or not header["POINTS"][0].isdigit():
+        raise GraspReproError(f"{path}: PCD header needs one POINTS count (to tell a whole file from a truncated one), "
+                              f"got {header.get('POINTS')}")
+    expected = int(header["POINTS"][0])
     if len(frame) != expected:
         raise GraspReproError(f"{path}: header says POINTS {expected} but {len(frame)} points follow (truncated?)")
     if frame[["x", "y", "z", "index"]].isna().any().any():

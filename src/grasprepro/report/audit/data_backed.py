@@ -38,6 +38,7 @@ from grasprepro.report.audit.rows import (
     INCONSISTENT,
     NO_BASIS,
     NOT_CHECKABLE,
+    NOT_CLAIMED,
     NOT_COMPARABLE,
     PAIRED_ALPHA,
     SYNTHETIC_WHY,
@@ -197,16 +198,16 @@ def _dataset_label(group: dict, role: str = "eval") -> str:
 # --------------------------------------------------------------------------- accuracy
 
 
-def judge_accuracy(claim: Claim, group: dict, protocol: str) -> AuditRow:
-    """One accuracy group under one protocol (val_best, test_best, ...) against the claim."""
+def judge_accuracy(claim: Claim, group: dict, scoring: str) -> AuditRow:
+    """One accuracy group scored one way (val_best, test_best, ...: a key of SCORINGS) against the claim."""
     transfer = bool(group["transfer"])
     where = f"trained on {_dataset_label(group, 'train')}" if transfer else f"split {group['split']} ({group['split_mode']})"
     quantity = (f"{claim.quantity}: {group['model']} on {group['eval_dataset']} ({where}, "
-                f"{group[f'{protocol}_runs']:.0f} run(s), n={group[f'{protocol}_n']:.0f}); "
-                f"{SCORING_LABELS[protocol]}; pooled accuracy, Wilson 95%")
-    found = mismatches(claim, "accuracy", accuracy_measured(group, protocol))
-    return judged(claim, "accuracy", found, group[f"{protocol}_pooled_pct"],
-                  (group[f"{protocol}_ci95_lo_pct"], group[f"{protocol}_ci95_hi_pct"]), _dataset_label(group),
+                f"{group[f'{scoring}_runs']:.0f} run(s), n={group[f'{scoring}_n']:.0f}); "
+                f"{SCORING_LABELS[scoring]}; pooled accuracy, Wilson 95%")
+    found = mismatches(claim, "accuracy", accuracy_measured(group, scoring))
+    return judged(claim, "accuracy", found, group[f"{scoring}_pooled_pct"],
+                  (group[f"{scoring}_ci95_lo_pct"], group[f"{scoring}_ci95_hi_pct"]), _dataset_label(group),
                   synthetic=bool(group["synthetic"]), quantity=quantity)
 
 
@@ -219,9 +220,9 @@ def audit_accuracy(claim: Claim, results: LoadedResults) -> list[AuditRow]:
             continue
         if not claim_matches(claim, spec_of(group)):
             continue
-        for protocol in (("test_best", "test_last") if transfer else ("val_best", "test_best")):
-            if not math.isnan(group[f"{protocol}_pooled_pct"]):
-                rows.append(judge_accuracy(claim, group, protocol))
+        for scoring in (("test_best", "test_last") if transfer else ("val_best", "test_best")):
+            if not math.isnan(group[f"{scoring}_pooled_pct"]):
+                rows.append(judge_accuracy(claim, group, scoring))
     if not rows:
         kernels = f" with kernels {'+'.join(map(str, claim.kernels))}" if claim.kernels else ""
         kind = "transfer to a multi-object dataset" if transfer else f"in-dataset runs on a {claim.dataset}-format dataset"
@@ -314,8 +315,9 @@ def _paired_groups(claim: Claim, results: LoadedResults, by_id: dict[str, Claim]
         for one in firsts:
             for other in seconds:
                 found = _paired_mismatches(a, one) + _paired_mismatches(b, other)
+                basis = tuple(dict.fromkeys(rests_on(a, "accuracy") + rests_on(b, "accuracy")))
                 pairs.append((one["model"], other["model"], {**one, "synthetic": bool(one["synthetic"] or other["synthetic"]),
-                                                             "mismatches": found}))
+                                                             "mismatches": found, "rests_on": basis}))
     return pairs
 
 
@@ -386,10 +388,19 @@ def _paired_row(claim: Claim, group: dict, where: str, b: int, c: int, n: int, u
         return AuditRow(claim.id, quantity, claim.claimed, float(b - c), None, NOT_COMPARABLE,
                         f"b = {b}, c = {c} discordant {unit}, p = {p:.3g}; not comparable: " + "; ".join(m.words for m in found),
                         data, synthetic=bool(group["synthetic"]), mismatches=names)
-    better = b > c and p < PAIRED_ALPHA
-    why = (f"{b} {unit} only the first model gets right, {c} only the second: exact McNemar p = {p:.3g} "
-           f"({'a significant improvement' if better else 'no significant improvement'} at {PAIRED_ALPHA:g})")
-    return AuditRow(claim.id, quantity, claim.claimed, float(b - c), None, CONSISTENT if better else INCONSISTENT, why, data)
+    finding = paired_finding(b, c, p)
+    why = (f"{b} {unit} only the first model gets right, {c} only the second: exact McNemar p = {p:.3g} ({finding}). "
+           "The paper claims a higher accuracy, not a significant difference: no verdict (the accuracy rows judge each "
+           "claimed accuracy)")
+    return AuditRow(claim.id, quantity, claim.claimed, float(b - c), None, NOT_CLAIMED, why, data,
+                    synthetic=bool(group["synthetic"]), rests_on=group["rests_on"], finding=finding)
+
+
+def paired_finding(b: int, c: int, p: float) -> str:
+    """What a paired test shows, in words: the first model significantly better, worse, or no significant difference."""
+    if p >= PAIRED_ALPHA or b == c:
+        return f"no significant difference at {PAIRED_ALPHA:g}"
+    return f"a significant {'improvement' if b > c else 'deterioration'} at {PAIRED_ALPHA:g}"
 
 
 # --------------------------------------------------------------------------- everything
