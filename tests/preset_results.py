@@ -36,7 +36,8 @@ def datasets_of(config: Mapping[str, Any]) -> dict[str, rf.Dataset]:
     for name, block in config["datasets"].items():
         images = (block["synthetic"]["n_images"] if block["source"] == "synthetic"
                   else block.get("expected_images", block.get("min_images")))
-        found[name] = rf.Dataset(name, block["format"], block["source"], int(images), int(block["crop_size"]))
+        found[name] = rf.Dataset(name, block["format"], block["source"], int(images), int(block["crop_size"]),
+                                 rehearsal=block.get("rehearsal") is True)
     return found
 
 

@@ -59,11 +59,13 @@ class Dataset:
     split_mode: str = SPLIT_MODE
     split_folds: int = 5
     split_train_share: float = 0.8
+    rehearsal: bool = False  # a rehearsal's stand-in (grasprepro rehearsal)
 
     def ref(self, role: str, split: bool = True) -> DatasetRef:
         if not split:
-            return DatasetRef(role, self.name, self.format, self.source, self.images)
-        return DatasetRef(role, self.name, self.format, self.source, self.images, self.split, self.split_mode, "ab" * 32)
+            return DatasetRef(role, self.name, self.format, self.source, self.images, rehearsal=self.rehearsal)
+        return DatasetRef(role, self.name, self.format, self.source, self.images, self.split, self.split_mode, "ab" * 32,
+                          self.rehearsal)
 
 
 CORNELL = Dataset("cornell", "cornell", "download", 885, 224)

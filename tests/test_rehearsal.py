@@ -82,6 +82,7 @@ def test_every_dataset_is_a_synthetic_stand_in_of_the_same_format_in_its_own_fol
     for name, block in rehearsal["datasets"].items():
         real = paper["datasets"][name]
         assert block["source"] == "synthetic" and block["format"] == real["format"]
+        assert block["rehearsal"] is True  # what every result made from it records (prov_rehearsal)
         assert block["crop_size"] == real["crop_size"]
         assert block.get("jacquard_depth") == real.get("jacquard_depth")
         assert not set(REAL_ONLY_KEYS) & set(block)
@@ -89,6 +90,9 @@ def test_every_dataset_is_a_synthetic_stand_in_of_the_same_format_in_its_own_fol
         if block["format"] == "jacquard":
             assert block["synthetic"]["size"] >= block["crop_size"]  # the whole image is the crop, as in the real set
         check_block(name, block)  # what `grasprepro dataset-record` accepts
+    real = next(iter(paper["datasets"].items()))
+    with pytest.raises(GraspReproError, match=rf"datasets.{real[0]}.rehearsal: only for source: synthetic"):
+        check_block(real[0], {**real[1], "rehearsal": True})  # a real dataset is never a stand-in
 
 
 def _folds_of(block: dict, split: str, settings: dict) -> list[pd.DataFrame]:
@@ -222,12 +226,23 @@ def test_tables_of_a_rehearsal_say_rehearsal_in_every_row_and_the_audit_gives_no
     from grasprepro.report.tables import TABLE_NAMES
 
     claims_file = ROOT / "paper_tables/claims.yaml"
-    results = rf.write_preset(tmp_path / "res")  # real-looking results: without --rehearsal some rows get a verdict
+    results = rf.write_preset(tmp_path / "res")  # real-looking results: as they are, some rows get a verdict
     backed = audit_data_backed(load_claims(claims_file), load_results(discover_inputs(results)))
     assert {r.verdict for r in backed} & {"consistent", "inconsistent"}
     out = tmp_path / "out"
-    code = main(["tables", "--results", str(results), "--claims", str(claims_file), "--out", str(out), "--n-max", "2000",
-                 "--rehearsal"])
+    command = ["tables", "--results", str(results), "--claims", str(claims_file), "--out", str(out), "--n-max", "2000",
+               "--rehearsal"]
+    # the preset says rehearsal, the results' provenance does not: an error, not a relabelling
+    assert main(command) == 2 and "no result's provenance names a rehearsal's stand-in" in capsys.readouterr().err
+    # the same numbers, their accuracy rows recording a rehearsal's stand-ins: the provenance decides
+    accuracy = results / "evaluate" / "accuracy.csv"
+    frame = pd.read_csv(accuracy, keep_default_na=False)
+    frame.loc[0, "prov_rehearsal"] = True  # one row of a stand-in among real ones: two presets' results mixed
+    frame.to_csv(accuracy, index=False)
+    assert main(command[:-1]) == 2 and "rows of a rehearsal's stand-ins and of other datasets mixed" in capsys.readouterr().err
+    frame["prov_rehearsal"] = True
+    frame.to_csv(accuracy, index=False)
+    code = main(command[:-1])
     assert code == 0, capsys.readouterr().err
     audit = pd.read_csv(out / "audit.csv", keep_default_na=False)
     measured = audit[audit["basis"] == "measured"]

@@ -26,12 +26,14 @@ datasets:
     source: synthetic
     folder: rehearsal-cornell
     crop_size: 224
+    rehearsal: true
     synthetic: {n_images: 10, seed: 2000, views_per_object: 2}
   jacquard:
     format: jacquard
     source: synthetic
     folder: rehearsal-jacquard
     crop_size: 1024
+    rehearsal: true
     jacquard_depth: perfect
     synthetic: {n_images: 4, seed: 2001, views_per_object: 2, size: 1024}
   multi-cornell:
@@ -39,6 +41,7 @@ datasets:
     source: synthetic
     folder: rehearsal-multi-cornell
     crop_size: 480
+    rehearsal: true
     synthetic: {n_images: 4, seed: 2002}
 splits:
   image-5fold: {mode: image, k: 5, seed: 0, test_fraction: 0.0}

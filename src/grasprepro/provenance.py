@@ -113,12 +113,16 @@ class DatasetRef:
     split: str | None = None
     split_mode: str | None = None
     manifest_sha256: str | None = None
+    rehearsal: bool = False  # a synthetic stand-in of a real dataset, written by `grasprepro rehearsal`
 
     def __post_init__(self) -> None:
         if self.role not in ROLES:
             raise GraspReproError(f"provenance: dataset role must be one of {ROLES}, got {self.role!r}")
         if self.source not in SOURCES:
             raise GraspReproError(f"provenance: dataset {self.name!r}: source must be one of {SOURCES}, got {self.source!r}")
+        if not isinstance(self.rehearsal, bool) or (self.rehearsal and self.source != "synthetic"):
+            raise GraspReproError(f"provenance: dataset {self.name!r}: rehearsal must be true or false, and true only for "
+                                  f"a synthetic stand-in (got {self.rehearsal!r}, source {self.source!r})")
 
     @property
     def synthetic(self) -> bool:
@@ -161,6 +165,11 @@ class Provenance:
     def synthetic(self) -> bool:
         """True when any dataset that trained or evaluated this result is synthetic."""
         return any(d.synthetic for d in self.datasets)
+
+    @property
+    def rehearsal(self) -> bool:
+        """True when any dataset that trained or evaluated this result is a rehearsal's stand-in."""
+        return any(d.rehearsal for d in self.datasets)
 
     @property
     def trained(self) -> bool:
@@ -213,7 +222,7 @@ class Provenance:
                              + "]" for d in self.datasets_of(role))
 
         return {
-            "prov_synthetic": self.synthetic, "prov_train_datasets": listing("train"),
+            "prov_synthetic": self.synthetic, "prov_rehearsal": self.rehearsal, "prov_train_datasets": listing("train"),
             "prov_eval_datasets": listing("evaluate") or listing("images"), "prov_weights": self.weights,
             "prov_weights_origin": self.weights_origin, "prov_weights_source": self.weights_source,
             "prov_device": self.device, "prov_device_name": self.device_name, "prov_cpu_capability": self.cpu_capability,
@@ -226,7 +235,8 @@ class Provenance:
 PROV_COLUMNS = tuple(Provenance().flat())
 #: The simulation summary's provenance columns: what trained the policy (its weights and where they come from), and
 #: where the trials ran.
-POLICY_PROV_COLUMNS = ("prov_synthetic", "prov_train_datasets", "prov_weights", "prov_weights_origin", "prov_weights_source")
+POLICY_PROV_COLUMNS = ("prov_synthetic", "prov_rehearsal", "prov_train_datasets", "prov_weights", "prov_weights_origin",
+                       "prov_weights_source")
 RUN_PROV_COLUMNS = ("prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit")
 
 

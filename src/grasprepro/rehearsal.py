@@ -19,8 +19,9 @@ cases and simulation policies, and the same number of simulation chunks. What ch
   :data:`CPU_BATCH_SIZE` images (a full batch's forward and backward pass at the real width is most
   of a training job there); with ``device="cuda"`` (``scripts/gpu-check.sh``) the batch size stays,
   so that memory is the real run's, the timing stays on CUDA and the trainings keep their GPU request;
-* the preset is named ``<original>-rehearsal`` (``-rehearsal-cuda`` on CUDA) and says ``rehearsal: true``,
-  which the tables and the audit read: every row says "rehearsal (synthetic)" and no claim gets a verdict.
+* the preset is named ``<original>-rehearsal`` (``-rehearsal-cuda`` on CUDA) and says ``rehearsal: true``, and
+  so does each stand-in dataset: every result made from one records it in its provenance (``prov_rehearsal``),
+  from which the tables and the audit decide: every row says "rehearsal (synthetic)" and no claim gets a verdict.
 
 The header of the written file lists each change.
 """
@@ -160,7 +161,8 @@ def stand_in(config: Mapping[str, Any], name: str, index: int, source: str) -> t
         synthetic["views_per_object"] = VIEWS_PER_OBJECT
     if fmt == "jacquard":
         synthetic["size"] = int(block["crop_size"])  # the real images are as large as the crop (1024 px)
-    out = {"format": fmt, "source": "synthetic", "folder": FOLDER_PREFIX + name, "crop_size": block["crop_size"]}
+    out = {"format": fmt, "source": "synthetic", "folder": FOLDER_PREFIX + name, "crop_size": block["crop_size"],
+           "rehearsal": True}
     if "jacquard_depth" in block:
         out["jacquard_depth"] = block["jacquard_depth"]
     out["synthetic"] = synthetic

@@ -23,7 +23,7 @@ properties:
   preset:
     type: string
     pattern: "^[A-Za-z0-9_-]+$"
-  rehearsal: {type: boolean}  # a rehearsal of another preset (grasprepro rehearsal): tables and audit say so, no verdict
+  rehearsal: {type: boolean}  # a rehearsal of another preset (grasprepro rehearsal); its datasets say so too
   datasets:
     type: object
     minProperties: 1
@@ -43,6 +43,7 @@ properties:
         subset: {type: boolean}
         metres_per_pixel: {type: [number, "null"], exclusiveMinimum: 0}
         folder: {type: string, pattern: "^[A-Za-z0-9_-]+$"}  # synthetic only: under resources/datasets/ (default: the name)
+        rehearsal: {type: boolean}  # synthetic only: a rehearsal's stand-in (its results say so, the audit gives no verdict)
         synthetic:
           type: object
           additionalProperties: false

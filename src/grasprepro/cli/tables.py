@@ -28,7 +28,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="how a printed count such as 2.8M is read (default: nearest)")
     p.add_argument("--n-max", type=int, default=5000, help="largest n the Wilson back-solve tries")
     p.add_argument("--rehearsal", action="store_true",
-                   help="the results come from a rehearsal (grasprepro rehearsal): rows say so, no verdict")
+                   help="the preset is a rehearsal (grasprepro rehearsal): an error unless the results' provenance says "
+                        "so too (the provenance decides the labels either way)")
     p.set_defaults(func=run)
 
 
@@ -66,9 +67,13 @@ def run(args: argparse.Namespace) -> int:
     results = load_results(_inputs(args))
     free = audit_data_free(claims, param_counter_from_models(), param_rounding=args.param_rounding, n_max=args.n_max)
     backed = audit_data_backed(claims, results)
-    rows = merge_audit_rows(claims, free, as_rehearsal(backed) if args.rehearsal else backed)
-    tables = write_tables(results, claims, rows, args.out / "paper_tables", rehearsal=args.rehearsal)
-    figures = write_figures(results, claims, args.out / "figures", rehearsal=args.rehearsal)
+    rehearsal = results.rehearsal  # from the results' provenance: a rehearsal's rows say so and get no verdict
+    if args.rehearsal and not rehearsal:
+        raise GraspReproError("--rehearsal: the preset is a rehearsal, but no result's provenance names a rehearsal's "
+                              "stand-in dataset (datasets.<name>.rehearsal: true, written by grasprepro rehearsal)")
+    rows = merge_audit_rows(claims, free, as_rehearsal(backed) if rehearsal else backed)
+    tables = write_tables(results, claims, rows, args.out / "paper_tables", rehearsal=rehearsal)
+    figures = write_figures(results, claims, args.out / "figures", rehearsal=rehearsal)
     csv_path, md_path = write_audit(rows, args.out)
     counts = ", ".join(f"{n} {v}" for v, n in verdict_counts(rows).items())
     print(f"tables: {len(tables)} files, figures: {len(figures)} files, audit: {len(rows)} rows ({counts}) "

@@ -27,7 +27,7 @@ from grasprepro.provenance import SOURCES, DatasetRef, file_sha256
 
 DEPTH_KINDS = ("perfect", "stereo")
 BLOCK_KEYS = ("format", "source", "manifest_name", "crop_size", "jacquard_depth", "expected_images", "min_images",
-              "expected_rectangles", "subset", "metres_per_pixel", "synthetic", "folder")
+              "expected_rectangles", "subset", "metres_per_pixel", "synthetic", "folder", "rehearsal")
 SYNTHETIC_DESCRIPTION = "synthetic.yaml"
 
 
@@ -47,6 +47,7 @@ class DatasetRecord:
     rectangles: int | None
     metres_per_pixel: float | None
     scale_source: str
+    rehearsal: bool  # a rehearsal's synthetic stand-in of a real dataset (grasprepro rehearsal)
     path: str = ""
     sha256: str = ""
 
@@ -64,7 +65,7 @@ class DatasetRecord:
             manifest: str | os.PathLike | None = None) -> DatasetRef:
         """This dataset as a provenance entry (with the sha256 of the split manifest used, if any)."""
         return DatasetRef(role, self.name, self.format, self.source, self.images, split, split_mode,
-                          file_sha256(manifest) if manifest is not None else None)
+                          file_sha256(manifest) if manifest is not None else None, self.rehearsal)
 
     def crop_metres(self) -> float | None:
         """The side of the crop on the table plane in metres, when the metric scale is known."""
@@ -101,6 +102,10 @@ def check_block(name: str, block: Mapping[str, Any]) -> None:
             raise GraspReproError(f"{where}.synthetic: only for source: synthetic")
         if "folder" in block:
             raise GraspReproError(f"{where}.folder: only for source: synthetic (a real set lives in its manifest entry's folder)")
+        if "rehearsal" in block:
+            raise GraspReproError(f"{where}.rehearsal: only for source: synthetic (a rehearsal's stand-in)")
+    if "rehearsal" in block and not isinstance(block["rehearsal"], bool):
+        raise GraspReproError(f"{where}.rehearsal: expected true or false, got {block['rehearsal']!r}")
         if ("expected_images" in block) == ("min_images" in block):
             raise GraspReproError(f"{where}: state the images expected: expected_images (exact) or min_images (lower bound)")
 
@@ -177,7 +182,7 @@ def describe(name: str, block: Mapping[str, Any], root: str | os.PathLike) -> di
         "name": name, "format": block["format"], "source": block["source"], "root": str(root),
         "crop_size": int(block["crop_size"]), "jacquard_depth": block.get("jacquard_depth"),
         "images": len(index.ids), "objects": objects, "object_source": index.object_source, "rectangles": rectangles,
-        "metres_per_pixel": scale, "scale_source": scale_source,
+        "metres_per_pixel": scale, "scale_source": scale_source, "rehearsal": block.get("rehearsal") is True,
         "expected": {k: block[k] for k in ("expected_images", "min_images", "expected_rectangles", "subset") if k in block},
         "config": dict(block),
     }

@@ -48,6 +48,8 @@ from grasprepro.report.seeds import SeedAccuracy, SeedSummary, seed_summary
 
 BASELINE_ARCHITECTURE = "baseline"
 CHECKPOINTS = ("best", "last", "none")
+#: The provenance columns that are flags (true or false), read as booleans; every other ``prov_*`` column is text.
+PROV_FLAGS = ("prov_synthetic", "prov_rehearsal")
 ACCURACY_COLUMNS = (
     "train_dataset", "split", "split_mode", "split_folds", "split_train_share", "fold", "seed", "model", "eval_dataset",
     "transfer", "architecture", "description", "model_spec", "parameters", "parameters_full_width",
@@ -58,10 +60,10 @@ ACCURACY_COLUMNS = (
 #: A row's evaluation protocol is the evaluation's headline one, or one reported beside it (``also_protocols``).
 PROTOCOL_ROLES = ("headline", "sensitivity")
 SIMULATION_TEXTS = ("policy", "policy_architecture", "policy_scale",
-                    *(c for c in (*POLICY_PROV_COLUMNS, *RUN_PROV_COLUMNS) if c != "prov_synthetic"))
+                    *(c for c in (*POLICY_PROV_COLUMNS, *RUN_PROV_COLUMNS) if c not in PROV_FLAGS))
 SIMULATION_REQUIRED = ("n_objects", "trials", "attempts", "successes", "success_rate", "ci_low", "ci_high",
                        "trial_successes", "trial_success_rate", "slippage", "occlusion", "recognition",
-                       "prov_synthetic", *SIMULATION_TEXTS)
+                       *PROV_FLAGS, *SIMULATION_TEXTS)
 TIMING_REQUIRED = ("model", "dataset", "spec", "forward_ms_median", "pipeline_ms_median", "gflop", "images",
                    "provenance", "valid", "invalid_reasons")
 
@@ -201,9 +203,10 @@ def load_accuracy(path: str | Path) -> pd.DataFrame:
         raise GraspReproError(f"{path}: accuracy table has a header but no rows")
     text = ("train_dataset", "split", "split_mode", "model", "eval_dataset", "architecture", "description", "model_spec",
             "train_format", "eval_format", "train_source", "eval_source", "width_target", "metric", "protocol",
-            "protocol_role", *[c for c in PROV_COLUMNS if c != "prov_synthetic"])
+            "protocol_role", *[c for c in PROV_COLUMNS if c not in PROV_FLAGS])
     out = _texts(frame, text)
-    out["prov_synthetic"] = _booleans(frame, path, "prov_synthetic")
+    for column in PROV_FLAGS:
+        out[column] = _booleans(frame, path, column)
     out["transfer"] = _booleans(frame, path, "transfer")
     out["checkpoint"] = _choices(frame, path, "checkpoint", CHECKPOINTS)
     out["part"] = _choices(frame, path, "part", EVALUATED_PARTS)
@@ -316,6 +319,7 @@ def load_timing(paths: Sequence[str | Path]) -> pd.DataFrame:
             "description": data.get("description", ""), "device": provenance.device, "device_class": provenance.device_class,
             "device_name": provenance.device_name, "dtype": provenance.dtype, "torch": provenance.torch_version,
             "trained": provenance.trained, "weights": provenance.weights, "synthetic": provenance.synthetic,
+            "rehearsal": provenance.rehearsal,
             "weights_origin": provenance.weights_origin,
             "images_format": images[0].format if images else "", "images_source": images[0].source if images else "",
             "images_count": images[0].images if images else 0,
@@ -347,7 +351,8 @@ def load_simulation(path: str | Path) -> pd.DataFrame:
     out["objects"] = _numbers(frame, path, "n_objects", integer=True, lo=1)
     for column in ("trials", "attempts", "successes", "trial_successes", "slippage", "occlusion", "recognition"):
         out[column] = _numbers(frame, path, column, integer=True, lo=0)
-    out["prov_synthetic"] = _booleans(frame, path, "prov_synthetic")
+    for column in PROV_FLAGS:
+        out[column] = _booleans(frame, path, column)
     for column in ("success_rate", "ci_low", "ci_high", "trial_success_rate"):
         out[column] = _numbers(frame, path, column, lo=0.0, hi=1.0)
     out["weights_origin"] = _choices(frame, path, "prov_weights_origin", WEIGHTS_ORIGINS)
@@ -597,6 +602,19 @@ class LoadedResults:
         object.__setattr__(self, "seeds", accuracy_by_seed(self.accuracy))
         extra = self.sensitivity if self.sensitivity is not None else self.accuracy.iloc[0:0]
         object.__setattr__(self, "sensitivity_protocols", accuracy_by_protocol(extra))
+
+    @property
+    def rehearsal(self) -> bool:
+        """Whether these are a rehearsal's results (``grasprepro rehearsal``), from their provenance: any accuracy row,
+        timing or simulated policy that rests on a rehearsal's stand-in makes the whole folder one (a results folder
+        is one preset's). Accuracy rows of both kinds in one table are an error."""
+        flags = set(self.accuracy["prov_rehearsal"])
+        if len(flags) > 1:
+            raise GraspReproError("accuracy table: rows of a rehearsal's stand-ins and of other datasets mixed "
+                                  "(results of two presets in one folder?)")
+        timed = not self.timing.empty and bool(self.timing["rehearsal"].any())
+        simulated = self.simulation is not None and bool(self.simulation["prov_rehearsal"].any())
+        return flags == {True} or timed or simulated
 
     @property
     def metric(self) -> dict:
