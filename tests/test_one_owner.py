@@ -112,3 +112,25 @@ def test_the_snakefile_constrains_wildcards_as_the_layout_parses_them():
 def test_the_shared_owners_import_no_torch(module):
     code = f"import sys, grasprepro.{module}; sys.exit('torch' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0, f"grasprepro.{module} imports torch"
+
+
+def _choices(command: str, option: str) -> tuple:
+    """The choices the CLI's `command` offers for `option` (the parser is built without importing the owners)."""
+    from grasprepro.cli import build_parser
+
+    parser = build_parser(command)
+    sub = next(a for a in parser._actions if a.dest == "command").choices[command]
+    return tuple(next(a for a in sub._actions if option in a.option_strings).choices)
+
+
+def test_vocabularies_the_cli_and_the_manifest_schema_spell_out_are_their_owners():
+    """The command line keeps its imports light, so it writes a few choices out; each must be its owner's."""
+    from grasprepro.data.download import MANIFEST_SCHEMA
+    from grasprepro.data.formats import FORMATS
+    from grasprepro.evaluate.postprocess import PEAK_DISTANCE_RULES
+    from grasprepro.simulation.cnn_policy import POLICY_SCALES
+
+    assert _choices("train", "--peak-distance") == PEAK_DISTANCE_RULES
+    assert _choices("simulate", "--policy-scale") == POLICY_SCALES
+    entry = MANIFEST_SCHEMA["properties"]["datasets"]["additionalProperties"]["properties"]
+    assert tuple(entry["format"]["enum"]) == FORMATS

@@ -69,7 +69,7 @@ def tiny_predictor(size: int = 32) -> GraspPredictor:
 
 
 def cornell_record(root, source: str = "download", crop: int = 224) -> DatasetRecord:
-    return DatasetRecord("c", "cornell", source, str(root), crop, None, 2, None, "none", None, None, "not known")
+    return DatasetRecord("c", "cornell", source, str(root), crop, None, 2, None, "none", None, None, "not known", False)
 
 
 def test_summarize_percentiles() -> None:
