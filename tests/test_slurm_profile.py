@@ -155,6 +155,9 @@ def test_paper_preset_dry_run_hands_every_job_its_resources_and_gpu(tmp_path):
     assert train
     for res in train:
         assert (res["threads"], res["mem_mb"], res["runtime"]) == tuple(str(training[k]) for k in ("threads", "mem_mb", "runtime"))
+    # the GPU it asks for is where it trains: on a node without one, an error, never a CPU run
+    commands = [job["shell"] for job in dry_run_jobs(out) if job["rule"] == "train"]
+    assert len(commands) == len(train) and all(" --device cuda " in c for c in commands)
 
 
 def dry_run_jobs(out: str) -> list[dict]:

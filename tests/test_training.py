@@ -186,3 +186,24 @@ def test_a_onecycle_run_cannot_be_extended_with_more_epochs(data, tmp_path):
 def test_settings_refuse_an_unknown_schedule_and_an_unresolved_bf16(field, value, words):
     with pytest.raises(GraspReproError, match=words):
         TrainSettings(**{field: value})
+
+
+@pytest.mark.skipif(torch.cuda.is_available(), reason="checks the error where CUDA is absent")
+def test_a_training_asked_for_cuda_where_there_is_none_is_an_error_not_a_cpu_run(tmp_path, capsys):
+    from grasprepro.cli import main
+
+    code = main(["train", "--record", str(tmp_path / "none.json"), "--splits", str(tmp_path), "--fold", "0",
+                 "--out", str(tmp_path / "run"), "--model-key", "m", "--model-spec", '{"name": "grcnn"}',
+                 "--recipe-json", "{}", "--input-size", "64", "--peak-distance", "public", "--metric-json", "{}",
+                 "--device", "cuda", "--seed", "0"])
+    assert code == 2 and "--device cuda: device 'cuda' requested but torch.cuda.is_available() is False" in \
+        capsys.readouterr().err
+    assert not (tmp_path / "run").exists()
+
+
+def test_the_training_device_is_the_presets_not_the_machines():
+    from grasprepro.job_resources import training_device
+
+    assert training_device({"gpu": 1}) == "cuda" and training_device({"gpu": 0}) == "cpu"
+    with pytest.raises(GraspReproError, match=r"training.resources.gpu: expected a count of GPUs"):
+        training_device({"gpu": "yes"})

@@ -24,6 +24,16 @@ from typing import Any, Iterable, Mapping
 from grasprepro import GraspReproError
 from grasprepro.preset_jobs import evaluated_images, training_images
 
+
+def training_device(resources: Mapping[str, Any]) -> str:
+    """The device a preset's trainings run on: ``cuda`` where ``training.resources.gpu`` asks for a GPU, else ``cpu``
+    (never chosen by what the machine has: a GPU preset on a node without one is an error, not a CPU run)."""
+    gpus = resources["gpu"]
+    if isinstance(gpus, bool) or not isinstance(gpus, int) or gpus < 0:
+        raise GraspReproError(f"config: training.resources.gpu: expected a count of GPUs (0 or more), got {gpus!r}")
+    return "cuda" if gpus > 0 else "cpu"
+
+
 #: Each rule's allowance when the config's evaluation.resources block does not set it.
 DEFAULTS: dict[str, dict[str, float]] = {
     "evaluate": {"mem_mb": 2000, "runtime": 30, "s_per_image": 0.0},

@@ -5,7 +5,7 @@ import os
 
 from grasprepro import GraspReproError, layout, preset_jobs
 from grasprepro.data.download import load_manifest
-from grasprepro.job_resources import RESOURCES_KEY, job_resources, metric_keys
+from grasprepro.job_resources import RESOURCES_KEY, job_resources, metric_keys, training_device
 from grasprepro.models.spec import ModelSpec
 from grasprepro.train.recipe import RECIPE_KEYS
 from grasprepro.data.sample_store import cache_mb

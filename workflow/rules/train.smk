@@ -23,6 +23,7 @@ rule train:
         metric=metric_json(),
         out=lambda wc, output: os.path.dirname(output.best),
         cache_mb=lambda wc, resources: train_cache_mb(resources),
+        device=training_device(C.get("training", "resources")),
     log:
         **job_logs(f"{LOGS}/train", layout.TRAIN_JOB),
     benchmark:
@@ -39,4 +40,5 @@ rule train:
         "grasprepro --job-clock {log.clock} train --record {input.record} --splits {input.splits} --fold {wildcards.fold}"
         " --model-key {wildcards.model} --model-spec {params.spec} --recipe-json {params.recipe}"
         " --input-size {params.input_size} --peak-distance {params.peak_distance} --metric-json {params.metric}"
-        " --seed {wildcards.seed} --threads {threads} --cache-mb {params.cache_mb} --out {params.out} > {log.job} 2>&1"
+        " --device {params.device} --seed {wildcards.seed} --threads {threads} --cache-mb {params.cache_mb}"
+        " --out {params.out} > {log.job} 2>&1"

@@ -22,6 +22,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--peak-distance", choices=("public", "scaled"), required=True,
                    help="decoder peak distance: public = 20 px at any size, scaled = 20 * input / 224")
     p.add_argument("--metric-json", required=True, help="the rectangle metric that picks the best epoch, as JSON")
+    p.add_argument("--device", choices=("cpu", "cuda"), required=True,
+                   help="where to train (the train rule: cuda when the preset's training.resources.gpu asks for a GPU); "
+                        "cuda on a machine without one is an error")
     p.add_argument("--seed", type=int, required=True)
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--cache-mb", type=float, default=None,
@@ -40,15 +43,18 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.evaluate.evaluation import MetricSettings
     from grasprepro.evaluate.postprocess import PostSettings
     from grasprepro.models.checkpoints import CheckpointHeader
-    from grasprepro.models.precision import choose_bf16
+    from grasprepro.models.precision import choose_bf16, resolve_device
     from grasprepro.provenance import Provenance, RunIdentity
-    from grasprepro.train.training import TrainSettings, pick_device, train
+    from grasprepro.train.training import TrainSettings, train
     from grasprepro.transforms import ViewSettings
 
+    try:  # first: a GPU preset on a node without a GPU fails before reading anything
+        device = resolve_device(args.device).type
+    except GraspReproError as error:
+        raise GraspReproError(f"--device {args.device}: {error}") from None
     record = load_record(args.record)
     split, manifest_path, manifest = load_fold(args.splits, args.fold)
     recipe = json_block(args.recipe_json, "--recipe-json")
-    device = pick_device()
     precision = choose_bf16(recipe.get("bf16"), device, "--recipe-json bf16")
     settings = TrainSettings.from_recipe({**recipe, "bf16": precision.bf16}, args.seed, args.threads)
     print(f"precision: {precision.describe()}", flush=True)

@@ -246,7 +246,7 @@ def train(trained: CheckpointHeader, train_samples: Sequence[GraspSample], val_s
         raise GraspReproError(f"width target {trained.width_target!r} of the model record differs from the recipe's {settings.width_target!r}")
     torch.set_num_threads(settings.threads)
     torch.manual_seed(settings.seed)
-    device = pick_device()
+    device = trained.provenance.device  # where the checkpoint's record says it trains (grasprepro train --device)
     model = trained.spec.build().to(device).to(memory_format=settings.memory_format)
     optimizer = torch.optim.Adam(model.parameters(), lr=settings.lr)
     scheduler = make_scheduler(optimizer, settings)
