@@ -60,7 +60,8 @@ def test_png_and_pdf_are_written_and_the_pdf_is_reproducible(tmp_path, real, cla
     first = pdf.read_bytes()
     save_figure(timing_figure(real, claims), tmp_path, "timing")  # a rerun writes the same bytes
     assert pdf.read_bytes() == first
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["timing.pdf", "timing.png"]
+    assert sorted(p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*.*")) == ["figures/timing.pdf",
+                                                                                       "figures/timing.png"]
 
 
 def test_synthetic_figures_say_so_and_real_ones_do_not(real, synthetic, claims):

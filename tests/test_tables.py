@@ -542,7 +542,8 @@ def test_write_table_writes_csv_tex_and_notes(tmp_path, real, claims, free_rows)
     t = tables_of(real, claims, free_rows)["table2"]
     csv_path, tex_path = write_table(t, tmp_path)
     assert tex_path.read_text() == t.latex()
-    assert (tmp_path / "table2.notes.txt").read_text() == "\n".join(t.all_notes()) + "\n"
+    assert csv_path == tmp_path / "paper_tables" / "table2.csv"  # where the layout puts it
+    assert (tmp_path / "paper_tables" / "table2.notes.txt").read_text() == "\n".join(t.all_notes()) + "\n"
     frame = pd.read_csv(csv_path, dtype=str)
     assert "2800000" in set(frame["claimed_parameters"]) and "2864516" in set(frame["parameters_full_width"])
 

@@ -72,8 +72,8 @@ def run(args: argparse.Namespace) -> int:
         raise GraspReproError("--rehearsal: the preset is a rehearsal, but no result's provenance names a rehearsal's "
                               "stand-in dataset (datasets.<name>.rehearsal: true, written by grasprepro rehearsal)")
     rows = merge_audit_rows(claims, free, as_rehearsal(backed) if rehearsal else backed)
-    tables = write_tables(results, claims, rows, args.out / "paper_tables", rehearsal=rehearsal)
-    figures = write_figures(results, claims, args.out / "figures", rehearsal=rehearsal)
+    tables = write_tables(results, claims, rows, args.out, rehearsal=rehearsal)
+    figures = write_figures(results, claims, args.out, rehearsal=rehearsal)
     csv_path, md_path = write_audit(rows, args.out)
     counts = ", ".join(f"{n} {v}" for v, n in verdict_counts(rows).items())
     print(f"tables: {len(tables)} files, figures: {len(figures)} files, audit: {len(rows)} rows ({counts}) "

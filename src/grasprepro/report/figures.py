@@ -32,7 +32,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from grasprepro.atomic import atomic_path  # noqa: E402
 from grasprepro.data.formats import FORMATS as DATASET_FORMATS  # noqa: E402
-from grasprepro.layout import FIGURE_FORMATS, FIGURE_NAMES  # noqa: E402
+from grasprepro.layout import FIGURE, FIGURE_FORMATS, FIGURE_NAMES  # noqa: E402
 from grasprepro.models.spec import ModelSpec  # noqa: E402
 from grasprepro.report.audit.data_backed import NOT_RUN, claim_matches, spec_of  # noqa: E402
 from grasprepro.report.claims import (
@@ -79,11 +79,12 @@ def message_figure(title: str, message: str) -> Figure:
     return fig
 
 
-def save_figure(fig: Figure, out_dir: str | Path, name: str) -> list[Path]:
-    """Write ``<name>.png`` and ``<name>.pdf`` atomically (PDF without a creation date, so reruns match)."""
+def save_figure(fig: Figure, root: str | Path, name: str) -> list[Path]:
+    """Write the figure in each of FIGURE_FORMATS under the results folder `root` (:data:`grasprepro.layout.FIGURE`:
+    ``figures/<name>.<format>``), atomically (PDF without a creation date, so reruns match)."""
     paths = []
     for fmt in FIGURE_FORMATS:
-        path = Path(out_dir) / f"{name}.{fmt}"
+        path = Path(root) / FIGURE.format(name=name, format=fmt)
         metadata = {"CreationDate": None} if fmt == "pdf" else None
         with atomic_path(path) as tmp:
             fig.savefig(tmp, format=fmt, dpi=120, bbox_inches="tight", metadata=metadata)
@@ -291,11 +292,12 @@ def mark_rehearsal(fig: Figure) -> None:
     fig.text(0.5, 1.0, REHEARSAL_BANNER, ha="center", va="bottom", color="crimson", fontsize=10, weight="bold")
 
 
-def write_figures(results: LoadedResults, claims: Sequence[Claim], out_dir: str | Path, rehearsal: bool = False) -> list[Path]:
-    """Write every figure as PNG and PDF into `out_dir` (with the rehearsal banner when `rehearsal`); return the paths."""
+def write_figures(results: LoadedResults, claims: Sequence[Claim], root: str | Path, rehearsal: bool = False) -> list[Path]:
+    """Write every figure as PNG and PDF under the results folder `root` (with the rehearsal banner when `rehearsal`);
+    return the paths."""
     paths: list[Path] = []
     for name, fig in paper_figures(results, claims).items():
         if rehearsal:
             mark_rehearsal(fig)
-        paths += save_figure(fig, out_dir, name)
+        paths += save_figure(fig, root, name)
     return paths

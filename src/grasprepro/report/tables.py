@@ -27,7 +27,7 @@ from typing import Any, Callable, Iterable, Sequence
 import pandas as pd
 
 from grasprepro.atomic import atomic_path, write_text_atomic
-from grasprepro.layout import RUN, TABLE_NAMES
+from grasprepro.layout import RUN, TABLE_CSV, TABLE_NAMES, TABLE_NOTES, TABLE_TEX
 from grasprepro.models.spec import FAMILY_LABELS
 from grasprepro.report.audit.data_backed import NOT_RUN, claim_matches, rows_of, spec_of
 from grasprepro.report.audit.rows import (
@@ -237,15 +237,16 @@ def _whole_numbers_as_integers(frame: pd.DataFrame) -> pd.DataFrame:
     return out
 
 
-def write_table(table: PaperTable, out_dir: str | Path) -> tuple[Path, Path]:
-    """Write ``<name>.csv`` (with its notes as a ``notes`` column of the first row) and ``<name>.tex``."""
-    out_dir = Path(out_dir)
-    csv_path, tex_path = out_dir / f"{table.name}.csv", out_dir / f"{table.name}.tex"
+def write_table(table: PaperTable, root: str | Path) -> tuple[Path, Path]:
+    """Write the table's CSV, LaTeX and notes under the results folder `root` (:data:`grasprepro.layout.TABLE_CSV`,
+    ``TABLE_TEX``, ``TABLE_NOTES``: ``paper_tables/<name>.*``); return the CSV's and the LaTeX's paths."""
+    root = Path(root)
+    csv_path, tex_path = root / TABLE_CSV.format(name=table.name), root / TABLE_TEX.format(name=table.name)
     frame = _whole_numbers_as_integers(table.frame)
     with atomic_path(csv_path) as tmp:
         frame.to_csv(tmp, index=False, float_format="%.6g")
     write_text_atomic(tex_path, table.latex())
-    write_text_atomic(out_dir / f"{table.name}.notes.txt", "\n".join(table.all_notes()) + "\n")
+    write_text_atomic(root / TABLE_NOTES.format(name=table.name), "\n".join(table.all_notes()) + "\n")
     return csv_path, tex_path
 
 
@@ -880,12 +881,13 @@ def as_rehearsal(table: PaperTable) -> PaperTable:
     return replace(table, frame=frame, rehearsal=True)
 
 
-def write_tables(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[AuditRow], out_dir: str | Path,
+def write_tables(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[AuditRow], root: str | Path,
                  rehearsal: bool = False) -> list[Path]:
-    """Write every table as CSV and LaTeX into `out_dir` (marked as a rehearsal's when `rehearsal`); return the paths."""
+    """Write every table as CSV and LaTeX under the results folder `root` (marked as a rehearsal's when `rehearsal`);
+    return the paths."""
     paths: list[Path] = []
     for table in paper_tables(results, claims, audit):
-        paths += write_table(as_rehearsal(table) if rehearsal else table, out_dir)
+        paths += write_table(as_rehearsal(table) if rehearsal else table, root)
     return paths
 
 

@@ -11,6 +11,7 @@ import pandas as pd
 
 from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path, write_text_atomic
+from grasprepro.layout import AUDIT_CSV, AUDIT_MD
 from grasprepro.report.audit.rows import VERDICTS, AuditRow
 from grasprepro.report.claims import Claim
 
@@ -103,9 +104,10 @@ def verdict_counts(rows: Iterable[AuditRow]) -> dict[str, int]:
 
 
 def write_audit(rows: Sequence[AuditRow], out_dir: str | Path) -> tuple[Path, Path]:
-    """Write `audit.csv` and `audit.md` into `out_dir` atomically; return their paths."""
+    """Write the audit's CSV and Markdown into `out_dir` (:data:`grasprepro.layout.AUDIT_CSV`, ``AUDIT_MD``) atomically;
+    return their paths."""
     out_dir = Path(out_dir)
-    csv_path, md_path = out_dir / "audit.csv", out_dir / "audit.md"
+    csv_path, md_path = out_dir / AUDIT_CSV.format(), out_dir / AUDIT_MD.format()
     frame = pd.DataFrame([_flat(r) for r in rows], columns=CSV_COLUMNS)
     with atomic_path(csv_path) as tmp:
         frame.to_csv(tmp, index=False)
