@@ -93,6 +93,12 @@ def test_every_dataset_is_a_synthetic_stand_in_of_the_same_format_in_its_own_fol
     real = next(iter(paper["datasets"].items()))
     with pytest.raises(GraspReproError, match=rf"datasets.{real[0]}.rehearsal: only for source: synthetic"):
         check_block(real[0], {**real[1], "rehearsal": True})  # a real dataset is never a stand-in
+    unstated = {k: v for k, v in real[1].items() if k not in ("expected_images", "min_images")}
+    with pytest.raises(GraspReproError, match="state the images expected"):
+        check_block(real[0], unstated)  # the real set's own checks stay
+    stand_in = next(iter(rehearsal["datasets"].items()))
+    with pytest.raises(GraspReproError, match=r"rehearsal: expected true or false"):
+        check_block(stand_in[0], {**stand_in[1], "rehearsal": "yes"})
 
 
 def _folds_of(block: dict, split: str, settings: dict) -> list[pd.DataFrame]:

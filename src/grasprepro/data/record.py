@@ -104,10 +104,10 @@ def check_block(name: str, block: Mapping[str, Any]) -> None:
             raise GraspReproError(f"{where}.folder: only for source: synthetic (a real set lives in its manifest entry's folder)")
         if "rehearsal" in block:
             raise GraspReproError(f"{where}.rehearsal: only for source: synthetic (a rehearsal's stand-in)")
-    if "rehearsal" in block and not isinstance(block["rehearsal"], bool):
-        raise GraspReproError(f"{where}.rehearsal: expected true or false, got {block['rehearsal']!r}")
         if ("expected_images" in block) == ("min_images" in block):
             raise GraspReproError(f"{where}: state the images expected: expected_images (exact) or min_images (lower bound)")
+    if "rehearsal" in block and not isinstance(block["rehearsal"], bool):
+        raise GraspReproError(f"{where}.rehearsal: expected true or false, got {block['rehearsal']!r}")
 
 
 def _synthetic_description(root: Path) -> dict:
