@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.cli._options import json_block
     from grasprepro.data.record import load_record
     from grasprepro.data.sample_store import ByteBudget, SampleStore
-    from grasprepro.data.splits import EVALUATED_PARTS, SplitSettings, ids_of, load_fold
+    from grasprepro.data.splits import EVALUATED_PARTS, ids_of, load_fold
     from grasprepro.evaluate.evaluation import MetricSettings, median_opening
     from grasprepro.evaluate.protocol import PROTOCOL_IOU
     from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
@@ -57,11 +57,11 @@ def run(args: argparse.Namespace) -> int:
     train_view = ViewSettings(train_record.crop_size, args.input_size)
     train_samples = SampleStore(train_index, ids_of(manifest, "train"), ByteBudget(0))
     opening = median_opening(prepare_example(s, train_view, "depth") for s in train_samples)
-    train_ref = train_record.ref("train", split["name"], split["mode"], manifest_path)
+    train_ref = train_record.ref("train", split.name, split.mode, manifest_path)
     if args.record is None:
         record, index = train_record, train_index
         parts = {part: ids_of(manifest, part) for part in EVALUATED_PARTS if ids_of(manifest, part)}
-        eval_ref = train_record.ref("evaluate", split["name"], split["mode"], manifest_path)
+        eval_ref = train_record.ref("evaluate", split.name, split.mode, manifest_path)
     else:
         record = load_record(args.record)
         index = record.open()
@@ -74,8 +74,7 @@ def run(args: argparse.Namespace) -> int:
     results = by_protocol[metric.protocol]
     summary = EvaluationSummary(
         # no network, so no seed: the baseline records seed 0 beside the runs of every seed
-        run=RunIdentity.of_split(train_record.name, SplitSettings.from_dict(split, f"{args.splits}: split"), args.fold, 0,
-                                 BASELINE),
+        run=RunIdentity.of_split(train_record.name, split, args.fold, 0, BASELINE),
         eval_dataset=record.name, model_spec=None,
         description=f"centre grasp, horizontal, opening {opening:.1f} px (median of the fold's training rectangles)",
         parameters=0, parameters_full_width=0, best_epoch=0, epochs=0, metric=metric.metric_dict(),

@@ -71,7 +71,7 @@ def _run_parts(args: argparse.Namespace, index, record) -> tuple[dict[str, list[
         raise GraspReproError("--run needs --splits with --fold, or --all-images")
     split, manifest_path, manifest = load_fold(args.splits, args.fold)
     parts = {part: ids_of(manifest, part) for part in EVALUATED_PARTS if ids_of(manifest, part)}
-    return parts, record.ref("evaluate", split["name"], split["mode"], manifest_path)
+    return parts, record.ref("evaluate", split.name, split.mode, manifest_path)
 
 
 def _checkpoint_parts(args: argparse.Namespace, index, record) -> tuple[dict[str, list[str]], object]:
@@ -94,7 +94,7 @@ def _checkpoint_parts(args: argparse.Namespace, index, record) -> tuple[dict[str
     ids = ids_of(manifest, images)
     if not ids:
         raise GraspReproError(f"{manifest_path}: fold {args.fold} has no {images!r} images")
-    return {images: ids}, record.ref("evaluate", split["name"], split["mode"], manifest_path)
+    return {images: ids}, record.ref("evaluate", split.name, split.mode, manifest_path)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -39,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.cli._options import json_block, model_spec_from_args
     from grasprepro.data.record import load_record
     from grasprepro.data.sample_store import ByteBudget, SampleStore
-    from grasprepro.data.splits import SplitSettings, ids_of, load_fold
+    from grasprepro.data.splits import ids_of, load_fold
     from grasprepro.evaluate.evaluation import MetricSettings
     from grasprepro.evaluate.postprocess import PostSettings
     from grasprepro.models.checkpoints import CheckpointHeader
@@ -63,10 +63,9 @@ def run(args: argparse.Namespace) -> int:
         view=ViewSettings(record.crop_size, args.input_size, record.crop_metres()),
         post=PostSettings.for_input(args.input_size, args.peak_distance),
         width_target=settings.width_target,
-        provenance=Provenance.here([record.ref("train", split["name"], split["mode"], manifest_path)], weights="(this checkpoint)",
+        provenance=Provenance.here([record.ref("train", split.name, split.mode, manifest_path)], weights="(this checkpoint)",
                                    device=device, dtype=precision.dtype, precision=precision.describe()),
-        identity=RunIdentity.of_split(record.name, SplitSettings.from_dict(split, f"{args.splits}: split"), args.fold,
-                                      args.seed, args.model_key),
+        identity=RunIdentity.of_split(record.name, split, args.fold, args.seed, args.model_key),
     )
     metric = MetricSettings.from_config(json_block(args.metric_json, "--metric-json"), "--metric-json")
     if args.cache_mb is not None and args.cache_mb < 0:

@@ -217,10 +217,12 @@ def write_manifest(frame: pd.DataFrame, path: str | Path) -> None:
         frame.to_csv(tmp, index=False)
 
 
-def load_fold(split_dir: str | Path, fold: int) -> tuple[dict, Path, pd.DataFrame]:
-    """One fold of a split folder: the split's settings (from summary.json), the manifest's path and the manifest."""
+def load_fold(split_dir: str | Path, fold: int) -> tuple[SplitSettings, Path, pd.DataFrame]:
+    """One fold of a split folder: the split's settings (from summary.json, every key required), the manifest's
+    path and the manifest."""
     manifest_path = Path(split_dir) / f"fold{fold}.csv"
-    return read_summary(split_dir)["split"], manifest_path, read_manifest(manifest_path)
+    settings = SplitSettings.from_dict(read_summary(split_dir)["split"], f"{Path(split_dir) / SUMMARY}: split")
+    return settings, manifest_path, read_manifest(manifest_path)
 
 
 def read_manifest(path: str | Path) -> pd.DataFrame:

@@ -534,6 +534,7 @@ def accuracy_by_protocol(accuracy: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for keys, group in accuracy.groupby(GROUP_KEYS, sort=True):
         agreed = {column: _agreed(group, keys, column) for column in GROUP_AGREED}
+        parameters_trained = int(agreed.pop("parameters"))  # the tables name it so, beside the full-width count
         record = dict(zip(GROUP_KEYS, keys))
         record.update(
             **{**agreed, "transfer": bool(agreed["transfer"])},
@@ -542,12 +543,11 @@ def accuracy_by_protocol(accuracy: pd.DataFrame) -> pd.DataFrame:
             runs=int(group[["fold", "seed"]].drop_duplicates().shape[0]),
             protocol=_single(group["protocol"]) if "protocol" in group else None,
             weights_origins=_distinct(group["prov_weights_origin"]),
-            parameters_trained=int(agreed["parameters"]),
+            parameters_trained=parameters_trained,
             devices=_distinct(group["prov_device_name"]), commits=_distinct(group["prov_commit"]),
             weights=_distinct(group["prov_weights"]), dtypes=_distinct(group["prov_dtype"]),
             torch_versions=_distinct(group["prov_torch"]), harness_versions=_distinct(group["prov_harness"]),
         )
-        del record["parameters"]
         for scoring, (checkpoint, part) in SCORINGS.items():
             selected = _protocol_rows(group, checkpoint, part)
             pooled = pooled_accuracy(selected) if len(selected) else None
