@@ -22,7 +22,7 @@ PROFILE = ROOT / "profiles" / "slurm" / "config.yaml"
 RULE_FILES = [ROOT / "Snakefile", *sorted((ROOT / "workflow" / "rules").glob("*.smk"))]
 ACTIONS = {"shell", "run", "script", "notebook", "wrapper", "cwl", "template_engine"}
 # Rules that may use a GPU: they must say how many (`gpu`, 0 where the preset trains on CPU).
-GPU_RULES = {"train", "time_inference"}
+GPU_RULES = {"train", "time_inference", "precision"}
 SLURM_RUN = ["--profile", "profiles/slurm", "--workflow-profile", "none"]
 
 

@@ -34,6 +34,19 @@ def training_device(resources: Mapping[str, Any]) -> str:
     return "cuda" if gpus > 0 else "cpu"
 
 
+def precision_resources(bf16: Any, resources: Mapping[str, Any]) -> dict[str, int]:
+    """What the ``precision`` rule asks for, from ``training.bf16`` and ``training.resources``: with ``auto`` it times
+    training steps, so it asks for a training job's threads, GPU and memory (it runs on a node like the trainings'),
+    for at most 30 minutes; a forced
+    ``true`` | ``false`` is written without timing: one thread, no GPU, 1000 MB, 10 minutes."""
+    from grasprepro.train.recipe import BF16_AUTO
+
+    if bf16 != BF16_AUTO:
+        return {"threads": 1, "gpu": 0, "mem_mb": 1000, "runtime": 10}
+    return {"threads": resources["threads"], "gpu": resources["gpu"], "mem_mb": resources["mem_mb"],
+            "runtime": min(30, resources["runtime"])}
+
+
 #: Each rule's allowance when the config's evaluation.resources block does not set it.
 DEFAULTS: dict[str, dict[str, float]] = {
     "evaluate": {"mem_mb": 2000, "runtime": 30, "s_per_image": 0.0},

@@ -76,6 +76,9 @@ SPLITS = Pattern("splits/{dataset}/{split}")  # a folder: fold<i>.csv and summar
 
 # --------------------------------------------------------------------------- training and evaluation
 
+#: The preset run's one precision (``training.bf16`` decided once: grasprepro.train.precision_decision), which every
+#: training and timing job reads.
+PRECISION = Pattern("precision.json")
 RUN_DIR = Pattern("train/{dataset}/{split}/{model}/fold{fold}/seed{seed}")
 #: The files of a run's folder: the best-on-validation checkpoint, the last epoch's, the per-epoch metrics.
 BEST_FILE, LAST_FILE, METRICS_FILE = "best.pt", "last.pt", "metrics.csv"

@@ -6,7 +6,10 @@ sha256 of its split manifest; the weights (``sha256:<hex>`` of the checkpoint, o
 ``untrained``) and where they come from (``weights_origin``: ``trained_here`` | ``released`` |
 ``untrained`` | ``none``, with ``weights_source`` naming a released file); the device, its name (CPU
 model or GPU name), the CPU's capability as torch reports it, the dtype and how it was chosen
-(``precision``); the torch version, the harness's version and git commit.
+(``precision``); the torch version, the harness's version and git commit. Beside the result's own dtype,
+``train_dtype`` and ``train_precision`` say in which dtype, chosen how, the network it used was trained
+(a checkpoint's own ``dtype`` and ``precision``, carried into every evaluation, timing and simulation of it;
+empty where no network trained here is used: the baseline, the heuristic, released or untrained weights).
 
 Tables, figures and the audit decide "synthetic", "untrained" and "which device" from
 these fields only (:attr:`Provenance.synthetic`, :attr:`Provenance.trained`,
@@ -145,6 +148,8 @@ class Provenance:
     weights_source: str = ""  # released weights: "<repository>@<commit>:<path> sha256:<hex>"
     cpu_capability: str = ""  # torch.backends.cpu.get_cpu_capability() where the result was computed
     precision: str = ""  # how `dtype` was chosen, e.g. "auto: float32 (AVX2: bf16 not native)"
+    train_dtype: str = ""  # the dtype the network was trained in (its checkpoint's dtype); "" where none trained here
+    train_precision: str = ""  # how that was chosen (the checkpoint's precision: the run's decision for bf16 auto)
 
     def __post_init__(self) -> None:
         if not self.weights_origin:
@@ -154,10 +159,18 @@ class Provenance:
 
     @classmethod
     def here(cls, datasets=(), weights: str = UNTRAINED, device: str = "cpu", dtype: str = "float32",
-             precision: str = "", weights_origin: str = "", weights_source: str = "") -> "Provenance":
-        """A block for a result computed now, on this machine."""
+             precision: str = "", weights_origin: str = "", weights_source: str = "", train_dtype: str = "",
+             train_precision: str = "") -> "Provenance":
+        """A block for a result computed now, on this machine (`train_dtype`, `train_precision`: of the network it
+        uses, :meth:`training_fields` of that network's checkpoint)."""
         return cls(tuple(datasets), weights, str(device).split(":")[0], device_name(device), dtype, torch_version(),
-                   __version__, git_commit(), weights_origin, weights_source, cpu_capability(), precision)
+                   __version__, git_commit(), weights_origin, weights_source, cpu_capability(), precision, train_dtype,
+                   train_precision)
+
+    def training_fields(self) -> dict:
+        """``train_dtype`` and ``train_precision`` of the network this block's result used, to carry into the block of
+        a result computed from it (an evaluation, a timing, a simulation: :meth:`here`'s keyword arguments)."""
+        return {"train_dtype": self.train_dtype, "train_precision": self.train_precision}
 
     # -- what the tables and the audit decide from --
 
@@ -227,16 +240,17 @@ class Provenance:
             "prov_weights_origin": self.weights_origin, "prov_weights_source": self.weights_source,
             "prov_device": self.device, "prov_device_name": self.device_name, "prov_cpu_capability": self.cpu_capability,
             "prov_dtype": self.dtype, "prov_precision": self.precision,
+            "prov_train_dtype": self.train_dtype, "prov_train_precision": self.train_precision,
             "prov_torch": self.torch_version, "prov_harness": self.harness_version, "prov_commit": self.git_commit,
         }
 
 
 #: The ``prov_*`` columns of every table row that carries a provenance, in :meth:`Provenance.flat`'s order.
 PROV_COLUMNS = tuple(Provenance().flat())
-#: The simulation summary's provenance columns: what trained the policy (its weights and where they come from), and
-#: where the trials ran.
+#: The simulation summary's provenance columns: what trained the policy (its weights, where they come from, the dtype
+#: and precision it trained in), and where the trials ran.
 POLICY_PROV_COLUMNS = ("prov_synthetic", "prov_rehearsal", "prov_train_datasets", "prov_weights", "prov_weights_origin",
-                       "prov_weights_source")
+                       "prov_weights_source", "prov_train_dtype", "prov_train_precision")
 RUN_PROV_COLUMNS = ("prov_device", "prov_device_name", "prov_torch", "prov_harness", "prov_commit")
 
 

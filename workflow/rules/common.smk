@@ -5,9 +5,10 @@ import os
 
 from grasprepro import GraspReproError, layout, preset_jobs
 from grasprepro.data.download import load_manifest
-from grasprepro.job_resources import RESOURCES_KEY, job_resources, metric_keys, training_device
+from grasprepro.job_resources import RESOURCES_KEY, job_resources, metric_keys, precision_resources, training_device
 from grasprepro.models.spec import ModelSpec
 from grasprepro.train.recipe import RECIPE_KEYS
+from grasprepro.train.recipe import BF16_AUTO
 from grasprepro.data.sample_store import cache_mb
 from grasprepro.timing.jobtimes import CLOCK_SUFFIX
 from grasprepro.workflow import ConfigReader, json_arg
@@ -139,6 +140,21 @@ def recipe_json(key):
     """The training recipe of model `key` (its own width_target when its entry sets one)."""
     recipe = {k: C.get("training", k) for k in RECIPE_KEYS if k != "width_target"}
     return json_arg({**recipe, "width_target": model_setting(key, "width_target")})
+
+
+def precision_models_json():
+    """The models the preset trains, as `grasprepro decide-precision --models-json` times them: each one's spec, input
+    size and number of trainings (its weight in the decision)."""
+    trainings = {}
+    for run in experiment_runs():
+        trainings[run[2]] = trainings.get(run[2], 0) + 1
+    return json_arg([{"key": key, "spec": model_spec(key).as_dict(), "input_size": model_setting(key, "input_size"),
+                      "trainings": count} for key, count in sorted(trainings.items())])
+
+
+def precision_job():
+    """The precision rule's threads, GPU, memory and runtime (grasprepro.job_resources.precision_resources)."""
+    return precision_resources(C.get("training", "bf16"), C.get("training", "resources"))
 
 
 def metric_json():

@@ -6,6 +6,7 @@ rule time_inference:
     input:
         checkpoint=lambda wc: run_file(layout.BEST, first_run(wc.model, wc.dataset)),
         record=wildcards(layout.RECORD),
+        precision=result(layout.PRECISION),
         claims=CLAIMS,
     output:
         report(wildcards(layout.TIMING), caption="../report/timing.rst", category="Timing",
@@ -28,4 +29,4 @@ rule time_inference:
     shell:
         "grasprepro time-inference --checkpoint {input.checkpoint} --record {input.record} --device {params.device}"
         " --repeats {params.repeats} --threads {threads} --targets-json {params.targets} --claims {input.claims}"
-        " --label {wildcards.model} --out {output} > {log} 2>&1"
+        " --label {wildcards.model} --precision {input.precision} --out {output} > {log} 2>&1"

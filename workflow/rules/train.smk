@@ -1,10 +1,45 @@
-# Training: one job per dataset x split x model x fold x seed.
+# Training: the run's one precision (training.bf16 decided once, read by every training and timing job), then one
+# job per dataset x split x model x fold x seed.
+
+
+rule precision:
+    output:
+        result(layout.PRECISION),
+    params:
+        bf16=str(C.get("training", "bf16")).lower(),
+        models=lambda wc: precision_models_json(),
+        batch_size=C.get("training", "batch_size"),
+        channels_last=str(C.get("training", "channels_last")).lower(),
+        device=training_device(C.get("training", "resources")),
+    log:
+        f"{LOGS}/precision.log",
+    benchmark:
+        f"{BENCH}/precision.tsv"
+    conda:
+        "../../envs/grasprepro.yaml"
+    priority: CRITICAL_PATH
+    threads: precision_job()["threads"]
+    resources:
+        mem_mb=precision_job()["mem_mb"],
+        runtime=precision_job()["runtime"],
+        gpu=precision_job()["gpu"],
+    shell:
+        "grasprepro decide-precision --bf16 {params.bf16} --models-json {params.models} --batch-size {params.batch_size}"
+        " --channels-last {params.channels_last} --device {params.device} --threads {threads} --out {output} > {log} 2>&1"
+
+
+# A forced training.bf16 is written without timing: on a cluster it runs where Snakemake runs, never queued as a job.
+if precision_job()["gpu"] == 0 and C.get("training", "bf16") != BF16_AUTO:
+
+    localrules:
+        precision,
 
 
 rule train:
     input:
         record=wildcards(layout.RECORD),
         splits=wildcards(layout.SPLITS),
+        precision=result(layout.PRECISION),
     output:
         best=wildcards(layout.BEST),
         last=wildcards(layout.LAST),
@@ -40,5 +75,5 @@ rule train:
         "grasprepro --job-clock {log.clock} train --record {input.record} --splits {input.splits} --fold {wildcards.fold}"
         " --model-key {wildcards.model} --model-spec {params.spec} --recipe-json {params.recipe}"
         " --input-size {params.input_size} --peak-distance {params.peak_distance} --metric-json {params.metric}"
-        " --device {params.device} --seed {wildcards.seed} --threads {threads} --cache-mb {params.cache_mb}"
+        " --device {params.device} --precision {input.precision} --seed {wildcards.seed} --threads {threads} --cache-mb {params.cache_mb}"
         " --out {params.out} > {log.job} 2>&1"

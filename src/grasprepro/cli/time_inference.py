@@ -56,6 +56,7 @@ def settings_from_args(args: argparse.Namespace):
         ceiling_size=positive_int("--ceiling-size", args.ceiling_size, 16),
         label=args.label,
         targets=targets,
+        decision=args.precision,
     )
 
 
@@ -72,14 +73,17 @@ def summary_lines(result: dict) -> list[str]:
              f"{result['input_size']}x{result['input_size']}, {result['repeats']} repeats, images: {where} "
              f"({images['source']}, {images['shape'][1]}x{images['shape'][0]})",
              f"  GFLOP/forward {result['gflop']:.2f}; forward {_spread(result, 'forward')} "
-             f"({result['forward_gflops']:.0f} GFLOP/s); pipeline {_spread(result, 'pipeline')} "
+             f"({result['forward_gflops']:.0f} GFLOP/s, {100 * result['forward_fraction_of_ceiling']:.0f}% of its "
+             f"{result['forward_ceiling_gflops']:.0f} GFLOP/s ceiling); pipeline {_spread(result, 'pipeline')} "
              f"(overhead {result['overhead_percent_of_forward']:.1f}% of forward); median [p10-p90]"]
     if "reference_pipeline_ms_median" in result:
         lines.append(f"  re-implemented public evaluation loop {_spread(result, 'reference_pipeline')} "
                      f"(ours {result['speedup_vs_reference']:.2f}x faster)")
     if "fast_pipeline_ms_median" in result:
         lines.append(f"  fast path (bf16, channels_last, fused): forward {_spread(result, 'fast_forward')} "
-                     f"({result['fast_forward_gflops']:.0f} GFLOP/s), pipeline {_spread(result, 'fast_pipeline')}, "
+                     f"({result['fast_forward_gflops']:.0f} GFLOP/s, {100 * result['fast_forward_fraction_of_ceiling']:.0f}% "
+                     f"of its {result['fast_forward_ceiling_gflops']:.0f} GFLOP/s ceiling), pipeline "
+                     f"{_spread(result, 'fast_pipeline')}, "
                      f"top-grasp agreement with fp32 {100 * result['fast_top_grasp_agreement']:.0f}% "
                      f"({result['fast_top_grasp_images_with_grasps']} of {result['repeats']} images with a grasp)")
     if "fast_skipped" in result:
@@ -132,12 +136,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--threads", default=None, help="torch intra-op threads (default: torch's)")
     parser.add_argument("--targets-json", default=None, help="the config's timing.targets as JSON (needs --claims)")
     parser.add_argument("--claims", default=None, help="paper_tables/claims.yaml: the claim the pipeline target names")
-    parser.add_argument("--ceiling-size", default="2048", help="side of the matrix product that measures the GFLOP/s ceiling")
+    parser.add_argument("--ceiling-size", default="2048", help="side of the matrix product that measures the GFLOP/s ceiling "
+                        "(the convolution beside it: side/8 channels at (side/32)^2 pixels)")
     parser.add_argument("--no-profile", action="store_true", help="skip the per-operator profile")
     parser.add_argument("--no-fast", action="store_true", help="skip the optimised (bf16) path")
     parser.add_argument("--fast-emulated", action="store_true",
                         help="time the bf16 path even where bf16 is emulated (about 20x slower than float32 there)")
     parser.add_argument("--no-reference", action="store_true", help="skip the reference-style pipeline")
+    parser.add_argument("--precision", default=None, help="the run's precision decision (results/<preset>/precision.json): "
+                        "whether bf16 is native here, for the fast path (default: probed now)")
     parser.add_argument("--label", default=None, help="name written as the JSON's 'model' (the config's model key)")
     parser.add_argument("--out", required=True, help="JSON file to write")
     parser.set_defaults(func=run_bench)

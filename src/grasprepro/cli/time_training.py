@@ -1,8 +1,10 @@
 """`grasprepro time-training`: training throughput (samples/s and GFLOP/s) per precision and memory format.
 
 One run on this machine, printed (and written as JSON): the figures that choose a preset's
-``training.bf16`` / ``training.channels_last``, set beside a measured float32 matrix-product
-ceiling at the same thread count. bf16 rows run only where :func:`grasprepro.models.precision.bf16_support`
+``training.bf16`` / ``training.channels_last``, each row's GFLOP/s set beside the ceiling of its dtype and
+memory format at the same thread count (:class:`grasprepro.timing.timers.Ceiling`: the highest of a large
+matrix product, a large convolution and, where known, the CPU's theoretical peak); a row above its ceiling
+makes the result ``valid: false`` with the reason. bf16 rows run only where :func:`grasprepro.models.precision.bf16_support`
 finds bf16 native (elsewhere they are listed as skipped, with the reason) unless
 ``--include-emulated`` asks for them. A benchmark, never a test assertion.
 """
@@ -47,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.models.checkpoints import CheckpointHeader
     from grasprepro.models.precision import bf16_support, choose_bf16
     from grasprepro.provenance import Provenance, cpu_capability, cpu_name
-    from grasprepro.timing.timers import count_gflop, matmul_ceiling_gflops
+    from grasprepro.timing.timers import beyond_ceiling, count_gflop, measure_ceiling
     from grasprepro.train.training import TrainSettings, pick_device, training_throughput
     from grasprepro.transforms import ViewSettings
 
@@ -63,11 +65,9 @@ def run(args: argparse.Namespace) -> int:
     auto = choose_bf16("auto", device, support=support)
     forward_gflop = count_gflop(spec.build().eval(), torch.zeros(1, 1 if spec.channels == "depth" else 4, args.input_size, args.input_size))
     train_gflop = 3.0 * forward_gflop  # forward + backward (about twice the forward) per sample
-    ceiling = matmul_ceiling_gflops(torch.device(device), torch.float32)
     print(f"{spec.label}, width x{spec.width_mult:g}, input {args.input_size}, batch {args.batch_size}, {args.threads} "
           f"threads, {cpu_name()} (capability {cpu_capability()}); bf16: {support.reason}; auto chooses {auto.dtype}. "
-          f"Training {train_gflop:.2f} GFLOP/sample (3x forward); float32 matrix-product ceiling {ceiling:.0f} GFLOP/s",
-          flush=True)
+          f"Training {train_gflop:.2f} GFLOP/sample (3x forward)", flush=True)
     rows, timed = [], []
     for label, bf16, channels_last in SETTINGS:
         if bf16 and not support.native and not args.include_emulated:
@@ -76,12 +76,22 @@ def run(args: argparse.Namespace) -> int:
         timed.append((label, TrainSettings(batch_size=args.batch_size, bf16=bf16, channels_last=channels_last,
                                            threads=args.threads)))
     figures = training_throughput(trained, samples, [one for _, one in timed], args.steps, args.warmup)
+    ceilings, problems = {}, []
     for (label, one), row in zip(timed, figures):
         row = {"setting": label, "auto_choice": one.bf16 == auto.bf16, **row}
+        dtype = "bfloat16" if one.bf16 else "float32"
+        if (dtype, one.channels_last) not in ceilings:
+            ceilings[dtype, one.channels_last] = measure_ceiling(torch.device(device), dtype, one.channels_last)
+        ceiling = ceilings[dtype, one.channels_last]
         row["step_gflops"] = row["step_samples_per_s"] * train_gflop
-        row["step_fraction_of_fp32_ceiling"] = row["step_gflops"] / ceiling
+        row["ceiling"] = ceiling.as_dict()
+        row["step_fraction_of_ceiling"] = row["step_gflops"] / ceiling.gflops
+        problem = beyond_ceiling(f"{label}: optimisation steps", row["step_gflops"], row["ceiling"])
+        problems += [problem] if problem else []
         rows.append(row)
     rows.sort(key=lambda r: [label for label, *_ in SETTINGS].index(r["setting"]))
+    for ceiling in ceilings.values():
+        print(ceiling.describe(), flush=True)
     for row in rows:
         if "skipped" in row:
             print(f"{row['setting']:24s} skipped: bf16 is not native on this CPU (--include-emulated times it)")
@@ -89,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"{row['setting']:24s} {row['samples_per_s']:7.1f} samples/s (training loop)   "
               f"{row['step_samples_per_s']:7.1f} samples/s (optimisation steps only, median step "
               f"{row['step_s_median']:.2f} s [p10 {row['step_s_p10']:.2f}, p90 {row['step_s_p90']:.2f}]) = "
-              f"{row['step_gflops']:6.1f} GFLOP/s ({100 * row['step_fraction_of_fp32_ceiling']:.0f}% of the float32 ceiling)",
+              f"{row['step_gflops']:6.1f} GFLOP/s ({100 * row['step_fraction_of_ceiling']:.0f}% of its ceiling)",
               flush=True)
     base = rows[0]["samples_per_s"]
     others = [r for r in rows[1:] if "samples_per_s" in r]
@@ -97,13 +107,15 @@ def run(args: argparse.Namespace) -> int:
         print("relative to float32 (steps timed round-robin): " +
               ", ".join(f"{r['setting']} {r['samples_per_s'] / base:.2f}x" for r in others))
     print(f"load average {os.getloadavg()[0]:.1f} at the end", flush=True)
+    if problems:
+        print("INVALID: " + "; ".join(problems), flush=True)
     if args.out:
         write_text_atomic(args.out, json.dumps({
             "model_spec": spec.as_dict(), "dataset": record.name, "dataset_source": record.source,
             "input_size": args.input_size, "batch_size": args.batch_size, "threads": args.threads,
             "cpu": cpu_name(), "cpu_capability": cpu_capability(), "bf16_support": support.as_dict(),
             "auto_precision": auto.describe(), "forward_gflop_per_sample": forward_gflop,
-            "train_gflop_per_sample": train_gflop, "matmul_ceiling_gflops_float32": ceiling,
-            "load_average_after": os.getloadavg()[0], "rows": rows,
+            "train_gflop_per_sample": train_gflop, "load_average_after": os.getloadavg()[0], "rows": rows,
+            "valid": not problems, "invalid_reasons": problems,
         }, indent=2) + "\n")
     return 0

@@ -25,6 +25,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--device", choices=("cpu", "cuda"), required=True,
                    help="where to train (the train rule: cuda when the preset's training.resources.gpu asks for a GPU); "
                         "cuda on a machine without one is an error")
+    p.add_argument("--precision", default=None,
+                   help="the run's precision decision (grasprepro decide-precision; the train rule passes "
+                        "results/<preset>/precision.json), required with bf16 auto: a training never decides on its own")
     p.add_argument("--seed", type=int, required=True)
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--cache-mb", type=float, default=None,
@@ -43,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.evaluate.evaluation import MetricSettings
     from grasprepro.evaluate.postprocess import PostSettings
     from grasprepro.models.checkpoints import CheckpointHeader
-    from grasprepro.models.precision import choose_bf16, resolve_device
+    from grasprepro.models.precision import resolve_device
     from grasprepro.provenance import Provenance, RunIdentity
     from grasprepro.train.training import TrainSettings, train
     from grasprepro.transforms import ViewSettings
@@ -55,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     record = load_record(args.record)
     split, manifest_path, manifest = load_fold(args.splits, args.fold)
     recipe = json_block(args.recipe_json, "--recipe-json")
-    precision = choose_bf16(recipe.get("bf16"), device, "--recipe-json bf16")
+    precision = run_precision(recipe.get("bf16"), device, args.precision)
     settings = TrainSettings.from_recipe({**recipe, "bf16": precision.bf16}, args.seed, args.threads)
     print(f"precision: {precision.describe()}", flush=True)
     trained = CheckpointHeader(
@@ -64,7 +67,8 @@ def run(args: argparse.Namespace) -> int:
         post=PostSettings.for_input(args.input_size, args.peak_distance),
         width_target=settings.width_target,
         provenance=Provenance.here([record.ref("train", split.name, split.mode, manifest_path)], weights="(this checkpoint)",
-                                   device=device, dtype=precision.dtype, precision=precision.describe()),
+                                   device=device, dtype=precision.dtype, precision=precision.describe(),
+                                   train_dtype=precision.dtype, train_precision=precision.describe()),
         identity=RunIdentity.of_split(record.name, split, args.fold, args.seed, args.model_key),
     )
     metric = MetricSettings.from_config(json_block(args.metric_json, "--metric-json"), "--metric-json")
@@ -80,3 +84,25 @@ def run(args: argparse.Namespace) -> int:
     print(f"cache: {budget.used / 1e6:.0f} MB of {'no limit' if budget.limit is None else f'{budget.limit / 1e6:.0f} MB'}; "
           f"{train_samples.kept}/{len(train_samples)} training images kept, {train_samples.loads} loads", flush=True)
     return 0
+
+
+def run_precision(setting: object, device: str, decision_path: str | None):
+    """The training's precision: the run's decision (`decision_path`), else a forced ``true`` | ``false`` as asked;
+    ``auto`` without the run's decision is an error (each training deciding on its own could split a run)."""
+    from grasprepro import GraspReproError
+    from grasprepro.models.precision import choose_bf16, parse_bf16_setting
+    from grasprepro.provenance import cpu_capability, device_name
+    from grasprepro.train.precision_decision import load_decision
+
+    if decision_path is None:
+        if parse_bf16_setting(setting, "--recipe-json bf16") == "auto":
+            raise GraspReproError("--recipe-json bf16 auto is decided once per run: give --precision FILE "
+                                  "(grasprepro decide-precision writes it)")
+        return choose_bf16(setting, device, "--recipe-json bf16")
+    decision = load_decision(decision_path)
+    choice = decision.choice(setting, device, decision_path)
+    made_on = (decision.machine["device_name"], decision.machine["capability"])
+    if made_on != (device_name(device), cpu_capability()):
+        print(f"precision: decided on {made_on[0]} (capability {made_on[1]}), training on {device_name(device)} "
+              f"(capability {cpu_capability()}): the run's decision is kept", flush=True)
+    return choice

@@ -102,13 +102,13 @@ def score_checkpoints(checkpoints: Mapping[str, Scored], samples: Mapping[str, S
 
 
 def evaluation_provenance(trained: CheckpointHeader, eval_ref: DatasetRef) -> Provenance:
-    """The provenance of an evaluation: the checkpoint's training datasets, the evaluated one, this machine;
-    released weights stay ``released`` with their source."""
+    """The provenance of an evaluation: the checkpoint's training datasets, the evaluated one, this machine, and the
+    dtype and precision the checkpoint trained in; released weights stay ``released`` with their source."""
     prov = trained.provenance
     released = prov.weights_origin == "released"
     return Provenance.here(prov.datasets_of("train") + (eval_ref,), weights=trained.weights,
                            weights_origin="released" if released else "",
-                           weights_source=prov.weights_source if released else "")
+                           weights_source=prov.weights_source if released else "", **prov.training_fields())
 
 
 def split_by_protocol(by_checkpoint: Mapping[str, Mapping[str, dict]], metric: MetricSettings) -> tuple[dict, dict]:

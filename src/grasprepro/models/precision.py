@@ -8,6 +8,8 @@ On a CPU, PyTorch runs bf16 convolutions natively only with AMX or AVX512-BF16; 
 claim bf16, a short measured probe (a convolution in float32 against the same under bf16
 autocast) agree — else float32.
 An explicit ``true`` is kept on any CPU, with a warning that states the measured slowdown.
+A workflow run's trainings do not use this per-job probe: their ``auto`` is decided once per run, from timed
+training steps (:mod:`grasprepro.train.precision_decision`); the benches use it when run by hand.
 
 The choice is recorded as provenance (``precision``, ``cpu_capability``) and in the bench output.
 """
@@ -22,6 +24,7 @@ from dataclasses import asdict, dataclass
 import torch
 
 from grasprepro import GraspReproError
+from grasprepro.train.recipe import BF16_AUTO
 
 #: bf16 counts as native only when the probe's bf16 convolution is faster than float32's.
 NATIVE_MAX_RATIO = 1.0
@@ -117,8 +120,8 @@ def parse_bf16_setting(value: object, where: str = "training.bf16") -> str:
     """The setting as ``auto`` | ``true`` | ``false``; anything else is an error naming `where`."""
     if value is True or value is False:
         return "true" if value else "false"
-    if value == "auto":
-        return "auto"
+    if value == BF16_AUTO:
+        return BF16_AUTO
     raise GraspReproError(f"{where}: expected true, false or auto, got {value!r}")
 
 

@@ -318,6 +318,7 @@ def load_timing(paths: Sequence[str | Path]) -> pd.DataFrame:
             "architecture": data["spec"]["name"], "model_spec": json.dumps(data["spec"], sort_keys=True),
             "description": data.get("description", ""), "device": provenance.device, "device_class": provenance.device_class,
             "device_name": provenance.device_name, "dtype": provenance.dtype, "torch": provenance.torch_version,
+            "train_dtype": provenance.train_dtype, "train_precision": provenance.train_precision,
             "trained": provenance.trained, "weights": provenance.weights, "synthetic": provenance.synthetic,
             "rehearsal": provenance.rehearsal,
             "weights_origin": provenance.weights_origin,
@@ -547,6 +548,7 @@ def accuracy_by_protocol(accuracy: pd.DataFrame) -> pd.DataFrame:
             devices=_distinct(group["prov_device_name"]), commits=_distinct(group["prov_commit"]),
             weights=_distinct(group["prov_weights"]), dtypes=_distinct(group["prov_dtype"]),
             torch_versions=_distinct(group["prov_torch"]), harness_versions=_distinct(group["prov_harness"]),
+            train_dtypes=_distinct(group["prov_train_dtype"]), train_precisions=_distinct(group["prov_train_precision"]),
         )
         for scoring, (checkpoint, part) in SCORINGS.items():
             selected = _protocol_rows(group, checkpoint, part)

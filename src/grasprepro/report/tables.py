@@ -205,7 +205,8 @@ class PaperTable:
         return pd.DataFrame(data)
 
     def all_notes(self) -> list[str]:
-        return (([REHEARSAL_NOTE] if self.rehearsal else []) + list(self.notes)
+        precision = training_precision_note(self.frame)
+        return (([REHEARSAL_NOTE] if self.rehearsal else []) + list(self.notes) + ([precision] if precision else [])
                 + ([SYNTHETIC_NOTE] if self.synthetic_rows.any() else []))
 
     def latex(self) -> str:
@@ -223,6 +224,36 @@ class PaperTable:
             block = "\\par\\smallskip\n{\\footnotesize " + " ".join(latex_escape(n) for n in notes) + "\\par}\n"
             text = text.replace("\\end{table}", block + "\\end{table}")
         return text.replace("±", "$\\pm$")
+
+
+MIXED_PRECISIONS = "MIXED TRAINING PRECISIONS"
+
+
+def training_precision_note(frame: pd.DataFrame) -> str | None:
+    """In which dtype the networks of a table's rows trained (``train_dtypes``, from each checkpoint), and how it was
+    chosen (``train_precisions``: the setting before each ':'); a table whose rows mix dtypes says so first. None
+    where no row rests on a network trained here."""
+    if "train_dtypes" not in frame:
+        return None
+    models: dict[str, set[str]] = {}
+    settings: set[str] = set()
+    for record in frame.to_dict("records"):
+        value = record["train_dtypes"]
+        dtypes = [] if _missing(value) else [d for d in str(value).split("; ") if d]
+        for dtype in dtypes:
+            models.setdefault(dtype, set()).add(str(record.get("model") or record.get("policy") or ""))
+        precisions = record.get("train_precisions")
+        if dtypes and isinstance(precisions, str):
+            settings |= {p.split(":", 1)[0] for p in precisions.split("; ") if p}
+    if not models:
+        return None
+    asked = f"; training.bf16: {', '.join(sorted(settings))}" if settings else ""
+    if len(models) == 1:
+        return (f"Training precision, from each checkpoint: every network here trained in {next(iter(models))} "
+                f"(column train_dtypes; how it was chosen: train_precisions{asked}).")
+    listed = "; ".join(f"{dtype}: {', '.join(sorted(m for m in names if m))}" for dtype, names in sorted(models.items()))
+    return (f"{MIXED_PRECISIONS}: the networks of these rows trained in different dtypes ({listed}; columns "
+            f"train_dtypes and train_precisions{asked}), so their numbers do not all come from one recipe.")
 
 
 def _whole_numbers_as_integers(frame: pd.DataFrame) -> pd.DataFrame:
@@ -341,7 +372,8 @@ def _provenance_fields(group: dict) -> dict:
             "eval_crop_size": group["eval_crop_size"], "input_size": group["input_size"],
             "width_target": group["width_target"], "devices": group["devices"], "commits": group["commits"],
             "weights": group["weights"], "dtypes": group["dtypes"], "torch_versions": group["torch_versions"],
-            "harness_versions": group["harness_versions"]}
+            "harness_versions": group["harness_versions"], "train_dtypes": group["train_dtypes"],
+            "train_precisions": group["train_precisions"]}
 
 
 ACCURACY_CSV_FIELDS = [f"{p}_{s}" for p in SCORINGS for s in ("mean_pct", "std_pct", "runs", "n", "ci95_lo_pct", "ci95_hi_pct")]
@@ -598,6 +630,7 @@ def table5(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[Audi
                 "policy_architecture": s["policy_architecture"], "network": s["policy_architecture"],
                 "policy_scale": s["policy_scale"],
                 "trained_on": s["prov_train_datasets"], "weights": s["prov_weights"],
+                "train_dtypes": s["prov_train_dtype"], "train_precisions": s["prov_train_precision"],
                 "device": f"{s['prov_device_name']} ({s['prov_device']})", "torch": s["prov_torch"],
                 "commit": s["prov_commit"], "trials": s["trials"],
                 "attempts": s["attempts"], "successes": s["successes"], "trial_successes": s["trial_successes"],

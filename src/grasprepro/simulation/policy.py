@@ -183,4 +183,5 @@ def policy_provenance(spec: str) -> Provenance:
     trained = _checkpoint_header(spec)
     weights = trained.provenance
     return Provenance.here(weights.datasets, weights=trained.weights, device="cpu",
-                           weights_origin=weights.weights_origin, weights_source=weights.weights_source)
+                           weights_origin=weights.weights_origin, weights_source=weights.weights_source,
+                           **weights.training_fields())

@@ -12,18 +12,22 @@ rows so that a slow spell of the machine hits all rows alike; median / p90 / p99
   (skimage filters and ``peak_local_max``, float64, per-image round trips), same model, float32;
 * ``fast_forward`` / ``fast_pipeline``: the optimised path (bf16 autocast, channels_last,
   fused layers), with its top-grasp agreement with the float32 pipeline; timed only where bf16
-  is native (:func:`grasprepro.models.precision.bf16_support`), else skipped with the reason
+  is native (the run's precision decision, ``--precision``: :mod:`grasprepro.train.precision_decision`;
+  by hand without one, :func:`grasprepro.models.precision.bf16_support`), else skipped with the reason
   (``fast_skipped``) unless asked for on an emulated CPU;
 * ``stages``: the pipeline split into read / prepare / forward / decode, to see where time goes
   (taken in the same round-robin as the other rows);
 * ``operators``: torch profiler's per-operator self time for the forward pass.
 
 FLOPs per forward come from ``torch.utils.flop_counter`` (a multiply-add counts 2);
-achieved GFLOP/s are set beside a measured ceiling (a large matrix product in the same dtype).
+achieved GFLOP/s are set beside the ceiling of their dtype and memory format
+(:class:`~grasprepro.timing.timers.Ceiling`: the highest of a large matrix product and a large
+convolution measured at the same thread count and, on a CPU whose instruction set and clock are
+known, its theoretical peak, an estimate).
 
 A timing checks itself (:func:`timing_problems`): a part longer than the whole it belongs to
-(a forward pass or a stage longer than its pipeline), or stages that do not add up to their
-pipeline, make the result ``valid: false`` with the reasons and the load the run saw; the
+(a forward pass or a stage longer than its pipeline), stages that do not add up to their
+pipeline, or a forward pass faster than its ceiling, make the result ``valid: false`` with the reasons and the load the run saw; the
 tables and the audit do not use such a result.
 
 What is timed is recorded as provenance: the workflow times a trained checkpoint (its sha256)
@@ -41,7 +45,7 @@ import json
 import math
 import os
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
@@ -59,15 +63,17 @@ from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.grasp import GraspRectangle
 from grasprepro.metrics import grasp_correct
 from grasprepro.models.checkpoints import load_model
-from grasprepro.models.precision import DTYPES, bf16_support, resolve_device
+from grasprepro.models.precision import bf16_support, resolve_device
 from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance
 from grasprepro.timing.host import CpuShare, environment
+from grasprepro.train.precision_decision import load_decision
 from grasprepro.timing.timers import (
     ImagePair,
+    beyond_ceiling,
     count_gflop,
     forward_timer,
-    matmul_ceiling_gflops,
+    measure_ceiling,
     pipeline_timer,
     profile_operators,
     reference_timer,
@@ -239,6 +245,7 @@ class BenchSettings:
     ceiling_size: int = 2048  # side of the matrix product that measures the GFLOP/s ceiling
     label: str | None = None  # the name written as "model" (the config's model key); default the architecture
     targets: TimingTargets | None = None  # None: no goals checked (the JSON's "targets" is empty)
+    decision: str | None = None  # the run's precision decision (precision.json): whether bf16 is native; None: probe here
 
 
 def calibrate_batchnorm(model: torch.nn.Module, x_batch: torch.Tensor) -> torch.nn.Module:
@@ -274,6 +281,7 @@ class TimedModel:
     train_datasets: tuple[DatasetRef, ...] = ()
     weights_origin: str = ""  # the checkpoint's (trained_here | released); empty: derived from `weights`
     weights_source: str = ""
+    training: dict = field(default_factory=dict)  # the checkpoint's train_dtype and train_precision (Provenance)
 
 
 def _check_settings(settings: BenchSettings) -> None:
@@ -295,7 +303,7 @@ def _timed_model(settings: BenchSettings, record, image_shape: tuple[int, int]) 
         view = ViewSettings(crop, trained.view.input_size, trained.view.crop_metres)
         return TimedModel(model, trained.spec, view, trained.post, trained.weights,
                           trained.provenance.datasets_of("train"), trained.provenance.weights_origin,
-                          trained.provenance.weights_source)
+                          trained.provenance.weights_source, trained.provenance.training_fields())
     size = settings.size or 224
     crop = settings.crop_size or (record.crop_size if record is not None else
                                   (min(image_shape) if settings.format == "jacquard" else size))
@@ -354,8 +362,11 @@ def bench(settings: BenchSettings) -> dict:
     fast_note = f"fast path {result['fast_settings']['dtype']}" if "fast_settings" in result else \
         f"fast path skipped: {result['fast_skipped']}"
     provenance = Provenance.here(timed.train_datasets + (images_ref,), weights=timed.weights, device=str(device),
-                                 dtype=settings.dtype, precision=f"main rows {settings.dtype} (asked for); {fast_note}",
-                                 weights_origin=timed.weights_origin, weights_source=timed.weights_source)
+                                 dtype=settings.dtype, precision=f"main rows {settings.dtype} (asked for); {fast_note}"
+                                 + (f"; the run's decision: {load_decision(settings.decision).describe()}"
+                                    if settings.decision else ""),
+                                 weights_origin=timed.weights_origin, weights_source=timed.weights_source,
+                                 **timed.training)
     result["provenance"] = provenance.as_dict()
     result["dataset"] = record.name if record is not None else None
     result["other_processes_cpu_percent"] = share.other_percent
@@ -393,7 +404,7 @@ def _bench_rows(settings: BenchSettings, device: torch.device, timed: TimedModel
         "images": source,
         "gflop": gflop,
     }
-    support = bf16_support(device.type)
+    support = bf16_support(device.type) if settings.decision is None else load_decision(settings.decision).support()
     result["bf16_support"] = support.as_dict()
     fast = None
     if not settings.fast:
@@ -422,12 +433,16 @@ def _bench_rows(settings: BenchSettings, device: torch.device, timed: TimedModel
     stages = {name: summarize(values) for name, values in stage_samples(stage_results).items()}
     result["stages_ms_median"] = {name: row["median_ms"] for name, row in stages.items()}
     result["stats"]["stages"] = stages
-    ceiling_dtypes = ["float32"] + (["bfloat16"] if fast is not None or settings.dtype == "bfloat16" else [])  # never an emulated one unasked
-    ceilings = {name: matmul_ceiling_gflops(device, DTYPES[name], settings.ceiling_size) for name in ceiling_dtypes}
-    result["matmul_ceiling_gflops"] = ceilings
-    result["forward_fraction_of_ceiling"] = result["forward_gflops"] / ceilings[settings.dtype]
-    if fast is not None:
-        result["fast_forward_fraction_of_ceiling"] = result["fast_forward_gflops"] / ceilings["bfloat16"]
+    # each timed row against the ceiling of its own dtype and memory format (never an emulated bf16 one unasked)
+    ceiling = measure_ceiling(device, settings.dtype, False, settings.ceiling_size)
+    fast_ceiling = measure_ceiling(device, "bfloat16", True, settings.ceiling_size) if fast is not None else None
+    result["ceilings"] = {"forward": ceiling.as_dict(), **({"fast_forward": fast_ceiling.as_dict()} if fast_ceiling else {})}
+    result["matmul_ceiling_gflops"] = {c.dtype: c.matmul_gflops for c in (ceiling, fast_ceiling) if c is not None}
+    result["forward_ceiling_gflops"] = ceiling.gflops
+    result["forward_fraction_of_ceiling"] = result["forward_gflops"] / ceiling.gflops
+    if fast_ceiling is not None:
+        result["fast_forward_ceiling_gflops"] = fast_ceiling.gflops
+        result["fast_forward_fraction_of_ceiling"] = result["fast_forward_gflops"] / fast_ceiling.gflops
     if settings.profile:
         result["operators"] = profile_operators(base, x_batch)
         if fast is not None:
@@ -477,8 +492,10 @@ def timing_problems(result: dict) -> list[str]:
     """Where a bench result contradicts itself (an empty list: it does not).
 
     A forward pass is part of its pipeline, so its median cannot exceed the pipeline's (beyond
-    :data:`PART_TOLERANCE`, for noise); each stage is part of the pipeline too; and the stages,
-    timed in the same round-robin, must add up to the pipeline within :data:`STAGE_SUM_TOLERANCE`.
+    :data:`PART_TOLERANCE`, for noise); each stage is part of the pipeline too; the stages,
+    timed in the same round-robin, must add up to the pipeline within :data:`STAGE_SUM_TOLERANCE`;
+    and a forward pass's GFLOP/s cannot exceed its ceiling (``ceilings``: the highest of a large matrix
+    product, a large convolution in its dtype and memory format and, where known, the CPU's theoretical peak).
     """
     problems = []
     for forward, pipeline in (("forward", "pipeline"), ("fast_forward", "fast_pipeline")):
@@ -493,6 +510,9 @@ def timing_problems(result: dict) -> list[str]:
     total = sum(stages.values())
     if stages and not pipeline / STAGE_SUM_TOLERANCE <= total <= pipeline * STAGE_SUM_TOLERANCE:
         problems.append(f"the stages add up to {total:.1f} ms against a pipeline median of {pipeline:.1f} ms")
+    for row, ceiling in result.get("ceilings", {}).items():
+        problem = beyond_ceiling(row, result[f"{row}_gflops"], ceiling) if f"{row}_gflops" in result else None
+        problems += [problem] if problem else []
     return problems
 
 

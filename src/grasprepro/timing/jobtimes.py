@@ -34,8 +34,8 @@ CLOCK_SUFFIX = ".clock.json"
 STAGE_COLUMNS = ("stage", "jobs", "job_s_sum", "longest_job_s", "cpu_s_sum", "max_rss_mb")
 RULE_COLUMNS = ("rule", "jobs", "job_s_sum", "cpu_s_sum", "cpu_s_mean", "longest_job_s", "max_rss_mb")
 #: The rule of a benchmark file, by its stage folder: (regular expression of the job's name, rule), first match wins;
-#: the file of ``paper_tables`` lies in the preset's folder itself. ``tests/test_jobtimes.py`` checks this against the
-#: benchmark paths of workflow/rules/*.smk.
+#: the files of ``paper_tables`` and ``precision`` lie in the preset's folder itself (:data:`PRESET_RULES`).
+#: ``tests/test_jobtimes.py`` checks this against the benchmark paths of workflow/rules/*.smk.
 RULES = {
     "data": ((r"synth_", "synth_dataset"), (r"fetch_", "fetch_dataset"), (r"convert_", "convert_cornell_depth")),
     "datasets": ((r"", "dataset_record"),),
@@ -45,7 +45,7 @@ RULES = {
     "timing": ((r"", "time_inference"),),
     "simulation": ((r"summary$", "simulate_summary"), (r"paired$", "simulate_paired"), (r"", "simulate_chunk")),
 }
-PRESET_RULES = {"paper_tables": "paper_tables"}
+PRESET_RULES = {"paper_tables": "paper_tables", "precision": "precision"}
 
 
 def job_times(folders: Sequence[str | os.PathLike]) -> pd.DataFrame:

@@ -2,11 +2,14 @@
 
 CUDA: the forward pass is timed with CUDA events, read after a device synchronisation;
 everything else is wall clock (``perf_counter``) up to the rectangles, after synchronising.
+Achieved GFLOP/s are set beside a :class:`Ceiling` of their dtype and memory format.
 """
 
 from __future__ import annotations
 
+import math
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -19,6 +22,7 @@ from grasprepro.data.formats.images import load_image_pair
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.grasp import GraspRectangle
 from grasprepro.models.spec import ModelSpec
+from grasprepro.timing.host import PeakEstimate
 from grasprepro.timing.public_loop import reference_predict_files
 from grasprepro.transforms import ViewSettings
 
@@ -178,16 +182,93 @@ def count_gflop(model: torch.nn.Module, x: torch.Tensor) -> float:
     return counter.get_total_flops() / 1e9
 
 
+def _best_gflops(run: Callable[[], object], flop: float, device: torch.device, repeats: int) -> float:
+    """GFLOP/s of the fastest of `repeats` calls of `run` (after one warm-up call): the best the machine gave."""
+    with torch.inference_mode():
+        run()
+        synchronize(device)
+        fastest = math.inf
+        for _ in range(repeats):
+            began = time.perf_counter()
+            run()
+            synchronize(device)
+            fastest = min(fastest, time.perf_counter() - began)
+    return flop / fastest / 1e9
+
+
 def matmul_ceiling_gflops(device: torch.device, dtype: torch.dtype, n: int = 2048, repeats: int = 5) -> float:
-    """Achieved GFLOP/s of an n x n matrix product in `dtype`: a measured ceiling for the conv layers."""
+    """Achieved GFLOP/s of an n x n matrix product in `dtype` (the fastest of `repeats`)."""
     a = torch.randn(n, n, device=device).to(dtype)
     b = torch.randn(n, n, device=device).to(dtype)
-    with torch.inference_mode():
-        torch.mm(a, b)
-        synchronize(device)
-        began = time.perf_counter()
-        for _ in range(repeats):
-            torch.mm(a, b)
-        synchronize(device)
-    seconds = (time.perf_counter() - began) / repeats
-    return 2.0 * n**3 / seconds / 1e9
+    return _best_gflops(lambda: torch.mm(a, b), 2.0 * n**3, device, repeats)
+
+
+def conv_ceiling_gflops(device: torch.device, dtype: torch.dtype, channels_last: bool, channels: int = 256, side: int = 64,
+                        repeats: int = 5) -> float:
+    """Achieved GFLOP/s of a `channels` -> `channels` 3x3 convolution on a `side` x `side` input (batch 1) in `dtype`
+    and the given memory format (the fastest of `repeats`)."""
+    memory_format = torch.channels_last if channels_last else torch.contiguous_format
+    conv = torch.nn.Conv2d(channels, channels, 3, padding=1, bias=False).to(device=device, dtype=dtype)
+    conv = conv.to(memory_format=memory_format).eval()
+    x = torch.randn(1, channels, side, side, device=device).to(dtype).contiguous(memory_format=memory_format)
+    return _best_gflops(lambda: conv(x), 2.0 * channels * channels * 9 * side * side, device, repeats)
+
+
+@dataclass(frozen=True)
+class Ceiling:
+    """The most GFLOP/s a figure in one dtype and memory format can reach here: the highest of a large matrix
+    product and a large convolution measured in that dtype and format, and, where known, the CPU's theoretical peak
+    (an estimate, :func:`grasprepro.timing.host.cpu_peak`). A figure above it was not measured right (a FLOP count
+    or a time is wrong): the timing that reports it is invalid (:func:`beyond_ceiling`)."""
+
+    dtype: str
+    channels_last: bool
+    matmul_gflops: float
+    conv_gflops: float
+    peak: PeakEstimate | None  # None: not known (a GPU, an unknown instruction set or clock)
+
+    @property
+    def gflops(self) -> float:
+        return max(self.matmul_gflops, self.conv_gflops, self.peak.gflops if self.peak else 0.0)
+
+    @property
+    def bound_by(self) -> str:
+        """Which of the three sets the ceiling: ``matmul``, ``conv`` or ``peak estimate``."""
+        found = {"matmul": self.matmul_gflops, "conv": self.conv_gflops, "peak estimate": self.peak.gflops if self.peak else 0.0}
+        return max(found, key=found.get)
+
+    @property
+    def label(self) -> str:
+        """E.g. ``bfloat16, channels-last``."""
+        return f"{self.dtype}, {'channels-last' if self.channels_last else 'contiguous'}"
+
+    def describe(self) -> str:
+        peak = self.peak.describe() if self.peak else "theoretical peak not known here"
+        return (f"{self.label} ceiling {self.gflops:.0f} GFLOP/s, the highest of: matrix product {self.matmul_gflops:.0f}, "
+                f"convolution {self.conv_gflops:.0f} (measured), {peak}")
+
+    def as_dict(self) -> dict:
+        return {"dtype": self.dtype, "channels_last": self.channels_last, "gflops": self.gflops, "bound_by": self.bound_by,
+                "matmul_gflops": self.matmul_gflops, "conv_gflops": self.conv_gflops,
+                "peak": self.peak.as_dict() if self.peak else None, "describe": self.describe()}
+
+
+def measure_ceiling(device: torch.device, dtype: str, channels_last: bool, size: int = 2048, repeats: int = 5) -> Ceiling:
+    """The :class:`Ceiling` of `dtype` (``float32`` | ``bfloat16``) in one memory format, at torch's thread count: a
+    `size` x `size` matrix product and a (`size` / 8)-channel 3x3 convolution at (`size` / 32)² pixels."""
+    from grasprepro.models.precision import DTYPES
+    from grasprepro.timing.host import cpu_peak
+
+    torch_dtype = DTYPES[dtype]
+    matmul = matmul_ceiling_gflops(device, torch_dtype, size, repeats)
+    conv = conv_ceiling_gflops(device, torch_dtype, channels_last, max(8, size // 8), max(8, size // 32), repeats)
+    peak = cpu_peak(dtype, torch.get_num_threads()) if device.type == "cpu" else None
+    return Ceiling(dtype, channels_last, matmul, conv, peak)
+
+
+def beyond_ceiling(name: str, gflops: float, ceiling: dict) -> str | None:
+    """Why a figure of `gflops` is invalid (it exceeds its ceiling, a :meth:`Ceiling.as_dict`), or None when it does not."""
+    if gflops <= ceiling["gflops"]:
+        return None
+    return (f"{name} {gflops:.0f} GFLOP/s exceeds its ceiling of {ceiling['gflops']:.0f} GFLOP/s "
+            f"({100 * gflops / ceiling['gflops']:.0f}%; {ceiling['describe']})")

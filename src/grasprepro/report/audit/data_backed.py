@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from typing import Iterable, Sequence
+from typing import Any, Iterable, Sequence
 
 import pandas as pd
 
@@ -206,9 +206,19 @@ def judge_accuracy(claim: Claim, group: dict, scoring: str) -> AuditRow:
                 f"{group[f'{scoring}_runs']:.0f} run(s), n={group[f'{scoring}_n']:.0f}); "
                 f"{SCORING_LABELS[scoring]}; pooled accuracy, Wilson 95%")
     found = mismatches(claim, "accuracy", accuracy_measured(group, scoring))
-    return judged(claim, "accuracy", found, group[f"{scoring}_pooled_pct"],
-                  (group[f"{scoring}_ci95_lo_pct"], group[f"{scoring}_ci95_hi_pct"]), _dataset_label(group),
-                  synthetic=bool(group["synthetic"]), quantity=quantity)
+    row = judged(claim, "accuracy", found, group[f"{scoring}_pooled_pct"],
+                 (group[f"{scoring}_ci95_lo_pct"], group[f"{scoring}_ci95_hi_pct"]), _dataset_label(group),
+                 synthetic=bool(group["synthetic"]), quantity=quantity)
+    return with_precisions(row, group["dtypes"], group["train_dtypes"], group["train_precisions"])
+
+
+def with_precisions(row: AuditRow, dtype: Any, train_dtype: Any, train_precision: Any) -> AuditRow:
+    """`row` carrying the dtype its value was measured in and the dtype (and its choice) its networks trained in."""
+    def text(value: Any) -> str:
+        return "" if value is None or (isinstance(value, float) and math.isnan(value)) else str(value)
+
+    return replace(row, prov_dtype=text(dtype), prov_train_dtype=text(train_dtype),
+                   prov_train_precision=text(train_precision))
 
 
 def audit_accuracy(claim: Claim, results: LoadedResults) -> list[AuditRow]:
@@ -256,8 +266,9 @@ def audit_timing(claim: Claim, results: LoadedResults) -> list[AuditRow]:
         for key, label in keys:
             if math.isnan(t[key]):
                 continue  # a row the bench skipped
-            rows.append(judged(claim, "timing", found, float(t[key]), None, data, synthetic=bool(t["synthetic"]),
-                               quantity=f"{claim.quantity}: {t['model']}, {label}"))
+            row = judged(claim, "timing", found, float(t[key]), None, data, synthetic=bool(t["synthetic"]),
+                         quantity=f"{claim.quantity}: {t['model']}, {label}")
+            rows.append(with_precisions(row, t["dtype"], t["train_dtype"], t["train_precision"]))
     if not rows:
         rows.append(_not_run(claim, f"no timing of a {FAMILY_LABELS[claim.model]} model"))
     return rows
@@ -284,8 +295,9 @@ def audit_simulation(claim: Claim, results: LoadedResults, claims_by_id: dict[st
                     f"{s['successes']} of {s['attempts']} attempts, Wilson 95%")
         data = f"simulation, policy trained on {s['prov_train_datasets'] or 'nothing'}"
         found = mismatches(claim, "simulation", simulation_measured(s))
-        rows.append(judged(claim, "simulation", found, s["success_rate_pct"], (s["ci95_lo_pct"], s["ci95_hi_pct"]), data,
-                           synthetic=bool(s["prov_synthetic"]), quantity=quantity))
+        row = judged(claim, "simulation", found, s["success_rate_pct"], (s["ci95_lo_pct"], s["ci95_hi_pct"]), data,
+                     synthetic=bool(s["prov_synthetic"]), quantity=quantity)
+        rows.append(with_precisions(row, "", s["prov_train_dtype"], s["prov_train_precision"]))
     if not rows:
         rows.append(_not_run(claim, f"no simulation with {objects} object(s)"))
     return rows
@@ -316,8 +328,10 @@ def _paired_groups(claim: Claim, results: LoadedResults, by_id: dict[str, Claim]
             for other in seconds:
                 found = _paired_mismatches(a, one) + _paired_mismatches(b, other)
                 basis = tuple(dict.fromkeys(rests_on(a, "accuracy") + rests_on(b, "accuracy")))
-                pairs.append((one["model"], other["model"], {**one, "synthetic": bool(one["synthetic"] or other["synthetic"]),
-                                                             "mismatches": found, "rests_on": basis}))
+                both = {key: "; ".join(sorted({str(v) for g in (one, other) for v in str(g[key]).split("; ") if v}))
+                        for key in ("dtypes", "train_dtypes", "train_precisions")}
+                pairs.append((one["model"], other["model"], {**one, **both, "mismatches": found, "rests_on": basis,
+                                                             "synthetic": bool(one["synthetic"] or other["synthetic"])}))
     return pairs
 
 
@@ -383,17 +397,20 @@ def _paired_row(claim: Claim, group: dict, where: str, b: int, c: int, n: int, u
     data = _dataset_label(group)
     quantity = f"{claim.quantity}: {where}, best-on-val checkpoints, exact McNemar on the same {n} {unit}"
     found = group["mismatches"]
+    precisions = (group["dtypes"], group["train_dtypes"], group["train_precisions"])
     if found:
         names = tuple(dict.fromkeys(m.condition for m in found))
-        return AuditRow(claim.id, quantity, claim.claimed, float(b - c), None, NOT_COMPARABLE,
-                        f"b = {b}, c = {c} discordant {unit}, p = {p:.3g}; not comparable: " + "; ".join(m.words for m in found),
-                        data, synthetic=bool(group["synthetic"]), mismatches=names)
+        return with_precisions(AuditRow(
+            claim.id, quantity, claim.claimed, float(b - c), None, NOT_COMPARABLE,
+            f"b = {b}, c = {c} discordant {unit}, p = {p:.3g}; not comparable: " + "; ".join(m.words for m in found),
+            data, synthetic=bool(group["synthetic"]), mismatches=names), *precisions)
     finding = paired_finding(b, c, p)
     why = (f"{b} {unit} only the first model gets right, {c} only the second: exact McNemar p = {p:.3g} ({finding}). "
            "The paper claims a higher accuracy, not a significant difference: no verdict (the accuracy rows judge each "
            "claimed accuracy)")
-    return AuditRow(claim.id, quantity, claim.claimed, float(b - c), None, NOT_CLAIMED, why, data,
-                    synthetic=bool(group["synthetic"]), rests_on=group["rests_on"], finding=finding)
+    return with_precisions(AuditRow(claim.id, quantity, claim.claimed, float(b - c), None, NOT_CLAIMED, why, data,
+                                    synthetic=bool(group["synthetic"]), rests_on=group["rests_on"], finding=finding),
+                           *precisions)
 
 
 def paired_finding(b: int, c: int, p: float) -> str:

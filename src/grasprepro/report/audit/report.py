@@ -30,7 +30,7 @@ def _flat(row: AuditRow) -> dict:
 CSV_COLUMNS = [
     "claim_id", "quantity", "claimed", "claimed_interval_lo", "claimed_interval_hi", "reproduced",
     "interval_lo", "interval_hi", "verdict", "verdict_text", "why", "data", "synthetic", "basis", "hypothesis",
-    "mismatches", "rests_on", "finding", "detectable_pct",
+    "mismatches", "rests_on", "finding", "detectable_pct", "prov_dtype", "prov_train_dtype", "prov_train_precision",
 ]
 
 MARKDOWN_PREFACE = """\
@@ -59,8 +59,10 @@ A verdict that rests on a reconstruction or an assumption says so in brackets, e
 
 *data* says where the reproduced value comes from: `architecture` (counted from the
 model definition), `arithmetic` (recomputed from the paper's own printed numbers), or the
-dataset or measurement; *synthetic* in the CSV is the provenance flag. Percentages are in
-percent, times in ms.
+dataset or measurement; *synthetic* in the CSV is the provenance flag. *trained in* is the
+dtype the networks behind a measured value trained in, from their checkpoints (the CSV's
+`prov_train_dtype`, with `prov_train_precision` saying how it was chosen and `prov_dtype` the
+measurement's own dtype). Percentages are in percent, times in ms.
 
 """
 
@@ -79,7 +81,7 @@ def _cell(value: object) -> str:
 
 def audit_markdown(rows: Sequence[AuditRow]) -> str:
     """The audit as a Markdown table with its preface."""
-    header = ["claim", "quantity", "claimed", "reproduced", "interval", "verdict", "why", "data"]
+    header = ["claim", "quantity", "claimed", "reproduced", "interval", "verdict", "why", "data", "trained in"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for row in rows:
         claimed = _cell(row.claimed)
@@ -88,7 +90,8 @@ def audit_markdown(rows: Sequence[AuditRow]) -> str:
         reproduced = _cell(row.reproduced)
         if reproduced and row.synthetic:
             reproduced += " (synthetic)"
-        cells = [row.claim_id, row.quantity, claimed, reproduced, _cell(row.interval), row.verdict_text, row.why, row.data]
+        cells = [row.claim_id, row.quantity, claimed, reproduced, _cell(row.interval), row.verdict_text, row.why, row.data,
+                 row.prov_train_dtype]
         lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
     counts = verdict_counts(rows)
     summary = ", ".join(f"{n} {v}" for v, n in counts.items())

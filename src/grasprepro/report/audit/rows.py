@@ -56,6 +56,9 @@ class AuditRow:
     rests_on: tuple[str, ...] = ()  # what the row rests on beyond the paper: reconstructions, assumptions, open conditions
     finding: str = ""  # not claimed: what the arithmetic shows
     detectable_pct: float | None = None  # paired rows pooled over seeds: minimum detectable difference (grasprepro.report.seeds)
+    prov_dtype: str = ""  # the reproduced value's own dtype (the evaluation's, the timing's main rows); "" where none
+    prov_train_dtype: str = ""  # the dtype its networks trained in (from their checkpoints); "" where none trained here
+    prov_train_precision: str = ""  # how that was chosen (the checkpoints' precision records)
 
     @property
     def verdict_text(self) -> str:
