@@ -133,10 +133,11 @@ SIM_ROWS = [(1, 50, 45, 64, 51), (5, 50, 40, 300, 230), (10, 50, 30, 640, 430), 
 
 
 def provenance(datasets: Iterable[DatasetRef], *, weights: str = "sha256:" + "c0" * 32, device: str = "cpu",
-               dtype: str = "float32") -> Provenance:
-    """A provenance block as :meth:`Provenance.here` would write it on a CPU or CUDA machine."""
+               dtype: str = "float32", train_dtype: str = "", train_precision: str = "") -> Provenance:
+    """A provenance block as :meth:`Provenance.here` would write it on a CPU or CUDA machine (`train_dtype`: of the
+    network it used, as its checkpoint recorded it; "" where none trained here)."""
     return Provenance(tuple(datasets), weights, device, GPU_NAME if device == "cuda" else CPU_NAME, dtype,
-                      TORCHES[device], "0.1.0", COMMIT)
+                      TORCHES[device], "0.1.0", COMMIT, train_dtype=train_dtype, train_precision=train_precision)
 
 
 def weights_of(model: str, train: Dataset, fold: int, seed: int) -> str:
@@ -172,12 +173,14 @@ def _per_image_rows(ids: Sequence[str], correct: Sequence[bool], checkpoint: str
 def write_evaluation(results: Path, model: str, train: Dataset, evaluated: Dataset, wrong: Mapping[tuple[str, str], Sequence],
                      sizes: Mapping[str, int], *, fold: int = 0, seed: int = 0, device: str = "cpu",
                      trained: bool = True, metric: Mapping | None = None, best_epoch: int = 3, epochs: int = 5,
-                     entry: tuple[ModelSpec, int] | None = None, input_size: int = INPUT_SIZE) -> dict:
+                     entry: tuple[ModelSpec, int] | None = None, input_size: int = INPUT_SIZE,
+                     train_dtype: str = "") -> dict:
     """Write one run's (or the baseline's) per-image CSV and summary JSON; return the summary.
 
     `wrong[(checkpoint, part)][fold]` lists the image indices the model gets wrong in that part;
     `sizes[part]` is the part's number of images. `model` is a key of MODELS or ``centre-baseline``,
     or any config key with its `entry` (spec, parameters at full width) given. The run's split is `train`'s.
+    `train_dtype` (a model's, not the baseline's): the dtype its checkpoint trained in, chosen by the run's decision.
     """
     baseline = model == BASELINE
     transfer = evaluated.name != train.name
@@ -193,7 +196,9 @@ def write_evaluation(results: Path, model: str, train: Dataset, evaluated: Datas
         train_ref = train.ref("train")
         eval_ref = evaluated.ref("evaluate", split=not transfer)
         weights = "none (no network)" if baseline else (weights_of(model, train, fold, seed) if trained else UNTRAINED)
-        provenance_[checkpoint] = provenance((train_ref, eval_ref), weights=weights, device=device).as_dict()
+        trained_in = {"train_dtype": train_dtype, "train_precision": f"auto: {train_dtype} (the run's decision)"} \
+            if train_dtype and not baseline else {}
+        provenance_[checkpoint] = provenance((train_ref, eval_ref), weights=weights, device=device, **trained_in).as_dict()
     view = {"crop_size": evaluated.crop_size, "input_size": input_size, "crop_metres": None,
             "resize_factor": input_size / evaluated.crop_size, "training_crop_size": train.crop_size}
     run = RunIdentity(train.name, train.split, train.split_mode, fold, seed, model, train.split_folds, train.split_train_share)

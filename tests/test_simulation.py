@@ -247,3 +247,21 @@ def test_checkpoint_policy_errors_name_the_file(tmp_path):
     garbage.write_bytes(b"not a checkpoint")
     with pytest.raises(GraspReproError, match="model.pt"):
         make_policy(str(garbage))
+
+
+def test_a_cnn_policys_trials_carry_the_precision_its_checkpoint_trained_in(tmp_path):
+    from grasprepro.evaluate.postprocess import PostSettings
+    from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
+    from grasprepro.models.spec import ModelSpec
+    from grasprepro.provenance import Provenance
+    from grasprepro.transforms import ViewSettings
+
+    spec = ModelSpec("ggcnn", width_mult=0.25)
+    trained = CheckpointHeader(spec, ViewSettings(224, 64), PostSettings(), "scale150",
+                               Provenance(dtype="bfloat16", precision="auto: bfloat16 (mocked)", train_dtype="bfloat16",
+                                          train_precision="auto: bfloat16 (mocked)"))
+    save_checkpoint(tmp_path / "best.pt", trained, spec.build())
+    provenance = policy_provenance(str(tmp_path / "best.pt"))
+    assert (provenance.dtype, provenance.train_dtype, provenance.train_precision) == (
+        "float32", "bfloat16", "auto: bfloat16 (mocked)")
+    assert policy_provenance("heuristic").train_dtype == ""

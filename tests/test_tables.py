@@ -692,3 +692,61 @@ def test_table5_rows_say_which_data_fed_each_policy(tmp_path, real, claims, free
     assert set(frame["commit"]) == {rf.COMMIT} and set(frame["device"]) == {f"{rf.CPU_NAME} (cpu)"}  # where trials ran
     shown = tables_of(results, claims, free_rows)["table5"].display()
     assert set(shown.loc[frame["policy"] == "grattnet-3-7", "trained on"]) == {"cornell-synth[synthetic, 40 images]"}
+
+
+# --------------------------------------------------------------------------- the training's precision in every table
+
+
+def precision_results(root: Path, dtypes: dict[str, str]):
+    """Results of the Cornell runs of each model in `dtypes`, its checkpoints trained in that dtype, and the baseline."""
+    results = root / "results" / "p"
+    sizes = {"val": rf.CORNELL_VAL_N, "test": rf.CORNELL_TEST_N}
+    summaries = [rf.write_evaluation(results, model, rf.CORNELL, rf.CORNELL, rf.CORNELL_WRONG[model], sizes, fold=fold,
+                                     train_dtype=dtype) for model, dtype in dtypes.items() for fold in (0, 1)]
+    summaries += [rf.write_evaluation(results, BASELINE, rf.CORNELL, rf.CORNELL, rf.CORNELL_BASELINE_WRONG, sizes, fold=fold)
+                  for fold in (0, 1)]
+    rf.write_accuracy(results, summaries)
+    return load_results(discover_inputs(results))
+
+
+def test_the_training_precision_reaches_every_row_table_and_audit_row(tmp_path, claims, free_rows):
+    from grasprepro.report.audit.report import write_audit
+
+    mixed = precision_results(tmp_path / "mixed", {"grattnet-3-7": "bfloat16", "grcnn": "float32"})
+    trained_in = mixed.accuracy.groupby("model")["prov_train_dtype"].agg(set)
+    assert trained_in["grattnet-3-7"] == {"bfloat16"} and trained_in["grcnn"] == {"float32"} and trained_in[BASELINE] == {""}
+    assert set(mixed.accuracy["prov_dtype"]) == {"float32"}  # the evaluation's own dtype, beside the training's
+    tables = tables_of(mixed, claims, free_rows)
+    rows = tables["table3"].frame.set_index("model")
+    assert (rows.loc["grattnet-3-7", "train_dtypes"], rows.loc["grcnn", "train_dtypes"]) == ("bfloat16", "float32")
+    assert "the run's decision" in rows.loc["grattnet-3-7", "train_precisions"] and rows.loc[BASELINE, "train_dtypes"] == ""
+    for name in ("table3", "selection_bias", "protocol_sensitivity", "seeds"):
+        note = next((n for n in tables[name].all_notes() if n.startswith("MIXED TRAINING PRECISIONS")), "")
+        assert "bfloat16: grattnet-3-7" in note and "float32: grcnn" in note, name
+    only_grattnet = tables["table2"].all_notes()  # its rows: GR-AttNet (bf16) and the baseline: not mixed
+    assert not any(n.startswith("MIXED") for n in only_grattnet)
+    assert any("every network here trained in bfloat16" in n for n in only_grattnet)
+    audit = audit_of(mixed, claims, free_rows)
+    measured = [r for r in audit if r.claim_id.startswith("t3.") and r.basis == "measured" and ": grattnet-3-7 on" in r.quantity]
+    assert measured and {(r.prov_dtype, r.prov_train_dtype) for r in measured} == {("float32", "bfloat16")}
+    csv_path, md_path = write_audit(audit, tmp_path / "audit")
+    written = pd.read_csv(csv_path, keep_default_na=False)
+    assert "bfloat16" in set(written["prov_train_dtype"]) and "the run's decision" in " ".join(written["prov_train_precision"])
+    assert "| trained in |" in md_path.read_text()
+    one = tables_of(precision_results(tmp_path / "one", {"grattnet-3-7": "bfloat16", "grcnn": "bfloat16"}), claims, free_rows)
+    notes = one["table3"].all_notes()
+    assert not any(n.startswith("MIXED") for n in notes) and any("trained in bfloat16" in n for n in notes)
+
+
+def test_table5_says_which_precision_each_policy_trained_in(tmp_path, real, claims, free_rows):
+    bf16 = rf.policy_record("grattnet", rf.CORNELL, "grattnet-3-7")
+    bf16["provenance"] = {**bf16["provenance"], "train_dtype": "bfloat16", "train_precision": "auto: bfloat16 (mocked)"}
+    f32 = rf.policy_record("grcnn", rf.CORNELL, "grcnn")
+    f32["provenance"] = {**f32["provenance"], "train_dtype": "float32", "train_precision": "false: float32 (mocked)"}
+    policies = {"grattnet-3-7": bf16, "grcnn": f32, "heuristic": rf.policy_record("heuristic", None)}
+    results = replace(real, simulation=load_simulation(rf.write_simulation(tmp_path, policies)))
+    table = tables_of(results, claims, free_rows)["table5"]
+    assert table.frame.groupby("policy")["train_dtypes"].agg(set).to_dict() == {
+        "grattnet-3-7": {"bfloat16"}, "grcnn": {"float32"}, "heuristic": {""}}
+    note = next(n for n in table.all_notes() if n.startswith("MIXED TRAINING PRECISIONS"))
+    assert "bfloat16: grattnet-3-7" in note and "float32: grcnn" in note

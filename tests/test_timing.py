@@ -7,6 +7,7 @@ checked by the benchmark's own output.
 from __future__ import annotations
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -379,3 +380,123 @@ def test_the_timing_json_names_each_provenance_field_once() -> None:
     result = bench(BenchSettings(**{**TINY, "repeats": 1, "warmup": 0}, profile=False, fast=False, reference=False))
     repeated = {"device", "device_name", "torch_version", "dtype", "weights", "trained_on", "cpu_capability"}
     assert not repeated & set(result) and repeated - {"trained_on"} <= set(result["provenance"])
+
+
+# ---------------------------------------------------------------------------- the ceiling a figure is set beside
+
+
+def peak(gflops: float) -> "PeakEstimate":
+    from grasprepro.timing.host import PeakEstimate
+
+    return PeakEstimate(gflops, 2, 2.5, "test", 64, "AVX-512: test")
+
+
+def test_a_ceiling_is_the_highest_of_what_it_measures_and_the_peak_estimate() -> None:
+    from grasprepro.timing.timers import Ceiling
+
+    assert Ceiling("float32", False, 79.0, 130.0, None).gflops == 130.0  # the convolution beats the matrix product
+    assert Ceiling("float32", False, 79.0, 130.0, None).bound_by == "conv"
+    with_peak = Ceiling("float32", True, 79.0, 130.0, peak(320.0))
+    assert with_peak.gflops == 320.0 and with_peak.bound_by == "peak estimate"
+    described = with_peak.as_dict()["describe"]
+    assert "float32, channels-last ceiling 320 GFLOP/s" in described and "estimate: 2 core(s) x 2.50 GHz" in described
+    assert Ceiling("bfloat16", True, 305.0, 250.0, peak(200.0)).bound_by == "matmul"  # a low estimate never lowers it
+
+
+def test_the_peak_estimate_follows_the_instruction_sets_the_cpu_reports() -> None:
+    from grasprepro.timing.host import cpu_peak
+
+    clock = (2.5, "test clock")
+    avx512 = cpu_peak("float32", 2, {"avx512f": True, "avx2": True}, clock)
+    assert avx512.gflops == pytest.approx(2 * 2.5 * 64) and "AVX-512" in avx512.describe()
+    assert cpu_peak("float32", 1, {"avx512f": False, "avx2": True}, clock).gflops == pytest.approx(2.5 * 32)
+    assert cpu_peak("bfloat16", 1, {"avx512f": True, "avx512_bf16": True}, clock).gflops == pytest.approx(2.5 * 128)
+    assert cpu_peak("bfloat16", 1, {"amx_bf16": True, "avx512_bf16": True}, clock).gflops == pytest.approx(2.5 * 1024)
+    emulated = cpu_peak("bfloat16", 1, {"avx2": True}, clock)
+    assert emulated.gflops == pytest.approx(2.5 * 32) and "emulated" in emulated.instruction_set
+    assert cpu_peak("float32", 1, {}, clock) is None  # an instruction set it does not know: no estimate
+    assert cpu_peak("float32", 10_000, {"avx2": True}, clock).cores <= (os.cpu_count() or 1)  # no more cores than it has
+
+
+def test_a_measured_ceiling_measures_the_dtype_and_format_it_names() -> None:
+    from grasprepro.timing.timers import measure_ceiling
+
+    ceiling = measure_ceiling(torch.device("cpu"), "float32", True, size=64, repeats=1)
+    assert ceiling.dtype == "float32" and ceiling.channels_last
+    assert ceiling.matmul_gflops > 0 and ceiling.conv_gflops > 0
+    assert ceiling.gflops >= max(ceiling.matmul_gflops, ceiling.conv_gflops)
+
+
+def test_a_forward_pass_above_its_ceiling_makes_the_timing_invalid(monkeypatch) -> None:
+    import grasprepro.timing.bench as timing
+    from grasprepro.timing.timers import Ceiling
+
+    monkeypatch.setattr(timing, "measure_ceiling", lambda device, dtype, channels_last, size: Ceiling(
+        dtype, channels_last, 1e-6, 2e-6, None))
+    result = bench(BenchSettings(**{**TINY, "repeats": 1, "warmup": 0}, profile=False, fast=False, reference=False))
+    assert not result["valid"] and result["forward_fraction_of_ceiling"] > 1
+    reason = next(r for r in result["invalid_reasons"] if "ceiling" in r)
+    assert reason.startswith("forward ") and "exceeds its ceiling of 0 GFLOP/s" in reason
+    assert "float32, contiguous ceiling" in reason
+    monkeypatch.setattr(timing, "measure_ceiling", lambda device, dtype, channels_last, size: Ceiling(
+        dtype, channels_last, 1e9, 1e9, None))
+    result = bench(BenchSettings(**{**TINY, "repeats": 1, "warmup": 0}, profile=False, fast=False, reference=False))
+    assert not any("ceiling" in r for r in result["invalid_reasons"]) and result["forward_fraction_of_ceiling"] < 1
+    assert result["ceilings"]["forward"]["dtype"] == "float32" and result["forward_ceiling_gflops"] == 1e9
+
+
+def test_the_bench_takes_the_runs_decision_for_its_fast_path_and_records_it(tmp_path) -> None:
+    from grasprepro.train.precision_decision import PrecisionDecision, write_decision
+
+    machine = {"device": "cpu", "device_name": "AMD EPYC", "cpu": "AMD EPYC", "lscpu_model": "AMD EPYC",
+               "capability": "AVX512", "bf16_flags": "avx512_bf16", "torch": torch.__version__}
+    decision = PrecisionDecision("auto", False, "mocked: bf16 0.95x", "rule", False, "mocked: not faster", machine, None)
+    write_decision(decision, tmp_path / "precision.json")
+    result = bench(BenchSettings(**{**TINY, "repeats": 1, "warmup": 0}, profile=False, reference=False,
+                                 decision=str(tmp_path / "precision.json")))
+    assert "fast_forward" not in result["stats"] and "mocked: not faster" in result["fast_skipped"]
+    assert "the run's decision: auto: float32" in result["provenance"]["precision"]
+
+
+def test_a_timing_carries_the_precision_its_checkpoint_trained_in(tmp_path) -> None:
+    spec = ModelSpec("ggcnn", width_mult=0.25)
+    trained = CheckpointHeader(spec, ViewSettings(32, 32), PostSettings(min_distance=3), "scale150",
+                               Provenance(dtype="bfloat16", precision="auto: bfloat16 (mocked)", train_dtype="bfloat16",
+                                          train_precision="auto: bfloat16 (mocked)"))
+    save_checkpoint(tmp_path / "gg.pt", trained, spec.build())
+    result = bench(BenchSettings(checkpoint=str(tmp_path / "gg.pt"), repeats=1, warmup=0, ceiling_size=64, profile=False,
+                                 fast=False, reference=False))
+    provenance = Provenance.from_dict(result["provenance"])
+    assert provenance.dtype == "float32" and provenance.train_dtype == "bfloat16"
+    assert provenance.train_precision == "auto: bfloat16 (mocked)"
+
+
+def test_time_training_sets_each_row_beside_its_own_ceiling_and_flags_one_above_it(tmp_path, monkeypatch, capsys) -> None:
+    import grasprepro.timing.timers as timers
+    from grasprepro.timing.timers import Ceiling
+
+    rgb, depth, grasps = synthetic_scene(np.random.default_rng(0), (480, 640))
+    for image_id in ("pcd0100", "pcd0101"):
+        images.write_rgb(tmp_path / "data" / "01" / f"{image_id}r.png", rgb)
+        images.write_depth_tiff(tmp_path / "data" / "01" / f"{image_id}d.tiff", depth)
+        (tmp_path / "data" / "01" / f"{image_id}cpos.txt").write_text("".join(f"{x} {y}\n" for x, y in grasps[0].corners()))
+        (tmp_path / "data" / "01" / f"{image_id}cneg.txt").write_text("")
+    record_path = tmp_path / "c.json"
+    record_path.write_text(json.dumps({**cornell_record(tmp_path / "data", crop=64).__dict__, "path": "", "sha256": ""}))
+    measured = []
+
+    def tiny_ceiling(device, dtype, channels_last, size=2048, repeats=5):
+        measured.append((dtype, channels_last))
+        return Ceiling(dtype, channels_last, 1e-6, 1e-6, None)
+    monkeypatch.setattr(timers, "measure_ceiling", tiny_ceiling)
+    out = tmp_path / "train.json"
+    assert main(["time-training", "--record", str(record_path), "--model-spec", '{"name": "ggcnn", "width_mult": 0.25}',
+                 "--input-size", "32", "--batch-size", "2", "--steps", "2", "--warmup", "1", "--images", "2",
+                 "--threads", "1", "--include-emulated", "--out", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert sorted(measured) == sorted({("float32", False), ("float32", True), ("bfloat16", False), ("bfloat16", True)})
+    for row in data["rows"]:
+        assert row["ceiling"]["dtype"] == ("bfloat16" if row["bf16"] else "float32")
+        assert row["ceiling"]["channels_last"] is row["channels_last"] and row["step_fraction_of_ceiling"] > 1
+    assert data["valid"] is False and len(data["invalid_reasons"]) == 4
+    assert "INVALID" in capsys.readouterr().out

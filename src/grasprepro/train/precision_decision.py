@@ -45,7 +45,7 @@ BF16_MAX_STEP_RATIO = 0.9
 RULE = (f"bf16 when the median over rounds of the bf16 / float32 training-step time (each round: one step of every "
         f"model in both precisions, weighted by its trainings) is at most {BF16_MAX_STEP_RATIO:g}; else float32")
 #: Timed rounds and untimed warm-up rounds of ``grasprepro decide-precision`` unless told otherwise.
-ROUNDS, WARMUP = 20, 3
+ROUNDS, WARMUP = 30, 3
 PRECISIONS = ("float32", "bfloat16")
 KEYS = ("setting", "bf16", "dtype", "reason", "rule", "bf16_native", "native_reason", "machine", "figures")
 
