@@ -135,6 +135,38 @@ def test_every_training_evaluation_and_simulation_job_kept_its_clock(finished_ti
 
 
 @pytest.mark.slow
+def test_one_precision_decision_is_read_by_every_training_and_timing_and_shown_in_every_row(finished_tiny):
+    """The run's precision.json (here the forced training.bf16: false) is what each checkpoint records; every accuracy
+    row of a trained network carries it beside the evaluation's own dtype, and so do the tables and the timing."""
+    import json
+
+    import pandas as pd
+
+    from grasprepro.evaluate.summary import BASELINE
+    from grasprepro.models.checkpoints import load_checkpoint
+    from grasprepro.train.precision_decision import load_decision
+
+    results = finished_tiny / "results" / "tiny"
+    decision = load_decision(results / layout.PRECISION.format())
+    assert (decision.setting, decision.dtype, decision.figures) == ("false", "float32", None)
+    line = decision.describe()
+    for model in ("grcnn", "grattnet-3-7"):
+        recorded = load_checkpoint(results / layout.BEST.format(dataset="tiny-cornell", split="image", model=model, fold=0,
+                                                                seed=0))["provenance"]
+        assert (recorded["dtype"], recorded["precision"], recorded["train_precision"]) == ("float32", line, line)
+    accuracy = pd.read_csv(results / layout.ACCURACY.format(), keep_default_na=False)
+    trained = accuracy[accuracy["model"] != BASELINE]
+    assert set(trained["prov_train_precision"]) == {line} and set(trained["prov_train_dtype"]) == {"float32"}
+    assert set(trained["prov_dtype"]) == {"float32"} and set(accuracy[accuracy["model"] == BASELINE]["prov_train_dtype"]) == {""}
+    table = pd.read_csv(results / layout.TABLE_CSV.format(name="table2"), keep_default_na=False)
+    assert "float32" in set(table["train_dtypes"])
+    notes = (results / layout.TABLE_NOTES.format(name="table2")).read_text()
+    assert "every network here trained in float32" in notes
+    timing = json.loads((results / layout.TIMING.format(dataset="tiny-cornell", model="grcnn")).read_text())
+    assert timing["provenance"]["train_precision"] == line and "the run's decision" in timing["provenance"]["precision"]
+
+
+@pytest.mark.slow
 def test_interrupted_run_resumes_and_matches_an_uninterrupted_one(tmp_path, finished_tiny):
     a = finished_tiny
     b = workflow_copy(tmp_path / "b")

@@ -29,7 +29,7 @@ rule precision:
 
 
 # A forced training.bf16 is written without timing: on a cluster it runs where Snakemake runs, never queued as a job.
-if precision_job()["gpu"] == 0 and C.get("training", "bf16") != BF16_AUTO:
+if C.get("training", "bf16") != BF16_AUTO:
 
     localrules:
         precision,

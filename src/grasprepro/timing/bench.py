@@ -27,8 +27,8 @@ known, its theoretical peak, an estimate).
 
 A timing checks itself (:func:`timing_problems`): a part longer than the whole it belongs to
 (a forward pass or a stage longer than its pipeline), stages that do not add up to their
-pipeline, or a forward pass faster than its ceiling, make the result ``valid: false`` with the reasons and the load the run saw; the
-tables and the audit do not use such a result.
+pipeline, or a forward pass above its ceiling, make the result ``valid: false`` with the
+reasons and the load the run saw; the tables and the audit do not use such a result.
 
 What is timed is recorded as provenance: the workflow times a trained checkpoint (its sha256)
 on its evaluated dataset's own images (the dataset record: name, source, image count) at that
@@ -67,7 +67,6 @@ from grasprepro.models.precision import bf16_support, resolve_device
 from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance
 from grasprepro.timing.host import CpuShare, environment
-from grasprepro.train.precision_decision import load_decision
 from grasprepro.timing.timers import (
     ImagePair,
     beyond_ceiling,
@@ -82,6 +81,7 @@ from grasprepro.timing.timers import (
     stages_timer,
     summarize,
 )
+from grasprepro.train.precision_decision import load_decision
 from grasprepro.transforms import ViewSettings
 
 SYNTHETIC_SHAPES = {"cornell": (480, 640), "multi": (480, 640), "jacquard": (1024, 1024)}
