@@ -658,9 +658,9 @@ claims:
     resolution: 0.1
     refs: [t4.grattnet.jacquard.acc, t4.grcnn.jacquard.acc]
     images:
-      - count: 5400
+      - count: 5350
         basis: assumed
-        reason: "the paper gives no split: the public GR-ConvNet code's validation part, the last 10% of the paper's 54,000 images"
+        reason: "the paper gives no split: the public GR-ConvNet code's validation part, the last 10% of the sorted files, as the paper presets take it (split 'ordered', train_fraction 0.9) of the at least 53,500 images they require (the paper's 54,000 read as rounded to the nearest thousand)"
     checks: [paired]
     source: "GR-AttNet achieves an accuracy rate of 94.9%, which is also higher than the baseline GR-CNN’s 94.6%."
     conditions:

@@ -312,6 +312,13 @@ def policy_record(architecture: str, train: Dataset | None, model: str | None = 
             "policy_scale": "metric", "provenance": prov.as_dict(), "runs": [prov.as_dict()]}
 
 
+def spread_over_trials(trials: int, attempts: int, successes: int) -> list[tuple[int, int]]:
+    """(attempts, successes) per trial, as even as whole numbers allow, adding up to the totals."""
+    per_attempts = [attempts // trials + (i < attempts % trials) for i in range(trials)]
+    per_successes = [successes // trials + (i < successes % trials) for i in range(trials)]
+    return list(zip(per_attempts, per_successes))
+
+
 def write_simulation(results: Path, policies: Mapping[str, dict], rows: Sequence[tuple] = SIM_ROWS) -> Path:
     """``simulation/summary.csv`` through ``summarise``: per policy (name -> :func:`policy_record`) the SIM_ROWS counts."""
     from grasprepro.simulation.summary import summarise
@@ -319,8 +326,9 @@ def write_simulation(results: Path, policies: Mapping[str, dict], rows: Sequence
     trials, attempts = [], []
     for policy in policies:
         for objects, n_trials, trial_successes, n_attempts, successes in rows:
-            trials += [{"policy": policy, "n_objects": objects, "success": i < trial_successes, "objects_lost": 0}
-                       for i in range(n_trials)]
+            trials += [{"policy": policy, "n_objects": objects, "success": i < trial_successes, "objects_lost": 0,
+                        "attempts": n, "successes": k} for i, (n, k) in enumerate(spread_over_trials(n_trials, n_attempts,
+                                                                                                   successes))]
             failures = n_attempts - successes
             kinds = (["slippage"] * (failures // 2) + ["occlusion"] * (failures // 3)
                      + ["recognition"] * (failures - failures // 2 - failures // 3))
@@ -349,7 +357,7 @@ def write_simulation_paired(results: Path, policies: Mapping[str, dict]) -> Path
     for policy, outcomes in zip(policies, PAIRED_TRIALS.values()):
         for trial, (cleared, tries) in enumerate(outcomes):
             key = {"n_objects": 5, "seed": 0, "trial": trial, "policy": policy}
-            trials.append({**key, "success": cleared})
+            trials.append({**key, "success": cleared, "attempts": len(tries), "successes": sum(tries)})
             attempts += [{**key, "attempt": i + 1, "success": ok} for i, ok in enumerate(tries)]
     path = results / "simulation" / "paired.csv"
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -471,11 +479,14 @@ def with_protocols(results, protocols: pd.DataFrame):
 
 def matching_group(results, model: str = "grattnet-3-7", dataset: str = "cornell", **changes) -> dict:
     """The accuracy group of `model` trained and scored on `dataset`, set to the claims' five runs (seeds) and split
-    mode of `dataset`'s claims, then `changes` applied: a result that matches every condition unless a test changes one."""
+    mode of `dataset`'s claims, then `changes` applied: a result that matches every condition unless a test changes one.
+    The five runs' accuracies are set to an sd of 1 point around the group's mean, so the verdict interval is
+    mean ± t(0.975, 4) · 1 · sqrt(1/5 + 1/5) = mean ± 1.756 (the claims' r_p = 5)."""
     frame = results.protocols
     group = frame[(frame["model"] == model) & (frame["train_dataset"] == dataset)
                   & (frame["eval_dataset"] == dataset)].to_dict("records")[0]
-    group.update({f"{p}_seeds": 5 for p in ("val_best", "val_last", "test_best", "test_last")})
+    for p in ("val_best", "val_last", "test_best", "test_last"):
+        group.update({f"{p}_seeds": 5, f"{p}_seed_sd_pct": 1.0})
     if dataset == JACQUARD.name:
         group.update(split_mode="ordered", split_folds=1, split_train_share=0.9)
     group.update(changes)

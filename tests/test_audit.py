@@ -48,6 +48,7 @@ from grasprepro.report.audit.wilson import backsolve_wilson, closest_wilson, wil
 from grasprepro.report.claims import Claim, ImageCount, load_claims
 from grasprepro.report.comparability import timing_mismatches
 from grasprepro.report.results import discover_inputs, load_results, load_simulation, load_timing
+from grasprepro.simulation.summary import ATTEMPT_CI_METHOD
 
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS = ROOT / "paper_tables" / "claims.yaml"
@@ -323,14 +324,19 @@ def test_paired_cornell_under_both_counts_and_both_readings(rows, by_id):
 
 
 def test_paired_jacquard_reads_both_ways(by_id):
+    """The presets' Jacquard validation part: the last 10% of 53,500 sorted files, 5,350 images."""
     once, pooled = audit_paired(by_id["t4.grattnet_vs_grcnn.jacquard.paired"], by_id)
-    assert once.verdict == NOT_CLAIMED and once.reproduced == 21 and once.interval == (11, 21)
-    assert "5122..5127 and 5106..5111" in once.why and "difference of 11..21" in once.why
-    assert f"p = {2 * 0.5 ** 21:.3g} (below 0.05)" in once.why
-    assert "GR-CNN is right on at most c = 41 images GR-AttNet gets wrong" in once.why
+    # 94.9% of 5,350 prints for 5,075..5,079 (5,074.5 .. 5,079.8), 94.6% for 5,059..5,063 (5,058.4 .. 5,063.8)
+    assert once.verdict == NOT_CLAIMED and once.reproduced == 20 and once.interval == (12, 20)
+    assert "5075..5079 and 5059..5063" in once.why and "difference of 12..20" in once.why
+    assert f"p = {2 * 0.5 ** 20:.3g} (below 0.05)" in once.why
+    assert "GR-CNN is right on at most c = 37 images GR-AttNet gets wrong" in once.why
     assert "(assumed" in once.why  # the sample size's basis is stated
     assert once.finding == "can be significant if each image is scored once; can be if 5 runs are pooled"
-    assert pooled.hypothesis == "runs_pooled" and "27,000 scorings" in pooled.why
+    assert pooled.hypothesis == "runs_pooled" and "26,750 scorings" in pooled.why
+    # the paired-tests table's numbers: the best case's difference in percentage points and its p
+    assert (once.n_units, once.nonzero, once.p_value) == (5350, 20, 2 * 0.5 ** 20)
+    assert once.difference_pct == pytest.approx(100 * 20 / 5350) and once.unit == ""  # arithmetic counts no unit
 
 
 def test_paired_with_a_rate_no_count_can_print(by_id):
@@ -416,15 +422,23 @@ def test_verdicts_outside_the_four_are_refused():
 # --------------------------------------------------------------------------- data-backed: accuracy
 
 
-def test_real_accuracy_against_the_pooled_interval(real, by_id):
+T_975_4 = 2.776445105  # Student's t, 97.5% quantile, 4 degrees of freedom (printed tables: 2.776)
+
+
+def test_real_accuracy_against_the_verdict_interval(real, by_id):
     claim = by_id["t3.grattnet.cornell.acc"]
-    group = rf.matching_group(real)
+    group = rf.matching_group(real)  # five runs, sd 1 point; the claim: a mean of five runs (r_p = 5)
     right = [judge_accuracy(claim, group, p) for p in ("val_best", "test_best")]
-    # val: 39 of 40, Wilson [87.1, 99.6] holds 98.1; the test part is another quantity than the claim's (its scoring:
-    # best-on-val on the validation fold), shown beside it with no verdict
+    # val: mean 97.5 (39 of 40); 97.5 ± 2.776 x 1 x sqrt(1/5 + 1/5) = [95.74, 99.26] holds 98.1; the test part is
+    # another quantity than the claim's (its scoring: best-on-val on the validation fold), shown beside it, no verdict
     assert [(r.reproduced, r.verdict) for r in right] == [(97.5, CONSISTENT), (80.0, NOT_COMPARABLE)]
     assert right[1].mismatches == ("scoring",) and "scoring: test_best, the claim: val_best" in right[1].why
-    assert right[0].interval == pytest.approx(wilson_pct(39, 40)) and not right[0].synthetic
+    half = T_975_4 * 1.0 * math.sqrt(1 / 5 + 1 / 5)
+    assert right[0].interval == pytest.approx((97.5 - half, 97.5 + half), abs=1e-6) and not right[0].synthetic
+    assert right[0].unit == "run" and right[0].interval_method.startswith(
+        "prediction interval for a 5-run mean over 5 runs: m ± t(0.975, 4)·s·√(1/5 + 1/5) = 97.50 ± 1.76")
+    lo, hi = wilson_pct(39, 40)  # beside it: the pooled Wilson interval, labelled as what it counts
+    assert f"image sampling only (Wilson 95%): pooled 97.5% [{lo:.1f}, {hi:.1f}] of 40 images" in right[0].why
     assert right[0].data == "cornell (download, 885 images)" and right[0].mismatches == ()
     assert "paper's protocol" in right[0].quantity and "held-out test" in right[1].quantity and "n=40" in right[0].quantity
     assumed = "assumed input size, protocol, grasps scored, scoring, runs"
@@ -438,6 +452,7 @@ def test_real_accuracy_against_the_pooled_interval(real, by_id):
     assert [(r.reproduced, r.verdict, r.mismatches) for r in found] == [
         (97.5, NOT_COMPARABLE, ("runs",)), (80.0, NOT_COMPARABLE, ("scoring", "runs"))]
     assert "runs: 1, the claim: 5" in found[0].why and found[0].verdict_text == "not comparable (runs)"
+    assert found[0].interval is None and "1 run: no estimate of the spread between runs" in found[0].why
 
 
 def test_claim_kernels_pick_the_group(real):
@@ -451,11 +466,14 @@ def test_trained_on_synthetic_and_scored_on_real_is_synthetic(real, by_id):
     rows = audit_accuracy(by_id["multicornell.grattnet.acc"], real)
     real_rows = [r for r in rows if "trained on cornell (download" in r.quantity]
     synthetic_rows = [r for r in rows if "trained on cornell-synth (synthetic" in r.quantity]
-    # 21/24 holds 89.2; the last epoch's 20/24 is another scoring than the claim's (best-on-val), no verdict
-    assert [r.verdict for r in real_rows] == [CONSISTENT, NOT_COMPARABLE]
+    # one run (the claim leaves its runs open): no estimate of the spread between runs, so no verdict; the last
+    # epoch's 20/24 is another scoring than the claim's (best-on-val), no verdict
+    assert [r.verdict for r in real_rows] == [NOT_CHECKABLE, NOT_COMPARABLE]
+    assert real_rows[0].why.startswith("1 run: no estimate of the spread between runs, so no verdict interval")
+    assert real_rows[0].interval is None and "image sampling only (Wilson 95%): pooled 87.5%" in real_rows[0].why
     assert [r.reproduced for r in real_rows] == pytest.approx([87.5, 100 * 20 / 24])
     assert real_rows[1].mismatches == ("scoring",)
-    assert "unstated kernels, split mode, folds, train share, runs" in real_rows[0].verdict_text  # the paper leaves them open
+    assert "unstated kernels, split mode, folds, train share, runs" in "; ".join(real_rows[0].rests_on)  # left open
     assert len(synthetic_rows) == 2
     assert all(r.verdict == NOT_COMPARABLE and r.synthetic for r in synthetic_rows)
     assert [r.mismatches for r in synthetic_rows] == [("data_source",), ("data_source", "scoring")]
@@ -576,7 +594,12 @@ def with_simulation(results, tmp_path, policies):
 def test_simulation_rates_stand_beside_the_papers_as_a_different_simulator(real, by_id):
     (one,) = audit_simulation(by_id["t5.sim.1obj.success"], real, by_id)
     assert one.verdict == NOT_COMPARABLE and one.mismatches == ("simulator",)  # every other condition matches
-    assert one.reproduced == pytest.approx(100 * 51 / 64) and one.interval == pytest.approx(wilson_pct(51, 64))
+    # the interval counts trials (a bootstrap over trials, from the summary); the Wilson over attempts stands beside it
+    sim = real.simulation.set_index("objects").loc[1]
+    assert one.reproduced == pytest.approx(100 * 51 / 64) and one.unit == "trial"
+    assert one.interval == (sim["attempt_ci_lo_pct"], sim["attempt_ci_hi_pct"]) and one.interval_method == ATTEMPT_CI_METHOD
+    lo, hi = wilson_pct(51, 64)
+    assert f"Wilson 95% over the 64 attempts [{lo:.1f}, {hi:.1f}]: assumes independent attempts" in one.why
     assert one.why.startswith("not comparable: a different simulator: the harness's PyBullet world")
     assert "comparable only on the paper's simulator" in one.why  # what would make them comparable
     assert one.verdict_text == "not comparable (simulator)" and "cornell[download, 885 images]" in one.data
@@ -616,27 +639,43 @@ def test_a_policy_trained_on_synthetic_data_is_not_comparable(tmp_path, real, by
 
 
 def paired_rows(results, by_id, claim_id):
-    return {r.quantity.split(": ", 1)[1].split(", best-on-val")[0]: r
+    return {r.quantity.split(": ", 1)[1].split(", best-on-val")[0].split(": each image")[0]: r
             for r in audit_paired_results(by_id[claim_id], results, by_id)}
 
 
-def test_paired_on_per_image_results_per_fold_and_pooled(real, by_id):
+def test_paired_on_per_image_results_image_level_and_per_seed(real, by_id):
     rows = paired_rows(real, by_id, "t3.grattnet_vs_grcnn.cornell.paired")
     assert sorted(rows) == [
-        "grattnet-3-7 vs grcnn, fold 0 seed 0, test part", "grattnet-3-7 vs grcnn, fold 0 seed 0, val part",
-        "grattnet-3-7 vs grcnn, fold 1 seed 0, test part", "grattnet-3-7 vs grcnn, fold 1 seed 0, val part",
-        "grattnet-3-7 vs grcnn, seed 0, its 2 val folds pooled (disjoint images)"]
-    fold0 = rows["grattnet-3-7 vs grcnn, fold 0 seed 0, val part"]  # b = 3, c = 0: p = 2 / 8
-    assert fold0.reproduced == 3 and fold0.verdict == NOT_CLAIMED and fold0.finding == "no significant difference at 0.05" and "p = 0.25 " in fold0.why
-    fold1 = rows["grattnet-3-7 vs grcnn, fold 1 seed 0, val part"]  # b = 2, c = 1: p = 1
-    assert fold1.reproduced == 1 and "2 images only the first model gets right, 1 only the second" in fold1.why
-    assert "p = 1 " in fold1.why
-    pooled = rows["grattnet-3-7 vs grcnn, seed 0, its 2 val folds pooled (disjoint images)"]  # b = 5, c = 1: p = 2 (1 + 6) / 64
-    assert pooled.reproduced == 4 and pooled.verdict == NOT_CLAIMED and pooled.finding == "no significant difference at 0.05"
-    assert "5 images only the first model gets right, 1 only the second" in pooled.why and "p = 0.219 " in pooled.why
-    assert "the same 40 images" in pooled.quantity and "the same 10 images" in rows[
-        "grattnet-3-7 vs grcnn, fold 0 seed 0, test part"].quantity
-    assert pooled.data == "cornell (download, 885 images)" and not pooled.synthetic
+        "grattnet-3-7 vs grcnn, seed 0 alone (fold 0), test part", "grattnet-3-7 vs grcnn, seed 0 alone (fold 0), val part",
+        "grattnet-3-7 vs grcnn, seed 0 alone (fold 1), test part", "grattnet-3-7 vs grcnn, seed 0 alone (fold 1), val part",
+        "grattnet-3-7 vs grcnn, seed 0 alone, its 2 val folds together (disjoint images)",
+        "grattnet-3-7 vs grcnn, test part", "grattnet-3-7 vs grcnn, val part"]
+    # the image-level row decides: val folds 0 and 1 are 40 different images, each scored by one run per model;
+    # GR-AttNet alone right on 5 (fold 0: images 1-3; fold 1: 1, 2), GR-CNN alone on 1 (fold 1: image 0): the
+    # differences +1 (x5), -1 (x1), 0 (x34); of the 2^6 sign assignments, 7 give a sum >= 4 (five or six +1), so
+    # p = 2 x 7 / 64 = 0.21875, the mean difference 4 / 40 = 10 points
+    val = rows["grattnet-3-7 vs grcnn, val part"]
+    assert val.unit == "image" and val.hypothesis == "runs_pooled" and val.verdict == NOT_CLAIMED
+    assert (val.n_units, val.nonzero, val.p_value, val.p_mc_error) == (40, 6, 0.21875, 0.0)
+    assert val.reproduced == pytest.approx(10.0) and val.difference_pct == pytest.approx(10.0)
+    assert val.interval[0] <= 10.0 <= val.interval[1] and val.interval_method.startswith("bootstrap over images, 10,000")
+    assert val.finding == "no significant difference at 0.05" and "exact over the 64 sign assignments" in val.why
+    assert "grattnet-3-7 over 2 run(s) (seeds 0; folds 0, 1)" in val.why and "between-image variance" in val.why
+    # the test part: the same 10 images scored by both folds' runs; only image 7 differs (+1 in both folds): one
+    # nonzero difference, p = 1, mean 10 points
+    test = rows["grattnet-3-7 vs grcnn, test part"]
+    assert (test.n_units, test.nonzero, test.p_value) == (10, 1, 1.0) and test.difference_pct == pytest.approx(10.0)
+    # beside it, each run pair's McNemar table, described
+    fold0 = rows["grattnet-3-7 vs grcnn, seed 0 alone (fold 0), val part"]  # b = 3, c = 0: p = 2 / 8
+    assert fold0.hypothesis == "scored_once" and fold0.reproduced == pytest.approx(100 * 3 / 20)
+    assert fold0.finding == "seed 0 alone: no significant difference at 0.05 (descriptive)" and "p = 0.25;" in fold0.why
+    fold1 = rows["grattnet-3-7 vs grcnn, seed 0 alone (fold 1), val part"]  # b = 2, c = 1: p = 1
+    assert "2 images only the first model gets right, 1 only the second" in fold1.why and fold1.p_value == 1.0
+    together = rows["grattnet-3-7 vs grcnn, seed 0 alone, its 2 val folds together (disjoint images)"]
+    assert together.p_value == pytest.approx(2 * (1 + 6) / 64) and together.nonzero == 6
+    assert "the same 40 images" in together.quantity and "the same 10 images" in rows[
+        "grattnet-3-7 vs grcnn, seed 0 alone (fold 0), test part"].quantity
+    assert together.data == "cornell (download, 885 images)" and not together.synthetic
 
 
 def test_paired_on_per_image_results_can_show_an_improvement(real, by_id):
@@ -650,20 +689,22 @@ def test_paired_on_per_image_results_can_show_an_improvement(real, by_id):
     jacquard = frame["train_dataset"] == rf.JACQUARD.name
     frame.loc[jacquard, ["split_mode", "split_folds", "split_train_share"]] = ["ordered", 1, 0.9]
     rows = paired_rows(rf.with_protocols(real, frame), by_id, claim_id)
-    val = rows["grattnet-5-7 vs grcnn, fold 0 seed 0, val part"]  # b = 6, c = 0: p = 2 / 64
-    assert val.reproduced == 6 and val.verdict == NOT_CLAIMED and val.finding == "a significant improvement at 0.05"
-    assert "p = 0.0312 (a significant improvement" in val.why and "not a significant difference: no verdict" in val.why
+    val = rows["grattnet-5-7 vs grcnn, val part"]  # 6 images +1, none -1: exact p = 2 / 2^6
+    assert val.p_value == 2 / 64 and val.verdict == NOT_CLAIMED and val.finding == "a significant improvement at 0.05"
+    assert "p = 0.0312; " in val.why and "not a significant difference: no verdict" in val.why
+    assert val.difference_pct == pytest.approx(100 * 6 / 50)
     # what the row rests on: both claims' conditions beyond the paper (the reconstructed GR-AttNet among them)
     assert val.rests_on[0] == "reconstructed architecture" and val.verdict_text == "a significant improvement at 0.05"
-    assert not any("pooled" in quantity for quantity in rows)  # one fold: nothing to pool
-    assert rows["grattnet-5-7 vs grcnn, fold 0 seed 0, test part"].finding == "no significant difference at 0.05"  # b = 1, c = 0
+    assert not any("together" in quantity for quantity in rows)  # one fold: no folds to put together
+    assert rows["grattnet-5-7 vs grcnn, test part"].finding == "no significant difference at 0.05"  # one +1: p = 1
 
 
 def test_paired_on_synthetic_results_is_not_comparable(synthetic, by_id):
     rows = audit_paired_results(by_id["t3.grattnet_vs_grcnn.cornell.paired"], synthetic, by_id)
-    assert len(rows) == 5 and all(r.verdict == NOT_COMPARABLE and r.synthetic for r in rows)
+    assert len(rows) == 7 and all(r.verdict == NOT_COMPARABLE and r.synthetic for r in rows)
     assert {r.mismatches for r in rows} == {("dataset_images", "data_source")}  # 40 synthetic images
-    assert "b = 5, c = 1 discordant images, p = 0.219" in rows[-1].why and "data source: synthetic" in rows[-1].why
+    assert ("5 images only the first model gets right, 1 only the second: exact McNemar p = 0.219" in rows[-1].why
+            and "data source: synthetic" in rows[-1].why)
 
 
 def test_paired_without_per_image_results(real, by_id):
@@ -686,7 +727,7 @@ def test_every_data_backed_claim_gets_rows_and_merge_keeps_order(real, claims, r
     assert {r.claim_id for r in merged} == set(order)
     assert not any(r.data == "none" and "data-free audit" in r.why for r in merged)
     paired = rows_of(merged, "t3.grattnet_vs_grcnn.cornell.paired")
-    assert paired[0].data == "arithmetic" and len(paired) == 9  # the 4 data-free rows stay beside the 5 data rows
+    assert paired[0].data == "arithmetic" and len(paired) == 11  # the 4 data-free rows stay beside the 7 data rows
     with pytest.raises(GraspReproError, match="unknown claim id"):
         merge_audit_rows(claims, rows, [AuditRow("nope", "-", 1.0, None, None, NOT_CHECKABLE, "-", "none")])
 

@@ -197,7 +197,7 @@ def test_paired_claims_compare_two_accuracy_claims(claims):
         "t3.grattnet_vs_grcnn.cornell.paired": (("t3.grattnet.cornell.acc", "t3.grcnn.cornell.acc"),
                                                 [(1035, "stated"), (885, "derived")]),
         "t4.grattnet_vs_grcnn.jacquard.paired": (("t4.grattnet.jacquard.acc", "t4.grcnn.jacquard.acc"),
-                                                 [(5400, "assumed")]),
+                                                 [(5350, "assumed")]),
     }
     for claim in paired.values():
         first, second = (by_id[r] for r in claim.refs)

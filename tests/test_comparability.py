@@ -183,7 +183,8 @@ def _with_timing(tmp_path):
 def test_an_invalid_timing_is_never_judged(tmp_path):
     results = rf.write_preset(tmp_path, jacquard=False, multi=False, simulation=False)
     claim = CLAIMS["t3.grattnet.cornell.time"]
-    assert audit_timing(claim, load_results(discover_inputs(results)))[0].verdict == CONSISTENT  # no 'valid' key: valid
+    # write_preset's timings say valid: true with no invalid_reasons (write_timing's default validity)
+    assert audit_timing(claim, load_results(discover_inputs(results)))[0].verdict == CONSISTENT
     rf.write_timing(results, "grattnet-3-7", 12.0, 140.0, 210.0, images=rf.CORNELL,
                     validity=(False, ["forward slower than the pipeline"]))
     rows = audit_timing(claim, load_results(discover_inputs(results)))

@@ -1,4 +1,5 @@
-"""Seeds as a factor: per-seed accuracy and its spread, the paired test pooled over seeds, the detectable difference.
+"""The run (seed) as the unit of an accuracy: per-seed accuracy and its spread, the verdict interval; the image as
+the unit of the paired comparison over seeds, with each seed pair described beside it.
 
 Every number below is derived by hand from small designs (which images each model gets wrong, per
 seed); the result files are written in the workflow's layout by tests/resultfiles.py.
@@ -7,7 +8,6 @@ seed); the result files are written in the workflow's layout by tests/resultfile
 from __future__ import annotations
 
 import math
-from math import comb
 from pathlib import Path
 
 import pandas as pd
@@ -18,80 +18,40 @@ from grasprepro.report.audit.data_backed import audit_paired_results
 from grasprepro.report.audit.rows import NOT_CLAIMED
 from grasprepro.report.claims import load_claims
 from grasprepro.report.results import SEED_COLUMNS, accuracy_by_seed, discover_inputs, load_results
-from grasprepro.report.seeds import (
-    SPREAD_FLAG,
-    SeedAccuracy,
-    minimum_detectable_difference,
-    rejection_counts,
-    seed_summary,
-    stratified_exact_test,
-)
-from grasprepro.report.tables import TABLE_NAMES, paper_tables, seeds_table
+from grasprepro.report.seeds import SPREAD_FLAG, RunVerdict, SeedAccuracy, future_runs_of, seed_summary
+from grasprepro.report.tables import TABLE_NAMES, VERDICT_FIELDS, paper_tables, seeds_table
 
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS = ROOT / "paper_tables" / "claims.yaml"
 PAIRED = "t3.grattnet_vs_grcnn.cornell.paired"
+T_975 = {2: 4.302652730, 4: 2.776445105}  # Student's t, 97.5% quantiles (printed tables: 4.303, 2.776)
 
 
-# --------------------------------------------------------------------------- the stratified exact test
+# --------------------------------------------------------------------------- the verdict interval
 
 
-def test_stratified_test_adds_the_discordant_counts_of_every_seed():
-    test = stratified_exact_test([(3, 1), (2, 0), (4, 1)])
-    assert (test.b, test.c, test.discordant) == (9, 2, 11)
-    # two-sided exact binomial at 1/2: 2 * (C(11,9) + C(11,10) + C(11,11)) / 2^11 = 2 * 67 / 2048
-    assert 2 * sum(comb(11, k) for k in range(9, 12)) / 2**11 == pytest.approx(0.0654296875)
-    assert test.p == pytest.approx(0.06543, abs=5e-6)
-    assert test.p == pytest.approx(0.0654296875, rel=1e-12)
+def test_verdict_interval_by_hand():
+    # three runs 95, 100, 90: m = 95, s = 5; against a 5-run mean: 95 ± 4.3027 x 5 x sqrt(1/3 + 1/5) = 95 ± 15.711
+    verdict = RunVerdict(3, 95.0, 5.0, 5, "r_p = 5: the runs condition of x")
+    half = T_975[2] * 5.0 * math.sqrt(1 / 3 + 1 / 5)
+    assert half == pytest.approx(15.711, abs=1e-3)
+    assert verdict.interval == pytest.approx((95.0 - half, 95.0 + half), abs=1e-6)
+    assert verdict.rule == ("prediction interval for a 5-run mean over 3 runs: m ± t(0.975, 2)·s·√(1/3 + 1/5) = "
+                            "95.00 ± 15.71 (m, s: mean and sd of the 3 run accuracies; r_p = 5: the runs condition of x)")
+    # against one more run the interval is wider: sqrt(1/3 + 1) against sqrt(1/3 + 1/5)
+    one = RunVerdict(3, 95.0, 5.0, 1, "r_p = 1")
+    assert one.interval[1] - 95.0 == pytest.approx(T_975[2] * 5.0 * math.sqrt(4 / 3), abs=1e-6)
 
 
-def test_stratified_test_is_not_the_mean_of_the_per_seed_tests():
-    # one seed alone (3, 1) gives p = 2 * 5 / 16 = 0.625; two such seeds (6, 2): 2 * (28 + 8 + 1) / 256
-    assert stratified_exact_test([(3, 1)]).p == pytest.approx(0.625)
-    assert stratified_exact_test([(3, 1), (3, 1)]).p == pytest.approx(2 * 37 / 256)
-    assert stratified_exact_test([(0, 0), (0, 0)]).p == 1.0
-    with pytest.raises(ValueError, match="negative"):
-        stratified_exact_test([(1, -1)])
+def test_one_run_gets_no_verdict_interval():
+    verdict = RunVerdict(1, 90.625, math.nan, 5, "r_p = 5")
+    assert verdict.interval is None and verdict.rule.startswith("1 run: no estimate of the spread between runs")
 
 
-# --------------------------------------------------------------------------- the minimum detectable difference
-
-
-def power_of_region_0_1_9_10(share: float) -> float:
-    """Power at D = 10: the test rejects at b in {0, 1, 9, 10} (p(9) = 2 * 11 / 1024 = 0.0215; p(8) = 2 * 56 / 1024)."""
-    q = 1 - share
-    return share**10 + 10 * share**9 * q + q**10 + 10 * q**9 * share
-
-
-def test_rejection_region_by_hand():
-    assert rejection_counts(10) == [0, 1, 9, 10]
-    assert rejection_counts(6) == [0, 6]  # 2 / 64 = 0.031
-    assert rejection_counts(5) == []  # 2 / 32 = 0.0625: nothing reaches p < 0.05
-
-
-def test_minimum_detectable_difference_reaches_power_08_exactly_at_the_boundary():
-    n, d = 100, 10
-    delta = minimum_detectable_difference(n, d)  # percentage points
-    share = (delta / 100 * n / d + 1) / 2  # delta = (2 share - 1) D / N
-    assert power_of_region_0_1_9_10(share) == pytest.approx(0.8, abs=1e-6)
-    assert power_of_region_0_1_9_10(share - 1e-3) < 0.8
-    assert 8.0 < delta < 8.6  # share ~ 0.917: 83% of the 10 discordant pairs favour the first model
-    # the same discordant total among half as many pairs: the same share, twice the difference in accuracy
-    assert minimum_detectable_difference(n // 2, d) == pytest.approx(2 * delta, rel=1e-6)
-
-
-def test_minimum_detectable_difference_at_six_and_five_discordant_pairs():
-    delta = minimum_detectable_difference(60, 6)  # region {0, 6}: power = s^6 + (1 - s)^6 = 0.8
-    share = (delta / 100 * 60 / 6 + 1) / 2
-    assert share**6 + (1 - share) ** 6 == pytest.approx(0.8, abs=1e-6)
-    assert math.isnan(minimum_detectable_difference(60, 5))
-    with pytest.raises(ValueError, match="discordant"):
-        minimum_detectable_difference(10, 11)
-
-
-def test_minimum_detectable_difference_near_its_normal_approximation():
-    # large D: share - 1/2 ~ (z_0.975 + z_0.8) / (2 sqrt(D)), so delta ~ 2.80 sqrt(D) / N = 5.6 pp at D = 400, N = 1000
-    assert minimum_detectable_difference(1000, 400) == pytest.approx(5.6, rel=0.06)
+def test_future_runs_come_from_the_claim_or_are_one():
+    assert future_runs_of((5,), "t3.x") == (5, "r_p = 5: the runs condition of t3.x")
+    assert future_runs_of(None, "t4.x")[0] == 1 and "t4.x does not say" in future_runs_of(None, "t4.x")[1]
+    assert future_runs_of(None, None) == (1, "r_p = 1: no claim of the paper about this number, so one more run")
 
 
 # --------------------------------------------------------------------------- the spread across seeds
@@ -128,12 +88,27 @@ def accuracy_frame(counts: dict[int, int], n: int) -> pd.DataFrame:
 def test_accuracy_by_seed_one_row_per_seed_with_the_summary_beside():
     frame = accuracy_by_seed(accuracy_frame({0: 200, 1: 190, 2: 180}, 200))
     assert tuple(frame.columns) == SEED_COLUMNS
-    assert list(frame["seed"]) == [0, 1, 2] and set(frame["scoring"]) == {"val_best"}
+    assert list(frame["seed"]) == [0, 1, 2] and set(frame["scoring"]) == {"val_best"} and set(frame["folds"]) == {1}
     assert list(frame["accuracy_pct"]) == pytest.approx([100, 95, 90])
     assert list(frame["ci95_lo_pct"]) == pytest.approx([rf.wilson_pct(k, 200)[0] for k in (200, 190, 180)])
     assert list(frame["seed_sd_pct"]) == pytest.approx([5.0] * 3) and frame["seed_spread_exceeds"].all()
     narrow = accuracy_by_seed(accuracy_frame({0: 19, 1: 20, 2: 18}, 20))
     assert not narrow["seed_spread_exceeds"].any() and list(narrow["seed_range_pct"]) == pytest.approx([10] * 3)
+
+
+def test_a_mean_count_is_never_rounded():
+    """Two folds of one seed scoring the same 4 test images, 3 and 2 correct: the seed's count is 2.5 of 4 (62.5%),
+    and its Wilson interval is that of 2.5 of 4, not of 2 or 3 (centre (0.625 + z²/8) / (1 + z²/4))."""
+    rows = pd.DataFrame([{"train_dataset": "c", "eval_dataset": "c", "split": "s", "model": "m", "protocol": "exact",
+                          "checkpoint": "best", "part": "test", "fold": fold, "seed": 0, "n": 4, "correct": k,
+                          "accuracy": k / 4} for fold, k in ((0, 3), (1, 2))])
+    (row,) = accuracy_by_seed(rows).to_dict("records")
+    assert (row["correct"], row["folds"], row["accuracy_pct"]) == (2.5, 2, 62.5)
+    z = 1.959963984540054
+    centre = (0.625 + z * z / 8) / (1 + z * z / 4)
+    half = z / (1 + z * z / 4) * math.sqrt(0.625 * 0.375 / 4 + z * z / 64)
+    assert (row["ci95_lo_pct"], row["ci95_hi_pct"]) == pytest.approx((100 * (centre - half), 100 * (centre + half)))
+    assert row["ci95_lo_pct"] not in (pytest.approx(rf.wilson_pct(2, 4)[0]), pytest.approx(rf.wilson_pct(3, 4)[0]))
 
 
 # --------------------------------------------------------------------------- result files with three seeds
@@ -172,35 +147,51 @@ def many(tmp_path_factory):
     return load_results(discover_inputs(write_seeded(tmp_path_factory.mktemp("many"), MANY, 200)))
 
 
-def pooled_rows(results, by_id) -> dict:
-    return {r.quantity.split(": ", 1)[1].split(", ")[1]: r for r in audit_paired_results(by_id[PAIRED], results, by_id)
-            if "seeds pooled" in r.quantity}
+def paired_rows(results, by_id) -> dict:
+    return {r.quantity.split(": ", 1)[1].split(", best-on-val")[0].split(": each image")[0]: r
+            for r in audit_paired_results(by_id[PAIRED], results, by_id)}
 
 
-def test_audit_pools_the_seeds_by_the_stratified_exact_test(few, by_id):
-    rows = pooled_rows(few, by_id)
-    assert sorted(rows) == ["test part", "val part"]
-    val = rows["val part"]
-    assert val.reproduced == 7 and "the same 60 (image, seed) pairs" in val.quantity  # b = 9, c = 2 over 3 x 20
-    assert "p = 0.0654 " in val.why and val.verdict == NOT_CLAIMED and val.finding == "no significant difference at 0.05"
-    assert "per seed (b, c): seed 0: (3, 1), seed 1: (2, 0), seed 2: (4, 1)" in val.why
-    assert "not on new images" in val.why and "11 discordant" in val.why
-    assert val.detectable_pct == pytest.approx(minimum_detectable_difference(60, 11))
-    assert f"{val.detectable_pct:.1f} percentage points" in val.why
-    test = rows["test part"]  # both wrong on the same image: nothing discordant, nothing detectable
-    assert test.reproduced == 0 and test.detectable_pct is None and "minimum detectable difference: none" in test.why
+def test_the_image_level_row_pools_the_seeds_per_image(few, by_id):
+    rows = paired_rows(few, by_id)
+    val = rows["grattnet-3-7 vs grcnn, val part"]
+    # per image over the 3 seeds: GR-AttNet's shares 1/3 (image 0), 2/3 (5), 1 elsewhere; GR-CNN's 0 (images 1, 2),
+    # 1/3 (3), 2/3 (4, 5), 1 elsewhere. Differences x 3: -2, +3, +3, +2, +1 on images 0-4, 0 on the other 15.
+    # Observed sum 7 of at most 11; a sign assignment reaches 7 or more when the magnitudes it flips add to at most 2:
+    # none, {1}, either {2}: 4 of the 2^5 = 32, so p = 2 x 4 / 32 = 0.25 (exact)
+    assert (val.n_units, val.nonzero, val.p_value, val.p_mc_error) == (20, 5, 0.25, 0.0)
+    assert val.difference_pct == pytest.approx(100 * 7 / 3 / 20)  # 11.67 points
+    assert val.verdict == NOT_CLAIMED and val.finding == "no significant difference at 0.05" and val.unit == "image"
+    assert "each image is one unit however many runs scored it" in val.why and "no seed is paired" in val.why
+    # each seed pair described beside it, labelled per seed: (b, c) = (3, 1), (2, 0), (4, 1); no test pools them
+    # (summed, b = 9, c = 2 would give 2 x 67 / 2^11 = 0.065, counting the images 0, 1, 2, 3 and 5 once per seed)
+    seeds = {k: r for k, r in rows.items() if "alone" in k and "val part" in k}
+    assert [(r.nonzero, r.p_value) for r in seeds.values()] == [(4, 2 * 5 / 16), (2, 0.5), (5, 2 * 6 / 32)]
+    assert [r.finding for r in seeds.values()] == [f"seed {s} alone: no significant difference at 0.05 (descriptive)"
+                                                   for s in range(3)]
+    assert not any("pooled" in k for k in rows)
+    test = rows["grattnet-3-7 vs grcnn, test part"]  # both wrong on the same image in every seed: nothing differs
+    assert (test.nonzero, test.p_value, test.difference_pct) == (0, 1.0, 0.0)
 
 
-def test_audit_pooled_over_seeds_can_show_an_improvement(many, by_id):
-    val = pooled_rows(many, by_id)["val part"]  # b = 30, c = 0: p = 2 / 2^30
-    assert val.reproduced == 30 and val.verdict == NOT_CLAIMED and val.finding == "a significant improvement at 0.05" and "p = 1.86e-09 " in val.why
-    assert val.detectable_pct == pytest.approx(minimum_detectable_difference(600, 30))
+def test_the_image_level_row_can_show_an_improvement(many, by_id):
+    val = paired_rows(many, by_id)["grattnet-3-7 vs grcnn, val part"]
+    # GR-CNN misses images 0-19 in every seed (share 0); GR-AttNet misses 0-9 in seeds 1 and 2 (share 1/3) and
+    # 10-19 in seed 2 (share 2/3): 20 nonzero differences, all positive. Exactly, p = 2 / 2^20; 2^20 assignments are
+    # more than the 100,000 random flips, and none of those reaches the observed sum: p = 2 x (0 + 1) / 100,001
+    assert (val.nonzero, val.finding) == (20, "a significant improvement at 0.05")
+    assert val.p_value == pytest.approx(2 / 100_001, rel=0.01) and val.p_mc_error > 0
+    assert "100,000 random sign flips of the 20 nonzero differences, seed 0" in val.why
+    assert val.difference_pct == pytest.approx(100 * (10 / 3 + 20 / 3) / 200)  # 5 points
+    assert val.detectable_pct is not None and 0 < val.detectable_pct < 20
+    assert "500 data sets of the same images and runs" in val.why and "999 random sign flips, seed 0" in val.why
 
 
-def test_one_seed_has_no_pooled_row(tmp_path, by_id):
+def test_one_seed_still_has_its_image_level_row(tmp_path, by_id):
     one = {model: per_seed[:1] for model, per_seed in FEW.items()}
     results = load_results(discover_inputs(write_seeded(tmp_path, one, 20)))
-    assert pooled_rows(results, by_id) == {}
+    val = paired_rows(results, by_id)["grattnet-3-7 vs grcnn, val part"]  # seed 0: b = 3 (images 1-3), c = 1 (0)
+    assert (val.nonzero, val.p_value) == (4, 2 * 5 / 16)  # the exact McNemar p of (3, 1)
 
 
 # --------------------------------------------------------------------------- the tables
@@ -226,6 +217,20 @@ def test_seeds_table_rows_and_the_flag_both_ways(many, by_id):
     assert "Flagged here: grattnet-3-7 on cornell (val_best)." in seeds_table(many).notes[0]
 
 
+def test_seeds_table_carries_the_verdict_interval(few, by_id):
+    frame = seeds_table(few, list(by_id.values())).frame
+    for column in VERDICT_FIELDS:
+        assert column in frame.columns, column
+    row = frame[(frame["model"] == "grattnet-3-7") & (frame["scoring"] == "val_best")].iloc[0]
+    # runs 95, 100, 90 (19, 20, 18 of 20); the claim t2.grattnet.k3-7.cornell.acc (the first about it) is a
+    # mean of five runs: 95 ± 4.3027 x 5 x sqrt(1/3 + 1/5)
+    half = T_975[2] * 5.0 * math.sqrt(1 / 3 + 1 / 5)
+    assert (row["runs"], row["mean_pct"], row["between_run_sd_pct"]) == (3, pytest.approx(95), pytest.approx(5))
+    assert (row["verdict_lo"], row["verdict_hi"]) == pytest.approx((95 - half, 95 + half))
+    assert row["verdict_rule"].startswith("prediction interval for a 5-run mean over 3 runs")
+    assert row["verdict_claim"].startswith("t2.grattnet") and "runs condition of" in row["verdict_rule"]
+
+
 def test_table3_carries_the_across_seed_summary(few, many, by_id):
     table = tables_of(few, by_id)["table3"]
     row = table.frame.set_index("model").loc["grattnet-3-7"]
@@ -239,11 +244,13 @@ def test_table3_carries_the_across_seed_summary(few, many, by_id):
     assert any("ddof = 1" in n and "widest of the per-seed Wilson" in n for n in flagged.notes)
 
 
-def test_paired_table_shows_the_detectable_difference(few, by_id):
-    table = tables_of(few, by_id)["paired_tests"]
-    pooled = table.frame[table.frame["quantity"].str.contains("seeds pooled")]
-    assert list(pooled["detectable_pct"].dropna()) == [pytest.approx(minimum_detectable_difference(60, 11))]
-    assert "Mantel-Haenszel" in table.notes[0] and "(image, seed) pair" in table.notes[0]
+def test_paired_table_shows_the_image_level_rows(many, by_id):
+    table = tables_of(many, by_id)["paired_tests"]
+    decides = table.frame[table.frame["test"] == "paired sign-flip test on per-image share differences"]
+    assert list(decides["unit"]) == ["image", "image"] and list(decides["n_units"]) == [10, 200]  # test, val
+    val = decides.iloc[1]
+    assert val["detectable_pct"] > 0 and val["between_image_var"] > 0 and val["between_run_var"] >= 0
+    assert "(image, seed)" not in table.notes[0] and "no test pools them" in table.notes[0]
 
 
 def test_synthetic_seeds_are_labelled_synthetic(tmp_path):

@@ -220,7 +220,7 @@ def test_cli_runs_chunks_and_summarises_them(tmp_path):
 def test_summary_counts_failures_and_rates():
     trials = pd.DataFrame({
         "policy": ["heuristic"] * 3, "n_objects": [5, 5, 1], "seed": [1, 1, 1], "trial": [0, 1, 0],
-        "success": [True, False, True], "objects_lost": [0, 1, 0],
+        "success": [True, False, True], "objects_lost": [0, 1, 0], "attempts": [2, 2, 2], "successes": [1, 1, 1],
     })
     attempts = pd.DataFrame({
         "policy": ["heuristic"] * 6, "n_objects": [5, 5, 5, 5, 1, 1],
@@ -238,6 +238,14 @@ def test_summary_counts_failures_and_rates():
     half = z / (4 + z * z) * (1 + z * z / 4) ** 0.5
     assert (summary.loc[5, "ci_low"], summary.loc[5, "ci_high"]) == pytest.approx((0.5 - half, 0.5 + half))
     assert (0.5 - half, 0.5 + half) == pytest.approx((0.1500, 0.8500), abs=1e-4)
+    assert summary.loc[5, "ci_method"] == "Wilson 95% over attempts: assumes independent attempts (the paper's method)"
+    # the bootstrap over trials: both 5-object trials succeeded once in two attempts, so every resample of whole
+    # trials has the rate 2 of 4: the interval is [0.5, 0.5]
+    assert (summary.loc[5, "attempt_ci_lo"], summary.loc[5, "attempt_ci_hi"]) == (0.5, 0.5)
+    assert summary.loc[5, "attempt_ci_method"].startswith("bootstrap over trials (whole trials with their attempts), 10,000")
+    bad = trials.assign(successes=[2, 1, 1])  # the trial rows must add up to the attempt rows
+    with pytest.raises(GraspReproError, match="the trials count 4 attempts and 3 successes, the attempt rows 4 and 2"):
+        summarise(bad, attempts, {"heuristic": heuristic})
 
 
 def test_checkpoint_policy_errors_name_the_file(tmp_path):

@@ -1,4 +1,5 @@
-"""Table 5, paired: the same scenes for every policy, McNemar on trials, CMH on attempts, the table and its loader."""
+"""Table 5, paired: the same scenes for every policy, McNemar on tables cleared (the trial as the unit), the sign-flip
+test on per-scene success shares (the scene as the unit), the table and its loader."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import pytest
 import resultfiles as rf
 
 from grasprepro import GraspReproError
-from grasprepro.metrics import cochran_mantel_haenszel, exact_mcnemar_p
+from grasprepro.metrics import exact_mcnemar_p
 from grasprepro.report.results import load_simulation_paired
 from grasprepro.report.tables import table5_paired
 from grasprepro.simulation.paired import NOT_RUN_NEEDS_TWO, PAIRED_COLUMNS, paired_results, policy_pairs
@@ -31,30 +32,6 @@ def test_exact_mcnemar_by_hand():
     # b = 5, c = 1: P(X <= 1 or X >= 5), X ~ Bin(6, 1/2) = 2 (1 + 6) / 64 = 0.21875.
     assert exact_mcnemar_p(5, 1) == pytest.approx(0.21875, rel=1e-12)
     assert exact_mcnemar_p(0, 0) == 1.0
-
-
-def test_cmh_by_hand():
-    # Tables (a, b, c, d) = (A yes, A no, B yes, B no):
-    #   s1 = (3, 1, 1, 3): n = 8, ad/n = 9/8, bc/n = 1/8, E[a] = 4*4/8 = 2, Var = 4*4*4*4/(64*7) = 4/7
-    #   s2 = (2, 0, 1, 2): n = 5, ad/n = 4/5, bc/n = 0,   E[a] = 2*3/5 = 6/5, Var = 2*3*3*2/(25*4) = 9/25
-    #   s3 = (0, 0, 2, 1): A made no attempt -> skipped;  s4 = (2, 0, 3, 0): no failure at all -> skipped
-    # OR = (9/8 + 4/5) / (1/8) = 77/5 = 15.4
-    # sum a - sum E = 5 - 16/5 = 1.8 -> corrected 1.3; chi2 = 1.69 / (4/7 + 9/25) = 1.69 * 175/163
-    # p = P(chi2_1 > x) = erfc(sqrt(x / 2))
-    result = cochran_mantel_haenszel([(3, 1, 1, 3), (2, 0, 1, 2), (0, 0, 2, 1), (2, 0, 3, 0)])
-    statistic = 1.69 * 175 / 163
-    assert result.odds_ratio == pytest.approx(15.4)
-    assert result.statistic == pytest.approx(statistic)
-    assert result.p == pytest.approx(math.erfc(math.sqrt(statistic / 2)))
-    assert (result.used, result.skipped) == (2, 2)
-
-
-def test_cmh_without_usable_strata_and_without_correction():
-    empty = cochran_mantel_haenszel([(0, 0, 1, 1)])
-    assert (empty.used, empty.skipped) == (0, 1) and math.isnan(empty.p) and math.isnan(empty.odds_ratio)
-    # (1, 1, 1, 1): E[a] = 1, delta = 0 < 1/2, so no correction: chi2 = 0, p = 1, OR = 1.
-    even = cochran_mantel_haenszel([(1, 1, 1, 1)])
-    assert (even.statistic, even.p, even.odds_ratio) == (0.0, 1.0, 1.0)
 
 
 # --------------------------------------------------------------------------- hand-made trial and attempt CSVs
@@ -78,8 +55,8 @@ def test_paired_rows_from_hand_made_trials():
     cleared = {"att": [True, True, True, True, True, True, False, False],
                "cnn": [True, False, False, False, False, False, True, False],
                "heuristic": [True] * 8}
-    # Attempts: trial 0 gives the s1 stratum of test_cmh_by_hand, trial 1 s2, trial 2 s4 (all succeed);
-    # trials 3-7: cnn made no attempt there (s3-like), so skipped.
+    # Attempts: in trials 3-7 cnn made no attempt, so those scenes are skipped (5); scenes 0-2 give shares
+    # att 3/4, 2/2, 2/2 and cnn 1/4, 1/3, 3/3: differences +1/2, +2/3, 0.
     tries = {"att": [[True] * 3 + [False], [True, True], [True, True]] + [[True]] * 5,
              "cnn": [[True, False, False, False], [True, False, False], [True, True, True]] + [[]] * 5,
              "heuristic": [[True]] * 8}
@@ -91,8 +68,13 @@ def test_paired_rows_from_hand_made_trials():
     assert (row.trials, row.both_cleared, row.only_a, row.only_b, row.neither) == (8, 1, 5, 1, 1)
     assert row.mcnemar_p == pytest.approx(0.21875)
     assert (row.attempts_a, row.successes_a, row.attempts_b, row.successes_b) == (13, 12, 10, 5)
-    assert row.cmh_odds_ratio == pytest.approx(15.4) and row.cmh_statistic == pytest.approx(1.69 * 175 / 163)
-    assert (row.strata_used, row.strata_skipped) == (2, 6)
+    # the per-scene test: two nonzero differences, both positive; of the 4 sign assignments one reaches their sum
+    # 7/6, so p = 2 x 1/4 = 0.5 (exact); the mean over the 3 scenes (1/2 + 2/3 + 0) / 3 = 38.9 points
+    assert (row.scenes, row.scenes_skipped, row.scenes_nonzero) == (3, 5, 2)
+    assert row.scene_p == 0.5 and row.scene_p_mc_error == 0.0 and "exact over the 4 sign assignments" in row.scene_test
+    assert row.scene_difference_pct == pytest.approx(100 * (1 / 2 + 2 / 3) / 3)
+    assert row.scene_ci95_lo <= row.scene_difference_pct <= row.scene_ci95_hi
+    assert row.scene_interval_method == "bootstrap over scenes, 10,000 draws, seed 0, percentile 95%"
     assert bool(row.prov_synthetic)
 
 
@@ -138,6 +120,9 @@ def test_table_and_loader_round_trip(tmp_path):
     assert shown.loc[0, "McNemar p (synthetic)"] == "1"
     assert table.frame.loc[0, "data"] == "synthetic"
     assert "no simulated comparison of GR-AttNet with GR-CNN" in table.notes[0]
+    assert "No test counts attempts as units" in table.notes[0] and "CMH" not in table.latex()
+    # three scenes: shares 1 - 1, 1/2 - 0, 0 - 0: one nonzero difference, p = 1
+    assert shown.loc[0, "per-scene share, A - B, pp [95%], sign-flip p (synthetic)"].endswith("p = 1 (3 scenes)")
     bad = pd.read_csv(path).assign(mcnemar_p=1.5)
     bad.to_csv(path, index=False)
     with pytest.raises(GraspReproError, match=r"paired.csv: line 2: column 'mcnemar_p'"):

@@ -504,7 +504,8 @@ def test_latex_is_booktabs_with_expected_columns_and_balanced_braces(real, claim
     t2 = tables["table2"].latex()
     assert header_cells(t2) == [
         "data", "dataset", "split", "model", "runs", "params", "claimed params",
-        "best-on-val, val (paper protocol), \\%", "last epoch, val, \\%", "best-on-val, test, \\%", "gap",
+        "best-on-val, val (paper protocol), \\%", "last epoch, val, \\%", "best-on-val, test, \\%",
+        "verdict interval (runs as units), \\%", "gap",
         "claimed, \\%", "val loss, best epoch",
     ]
     assert "97.5 $\\pm$ 3.5 [87.1, 99.6]" in t2 and "\\caption{Table 2" in t2 and "SYNTHETIC" not in t2
@@ -517,7 +518,8 @@ def test_synthetic_is_labelled_in_every_table(synthetic, claims, free_rows):
         assert "SYNTHETIC DATA" in latex, t.name
         if t.name == "paired_tests":  # the data-free rows rest on the paper's own numbers
             assert set(run["data"]) == {"synthetic", "arithmetic"}
-            verdicts = set(run.loc[run["data"] == "synthetic", "verdict"])
+            claimed = run[(run["data"] == "synthetic") & (run["claim_id"] != "")]  # the simulation rows have no claim
+            verdicts = set(claimed["verdict"])
             assert verdicts and all(v.startswith("not comparable (") and "data source" in v for v in verdicts)
             continue
         assert (run["data"] == "synthetic").all(), t.name
@@ -551,18 +553,33 @@ def test_write_table_writes_csv_tex_and_notes(tmp_path, real, claims, free_rows)
 def test_paired_table_rows_come_from_the_audit(real, claims, free_rows):
     t = tables_of(real, claims, free_rows)["paired_tests"]
     frame = t.frame
+    for column in ("unit", "test", "n_units", "difference_pct", "ci95_lo", "ci95_hi", "p_value", "detectable_pct"):
+        assert column in frame.columns, column
     arithmetic = frame[frame["data"] == "arithmetic"]
-    # Cornell: 1,035 (stated) and 885 (derived) images, each scored once and five runs pooled; Jacquard: 5,400 (assumed)
-    assert list(zip(arithmetic["claim_id"], arithmetic["difference_images"])) == [
-        ("t3.grattnet_vs_grcnn.cornell.paired", 4), ("t3.grattnet_vs_grcnn.cornell.paired", 25),
-        ("t3.grattnet_vs_grcnn.cornell.paired", 3), ("t3.grattnet_vs_grcnn.cornell.paired", 21),
-        ("t4.grattnet_vs_grcnn.jacquard.paired", 21), ("t4.grattnet_vs_grcnn.jacquard.paired", 107)]
+    # Cornell: 1,035 (stated) and 885 (derived) images, each scored once and five runs pooled; Jacquard: 5,350 (assumed)
+    assert list(zip(arithmetic["claim_id"], arithmetic["n_units"], arithmetic["nonzero"])) == [
+        ("t3.grattnet_vs_grcnn.cornell.paired", 1035, 4), ("t3.grattnet_vs_grcnn.cornell.paired", 5175, 25),
+        ("t3.grattnet_vs_grcnn.cornell.paired", 885, 3), ("t3.grattnet_vs_grcnn.cornell.paired", 4425, 21),
+        ("t4.grattnet_vs_grcnn.jacquard.paired", 5350, 20), ("t4.grattnet_vs_grcnn.jacquard.paired", 26750, 106)]
+    assert list(arithmetic["p_value"])[:1] == [0.125]  # b = 4, c = 0: 2 / 2^4
     assert set(arithmetic["verdict"]) == {"cannot be significant if each image is scored once; can be if 5 runs are pooled",
                                           "can be significant if each image is scored once; can be if 5 runs are pooled"}
-    measured = frame[frame["data"] == "real"]
-    assert len(measured) == 7 and set(measured["status"]) == {"run"}  # Jacquard's one fold: no pooled row
-    pooled = measured[measured["quantity"].str.contains("val folds pooled")].set_index("claim_id")
-    assert pooled["difference_images"].to_dict() == {"t3.grattnet_vs_grcnn.cornell.paired": 4}
+    measured = frame[(frame["data"] == "real") & (frame["claim_id"] != "")]
+    assert len(measured) == 11 and set(measured["status"]) == {"run"} and set(measured["unit"]) == {"image"}
+    decides = measured[measured["test"] == "paired sign-flip test on per-image share differences"]
+    assert len(decides) == 4  # Cornell and Jacquard, val and test parts
+    cornell_val = decides[decides["quantity"].str.contains("grattnet-3-7 vs grcnn, val part")].iloc[0]
+    assert (cornell_val["n_units"], cornell_val["nonzero"], cornell_val["p_value"]) == (40, 6, 0.21875)
+    assert cornell_val["difference_pct"] == pytest.approx(10.0) and cornell_val["ci95_lo"] <= 10 <= cornell_val["ci95_hi"]
+    simulated = frame[frame["claim_id"] == ""]  # the two CNN policies on the same scenes: trials and scenes
+    assert list(simulated["unit"]) == ["trial", "scene"]
+    trials = simulated.iloc[0]  # rf.PAIRED_TRIALS: only GR-AttNet cleared trial 1, none only GR-CNN: p = 1
+    assert (trials["n_units"], trials["nonzero"], trials["p_value"]) == (4, 1, 1.0)
+    scenes = simulated.iloc[1]  # per-scene shares: 5/5 - 5/5, 5/6 - 2/7, 1/6 - 0/5, 5/5 - 5/6 (x 100)
+    differences = [0, 100 * (5 / 6 - 2 / 7), 100 * (1 / 6), 100 * (1 - 5 / 6)]
+    assert scenes["difference_pct"] == pytest.approx(sum(differences) / 4)
+    # three nonzero differences, all positive: of the 2^3 sign assignments one gives the sum or more, p = 2 / 8
+    assert (scenes["n_units"], scenes["nonzero"], scenes["p_value"]) == (4, 3, 0.25)
     without = replace(real, per_image=real.per_image.iloc[:0])
     frame = tables_of(without, claims, free_rows)["paired_tests"].frame
     not_run = frame[frame["status"] == NOT_RUN]

@@ -1,4 +1,4 @@
-"""The rectangle metric (Jiang et al. 2011), interval estimates and the paired tests (McNemar, Cochran–Mantel–Haenszel).
+"""The rectangle metric (Jiang et al. 2011), the Wilson interval and the exact McNemar test.
 
 A predicted grasp is correct when its angle is within 30° of some ground-truth
 rectangle (modulo 180°) and its IoU with that same rectangle exceeds 0.25.
@@ -9,8 +9,7 @@ the public GR-ConvNet code computes with ``skimage.draw.polygon``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Callable, Iterable, Sequence
+from typing import Callable, Iterable
 
 import numpy as np
 import shapely
@@ -99,50 +98,3 @@ def exact_mcnemar_p(b: int, c: int) -> float:
     from scipy.stats import binomtest
 
     return float(binomtest(int(b), int(b + c), 0.5, alternative="two-sided").pvalue)
-
-
-@dataclass(frozen=True)
-class MantelHaenszel:
-    """A Cochran–Mantel–Haenszel test over strata: the common odds ratio, the statistic, p, strata used and skipped."""
-
-    odds_ratio: float
-    statistic: float
-    p: float
-    used: int
-    skipped: int
-
-
-def cochran_mantel_haenszel(tables: Sequence[tuple[int, int, int, int]]) -> MantelHaenszel:
-    """The CMH test of 2×2 tables ``(a, b, c, d)`` = (row 1: yes, no; row 2: yes, no), one per stratum k.
-
-    With n_k = a+b+c+d, each usable stratum gives E[a_k] = (a+b)(a+c)/n_k and
-    Var[a_k] = (a+b)(c+d)(a+c)(b+d) / (n_k² (n_k − 1)). Then
-
-    * common odds ratio (Mantel–Haenszel): OR = Σ a_k d_k / n_k ÷ Σ b_k c_k / n_k
-      (inf when the denominator is 0 and the numerator is not; nan when both are);
-    * χ² = (|Σ a_k − Σ E[a_k]| − ½)² / Σ Var[a_k], the ½ (continuity correction) applied only when
-      |Σ a_k − Σ E[a_k]| ≥ ½ (as R's mantelhaen.test); p = P(χ²₁ > χ²) (scipy.stats.chi2).
-
-    A stratum with a zero row or column margin (e.g. one row has no observations) carries no
-    information (Var = 0): it is skipped and counted. With no usable stratum, OR, χ² and p are nan.
-    """
-    used = [tuple(int(v) for v in t) for t in tables if _margins_positive(*t)]
-    skipped = len(tables) - len(used)
-    if not used:
-        return MantelHaenszel(math.nan, math.nan, math.nan, 0, skipped)
-    numerator = sum(a * d / (a + b + c + d) for a, b, c, d in used)
-    denominator = sum(b * c / (a + b + c + d) for a, b, c, d in used)
-    odds_ratio = numerator / denominator if denominator else (math.inf if numerator else math.nan)
-    delta = sum(a - (a + b) * (a + c) / (a + b + c + d) for a, b, c, d in used)
-    variance = sum((a + b) * (c + d) * (a + c) * (b + d) / ((a + b + c + d) ** 2 * (a + b + c + d - 1))
-                   for a, b, c, d in used)
-    correction = 0.5 if abs(delta) >= 0.5 else 0.0
-    statistic = (abs(delta) - correction) ** 2 / variance
-    from scipy.stats import chi2
-
-    return MantelHaenszel(float(odds_ratio), float(statistic), float(chi2.sf(statistic, 1)), len(used), skipped)
-
-
-def _margins_positive(a: int, b: int, c: int, d: int) -> bool:
-    """Every row and column margin of the 2×2 table is positive (so the stratum has a variance)."""
-    return min(a + b, c + d, a + c, b + d) > 0

@@ -45,6 +45,7 @@ from grasprepro.provenance import (
     Provenance,
 )
 from grasprepro.report.seeds import SeedAccuracy, SeedSummary, seed_summary
+from grasprepro.uncertainty import wilson_interval_of_count
 
 BASELINE_ARCHITECTURE = "baseline"
 CHECKPOINTS = ("best", "last", "none")
@@ -59,9 +60,10 @@ ACCURACY_COLUMNS = (
 )
 #: A row's evaluation protocol is the evaluation's headline one, or one reported beside it (``also_protocols``).
 PROTOCOL_ROLES = ("headline", "sensitivity")
-SIMULATION_TEXTS = ("policy", "policy_architecture", "policy_scale",
+SIMULATION_TEXTS = ("policy", "policy_architecture", "policy_scale", "ci_method", "attempt_ci_method",
                     *(c for c in (*POLICY_PROV_COLUMNS, *RUN_PROV_COLUMNS) if c not in PROV_FLAGS))
 SIMULATION_REQUIRED = ("n_objects", "trials", "attempts", "successes", "success_rate", "ci_low", "ci_high",
+                       "attempt_ci_lo", "attempt_ci_hi",
                        "trial_successes", "trial_success_rate", "slippage", "occlusion", "recognition",
                        *PROV_FLAGS, *SIMULATION_TEXTS)
 TIMING_REQUIRED = ("model", "dataset", "spec", "forward_ms_median", "pipeline_ms_median", "gflop", "images",
@@ -342,7 +344,8 @@ def load_timing(paths: Sequence[str | Path]) -> pd.DataFrame:
 
 
 def load_simulation(path: str | Path) -> pd.DataFrame:
-    """Read the simulation summary strictly; rates and Wilson intervals in percent (per attempt, as written)."""
+    """Read the simulation summary strictly; rates and intervals in percent (per attempt, as written): the
+    bootstrap over trials (``attempt_ci_*``) and the Wilson interval over attempts (``ci95_*``)."""
     path = Path(path)
     frame = _read_csv(path, SIMULATION_REQUIRED, "simulation summary")
     if frame.empty:
@@ -353,11 +356,12 @@ def load_simulation(path: str | Path) -> pd.DataFrame:
         out[column] = _numbers(frame, path, column, integer=True, lo=0)
     for column in PROV_FLAGS:
         out[column] = _booleans(frame, path, column)
-    for column in ("success_rate", "ci_low", "ci_high", "trial_success_rate"):
+    for column in ("success_rate", "ci_low", "ci_high", "attempt_ci_lo", "attempt_ci_hi", "trial_success_rate"):
         out[column] = _numbers(frame, path, column, lo=0.0, hi=1.0)
     out["weights_origin"] = _choices(frame, path, "prov_weights_origin", WEIGHTS_ORIGINS)
     out["success_rate_pct"] = 100.0 * out["success_rate"]
-    out["ci95_lo_pct"], out["ci95_hi_pct"] = 100.0 * out["ci_low"], 100.0 * out["ci_high"]
+    out["ci95_lo_pct"], out["ci95_hi_pct"] = 100.0 * out["ci_low"], 100.0 * out["ci_high"]  # Wilson over attempts
+    out["attempt_ci_lo_pct"], out["attempt_ci_hi_pct"] = 100.0 * out["attempt_ci_lo"], 100.0 * out["attempt_ci_hi"]
     if out.duplicated(["objects", "policy"]).any():
         i = out.duplicated(["objects", "policy"]).idxmax()
         raise GraspReproError(f"{path}: line {_line(i)}: a second row for objects={out['objects'][i]}, policy={out['policy'][i]!r}")
@@ -366,7 +370,7 @@ def load_simulation(path: str | Path) -> pd.DataFrame:
 
 def load_simulation_paired(path: str | Path) -> pd.DataFrame:
     """Read the paired simulation tests strictly (``PAIRED_COLUMNS``): rows of status 'run', or one 'not run' row."""
-    from grasprepro.simulation.paired import PAIRED_COLUMNS, PAIRED_COUNTS, PAIRED_TEXTS
+    from grasprepro.simulation.paired import PAIRED_COLUMNS, PAIRED_COUNTS, PAIRED_NUMBERS, PAIRED_P_VALUES, PAIRED_TEXTS
 
     path = Path(path)
     frame = _read_csv(path, PAIRED_COLUMNS, "paired simulation tests")
@@ -381,7 +385,7 @@ def load_simulation_paired(path: str | Path) -> pd.DataFrame:
         return out
     for column in PAIRED_COUNTS:
         out[column] = _numbers(frame, path, column, integer=True, lo=0)
-    for column in ("mcnemar_p", "cmh_p"):
+    for column in PAIRED_P_VALUES:
         values = pd.to_numeric(frame[column], errors="coerce")
         bad = (values.isna() & frame[column].notna()) | ~(values.isna() | values.between(0.0, 1.0))
         if bad.any():
@@ -389,7 +393,7 @@ def load_simulation_paired(path: str | Path) -> pd.DataFrame:
             raise GraspReproError(f"{path}: line {_line(i)}: column '{column}': expected a p-value in [0, 1] or blank, "
                                   f"got {_shown(frame[column][i])}")
         out[column] = values.astype(float)
-    for column in ("cmh_odds_ratio", "cmh_statistic"):
+    for column in PAIRED_NUMBERS:
         out[column] = pd.to_numeric(frame[column], errors="coerce").astype(float)
     out["prov_synthetic"] = _booleans(frame, path, "prov_synthetic")
     return out
@@ -416,8 +420,9 @@ def pooled_accuracy(rows: pd.DataFrame) -> PooledAccuracy:
     """Pool the runs of one (checkpoint, part): image sets are the val fold of each run, or the one test set.
 
     Runs that scored the same image set (seeds; for test, also folds) are averaged, then the sets
-    are added: correct = Σ mean correct, n = Σ n, and the Wilson interval of round(correct) of n.
-    Runs that disagree on a set's size are an error.
+    are added: correct = Σ mean correct (a fraction where runs disagree: never rounded), n = Σ n, and the
+    Wilson interval of correct of n, which counts image sampling only (the spread between runs is the
+    verdict interval's: :class:`grasprepro.report.seeds.RunVerdict`). Runs that disagree on a set's size are an error.
     """
     image_set = np.where(rows["part"] == "val", "val-fold" + rows["fold"].astype(str), "test")
     sets = rows.assign(image_set=image_set).groupby("image_set")
@@ -427,7 +432,7 @@ def pooled_accuracy(rows: pd.DataFrame) -> PooledAccuracy:
         raise GraspReproError(f"accuracy table: runs scoring the same image set ({bad}) report different n: {sorted(set(sets.get_group(bad)['n']))}")
     correct = float(sets["correct"].mean().sum())
     n = int(sizes["min"].sum())
-    lo, hi = wilson_interval(int(round(correct)), n)
+    lo, hi = wilson_interval_of_count(correct, n)
     acc = 100.0 * rows["accuracy"]
     return PooledAccuracy(runs=len(rows), mean_pct=float(acc.mean()),
                           std_pct=float(acc.std(ddof=1)) if len(rows) > 1 else math.nan,
@@ -487,7 +492,7 @@ def _single(values: pd.Series) -> str | None:
 SEED_SUMMARY_FIELDS = ("seed_mean_pct", "seed_sd_pct", "seed_min_pct", "seed_max_pct", "seed_range_pct",
                        "seed_widest_wilson_pct", "seed_spread_exceeds")
 #: One row per group (GROUP_KEYS) x scoring (a key of SCORINGS) x seed.
-SEED_COLUMNS = (*GROUP_KEYS, "scoring", "seed", "runs", "correct", "n", "accuracy_pct", "ci95_lo_pct", "ci95_hi_pct",
+SEED_COLUMNS = (*GROUP_KEYS, "scoring", "seed", "folds", "correct", "n", "accuracy_pct", "ci95_lo_pct", "ci95_hi_pct",
                 "seeds", *SEED_SUMMARY_FIELDS)
 
 
@@ -496,7 +501,7 @@ def seed_accuracies(rows: pd.DataFrame) -> list[SeedAccuracy]:
     found = []
     for seed, runs in rows.groupby("seed", sort=True):
         pooled = pooled_accuracy(runs)
-        found.append(SeedAccuracy(int(seed), int(round(pooled.correct)), pooled.n))
+        found.append(SeedAccuracy(int(seed), pooled.correct, pooled.n))
     return found
 
 
@@ -523,7 +528,7 @@ def accuracy_by_seed(accuracy: pd.DataFrame) -> pd.DataFrame:
             for s in per_seed:
                 lo, hi = s.wilson_pct
                 rows.append({**dict(zip(GROUP_KEYS, keys)), "scoring": scoring, "seed": s.seed,
-                             "runs": int((selected["seed"] == s.seed).sum()), "correct": s.correct, "n": s.n,
+                             "folds": int((selected["seed"] == s.seed).sum()), "correct": s.correct, "n": s.n,
                              "accuracy_pct": s.pct, "ci95_lo_pct": lo, "ci95_hi_pct": hi, "seeds": len(per_seed),
                              **summary})
     return pd.DataFrame(rows, columns=list(SEED_COLUMNS))

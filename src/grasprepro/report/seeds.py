@@ -1,11 +1,13 @@
-"""Seeds as a factor: per-seed accuracy, the spread across seeds, and the paired test pooled over seeds.
+"""The run as the unit of an accuracy: each run's (seed's) accuracy, the spread across runs, the verdict interval.
+
+A run is one seed of the whole protocol, its folds pooled (the claims' ``runs`` condition counts these).
 
 - :func:`seed_summary`: across the seeds of one group and protocol, mean, sd (ddof = 1), range, and
   whether that spread exceeds the binomial uncertainty of one seed (:data:`SPREAD_RULE`);
-- :func:`stratified_exact_test`: per-seed McNemar tables (b_s, c_s) combined by the conditional
-  binomial test (the exact form of the Mantel–Haenszel test for matched pairs stratified by seed);
-- :func:`minimum_detectable_difference`: the smallest true difference in accuracy the pooled test
-  detects at alpha = 0.05 (two-sided) with 80% power, the discordant total fixed at the observed one.
+- :class:`RunVerdict`: the interval a claim that is a mean of r_p runs is judged by, a prediction interval for
+  another r_p-run mean (:func:`grasprepro.uncertainty.prediction_interval`); no interval from one run.
+
+The paired comparison of two models is in :mod:`grasprepro.report.paired_images` (the image is its unit).
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import math
 from dataclasses import dataclass
 from typing import Sequence
 
-from grasprepro.metrics import wilson_interval
+from grasprepro.uncertainty import prediction_interval, wilson_interval_of_count
 
 #: The condition under which the spread across seeds is flagged, in words (tables and notes quote it).
 SPREAD_RULE = ("the range of the per-seed accuracies (max - min, percentage points) is wider than the widest of the "
@@ -22,8 +24,6 @@ SPREAD_RULE = ("the range of the per-seed accuracies (max - min, percentage poin
                "spans, so a single seed's interval understates the uncertainty of the method")
 #: The flag a row carries when :data:`SPREAD_RULE` holds.
 SPREAD_FLAG = "spread across seeds exceeds the binomial interval"
-DETECT_ALPHA = 0.05
-DETECT_POWER = 0.8
 
 
 # --------------------------------------------------------------------------- accuracy across seeds
@@ -31,10 +31,11 @@ DETECT_POWER = 0.8
 
 @dataclass(frozen=True)
 class SeedAccuracy:
-    """One seed's accuracy (percent) with its Wilson 95% interval."""
+    """One seed's accuracy (percent) with its Wilson 95% interval (image sampling only). `correct` is a mean over the
+    seed's fold runs where they score the same images (a fraction, never rounded)."""
 
     seed: int
-    correct: int
+    correct: float
     n: int
 
     @property
@@ -43,7 +44,7 @@ class SeedAccuracy:
 
     @property
     def wilson_pct(self) -> tuple[float, float]:
-        lo, hi = wilson_interval(self.correct, self.n)
+        lo, hi = wilson_interval_of_count(self.correct, self.n)
         return 100.0 * lo, 100.0 * hi
 
     @property
@@ -83,87 +84,47 @@ def seed_summary(per_seed: Sequence[SeedAccuracy]) -> SeedSummary:
     return SeedSummary(len(values), mean, sd, min(values), max(values), max(s.wilson_width_pct for s in per_seed))
 
 
-# --------------------------------------------------------------------------- the paired test pooled over seeds
+# --------------------------------------------------------------------------- the verdict interval: the run is the unit
 
 
 @dataclass(frozen=True)
-class StratifiedTest:
-    """Per-stratum discordant counts (b_s, c_s) and the conditional binomial test of their sums."""
+class RunVerdict:
+    """The interval a claim is judged by: where another `future_runs`-run mean of the same protocol would fall, from
+    this preset's `runs` run accuracies (mean and sd, ddof = 1; each run a seed of the whole protocol, its folds
+    pooled). None with one run: there is no estimate of the spread between runs."""
 
-    strata: tuple[tuple[int, int], ...]
-    b: int
-    c: int
-    p: float
+    runs: int
+    mean_pct: float
+    sd_pct: float  # between runs (NaN with one run)
+    future_runs: int
+    future_basis: str  # where future_runs comes from, in words
 
     @property
-    def discordant(self) -> int:
-        return self.b + self.c
+    def interval(self) -> tuple[float, float] | None:
+        return prediction_interval(self.mean_pct, self.sd_pct, self.runs, self.future_runs)
+
+    @property
+    def rule(self) -> str:
+        """The rule in words a reader can check, with its numbers."""
+        if self.runs < 2:
+            return (f"{self.runs} run: no estimate of the spread between runs, so no verdict interval (a run's Wilson "
+                    "interval counts image sampling only)")
+        r, rp = self.runs, self.future_runs
+        if self.interval is None:
+            return f"{r} runs without a recorded spread between them: no verdict interval"
+        half = (self.interval[1] - self.interval[0]) / 2
+        return (f"prediction interval for a {rp}-run mean over {r} runs: m ± t(0.975, {r - 1})·s·√(1/{r} + 1/{rp}) = "
+                f"{self.mean_pct:.2f} ± {half:.2f} (m, s: mean and sd of the {r} run accuracies; {self.future_basis})")
 
 
-def stratified_exact_test(strata: Sequence[tuple[int, int]]) -> StratifiedTest:
-    """Exact test of H0 "each discordant pair favours either model with probability 1/2" over every stratum.
-
-    Under H0, b_s | (b_s + c_s) ~ Binomial(b_s + c_s, 1/2) in every stratum (seed), independently, so
-    sum b_s ~ Binomial(sum (b_s + c_s), 1/2): scipy's two-sided binomial test of sum b_s. This is exact
-    and keeps its level at any count; the Mantel–Haenszel statistic for matched pairs stratified by
-    seed, (sum b_s - sum c_s)^2 / sum (b_s + c_s), is its normal approximation.
-    """
-    from scipy.stats import binomtest
-
-    pairs = tuple((int(b), int(c)) for b, c in strata)
-    if any(b < 0 or c < 0 for b, c in pairs):
-        raise ValueError(f"stratified_exact_test: negative discordant counts in {pairs}")
-    b, c = sum(p[0] for p in pairs), sum(p[1] for p in pairs)
-    p = 1.0 if b + c == 0 else float(binomtest(b, b + c, 0.5, alternative="two-sided").pvalue)
-    return StratifiedTest(pairs, b, c, p)
+#: The number of runs a claim's mean is read as when the claim does not say (the widest prediction interval).
+UNSTATED_RUNS = 1
 
 
-def rejection_counts(discordant: int, alpha: float = DETECT_ALPHA) -> list[int]:
-    """The counts b of `discordant` for which scipy's two-sided binomial test at 1/2 gives p < alpha."""
-    from scipy.stats import binomtest
-
-    if discordant == 0:
-        return []  # no discordant pair: the test cannot reject
-    return [b for b in range(discordant + 1) if binomtest(b, discordant, 0.5).pvalue < alpha]
-
-
-def power_at(share: float, discordant: int, alpha: float = DETECT_ALPHA, region: Sequence[int] | None = None) -> float:
-    """Exact power of the test of b given `discordant` pairs when each favours the first model with probability `share`
-    (`region`: the rejection counts, if already computed)."""
-    from scipy.stats import binom
-
-    counts = rejection_counts(discordant, alpha) if region is None else region
-    return float(binom.pmf(list(counts), discordant, share).sum()) if counts else 0.0
-
-
-def minimum_detectable_difference(pairs: int, discordant: int, alpha: float = DETECT_ALPHA,
-                                  power: float = DETECT_POWER) -> float:
-    """Smallest true difference delta = p_b - p_c (percentage points of accuracy) detected with `power`.
-
-    Assumption: the discordant total D is fixed at the observed one, so the discordant proportion is
-    q = D / N (N = `pairs`, images x seeds). A true difference delta makes each discordant pair favour
-    the first model with probability share = 1/2 + delta / (2 q); the power is the exact probability,
-    b ~ Binomial(D, share), that the two-sided binomial test rejects (p < alpha). Returned: the smallest
-    delta with power >= `power` (bisection on the share, to 1e-9), so delta = (2 share - 1) D / N.
-    NaN when no count of D can reach p < alpha (then no difference is detectable on these discordant pairs).
-    """
-    if pairs <= 0 or not 0 <= discordant <= pairs:
-        raise ValueError(f"minimum_detectable_difference: need 0 <= discordant ({discordant}) <= pairs ({pairs}), pairs > 0")
-    region = rejection_counts(discordant, alpha)
-    if not region:
-        return math.nan
-    lo, hi = 0.5, 1.0  # power(1.0) = 1: b = D is in the region whenever the region is not empty
-    while hi - lo > 1e-9:
-        mid = (lo + hi) / 2
-        lo, hi = (lo, mid) if power_at(mid, discordant, alpha, region) >= power else (mid, hi)
-    return 100.0 * (2 * hi - 1) * discordant / pairs
-
-
-def detectable_words(pairs: int, discordant: int, delta_pct: float) -> str:
-    """The minimum detectable difference in a sentence (audit rows quote it)."""
-    where = (f"{pairs} (image, seed) pairs, {discordant} discordant ({100.0 * discordant / pairs:.1f}%, held fixed)"
-             if pairs else "no pairs")
-    if math.isnan(delta_pct):
-        return f"minimum detectable difference: none ({where}: no count can reach p < {DETECT_ALPHA:g})"
-    return (f"minimum detectable difference at alpha = {DETECT_ALPHA:g} (two-sided), power {DETECT_POWER:g}: "
-            f"{delta_pct:.1f} percentage points ({where})")
+def future_runs_of(runs: Sequence[int] | None, claim_id: str | None) -> tuple[int, str]:
+    """(r_p, where it comes from): the claim's ``runs`` condition when it names one number, else one run."""
+    if runs is not None and len(runs) == 1:
+        return int(runs[0]), f"r_p = {int(runs[0])}: the runs condition of {claim_id}"
+    if claim_id is None:
+        return UNSTATED_RUNS, "r_p = 1: no claim of the paper about this number, so one more run"
+    return UNSTATED_RUNS, f"r_p = 1: {claim_id} does not say how many runs its number averages, so read as one"

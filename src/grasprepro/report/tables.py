@@ -4,7 +4,8 @@ Every table row that rests on a dataset carries that dataset's name, source and 
 and ``data`` (synthetic | real; none for a simulation policy no dataset fed) from the results'
 provenance fields
 (:mod:`grasprepro.report.results`); the centre-grasp baseline is a row of every accuracy table.
-Accuracies are in percent: mean ± std of the per-run accuracy and a pooled Wilson 95% interval.
+Accuracies are in percent: mean ± std of the per-run accuracy and a pooled Wilson 95% interval (image sampling
+only); the verdict interval beside it counts runs (:class:`grasprepro.report.seeds.RunVerdict`).
 The paper's protocol reports the best-on-validation checkpoint scored on the validation fold
 that selected it; the tables also show the last epoch and the held-out test part.
 
@@ -29,7 +30,8 @@ import pandas as pd
 from grasprepro.atomic import atomic_path, write_text_atomic
 from grasprepro.layout import RUN, TABLE_CSV, TABLE_NAMES, TABLE_NOTES, TABLE_TEX
 from grasprepro.models.spec import FAMILY_LABELS
-from grasprepro.report.audit.data_backed import NOT_RUN, claim_matches, rows_of, spec_of
+from grasprepro.report.audit.data_backed import WILSON_ATTEMPTS_WORDS, NOT_RUN, claim_matches, rows_of, run_verdict, spec_of
+from grasprepro.report.audit.paired import PairedRow
 from grasprepro.report.audit.rows import (
     ARCHITECTURE,
     ARITHMETIC,
@@ -39,13 +41,17 @@ from grasprepro.report.audit.rows import (
     MEASURED,
     NO_BASIS,
     NOT_COMPARABLE,
+    SCENE,
     STATED_N,
+    TRIAL,
     AuditRow,
 )
 from grasprepro.report.claims import CLAIM_FORMATS, Claim
 from grasprepro.report.comparability import rehearsal_label
 from grasprepro.report.results import BASELINE_ARCHITECTURE, GROUP_KEYS, SCORINGS, SEED_SUMMARY_FIELDS, LoadedResults
-from grasprepro.report.seeds import DETECT_ALPHA, DETECT_POWER, SPREAD_FLAG, SPREAD_RULE
+from grasprepro.report.paired_images import POWER
+from grasprepro.report.seeds import SPREAD_FLAG, SPREAD_RULE
+from grasprepro.uncertainty import ALPHA
 
 INVALID = "invalid timing"  # the bench's figures contradicted each other (timing.timing_problems)
 SYNTHETIC = "synthetic"
@@ -257,14 +263,19 @@ def accuracy_note(results: LoadedResults) -> str:
     from grasprepro.evaluate.evaluation import MetricSettings
 
     metric = MetricSettings(**results.metric)
-    return (f"Accuracy: rectangle metric ({metric.describe()}; exact polygon IoU), percent; mean ± std over runs "
-            "(folds x seeds), then the pooled Wilson 95% interval in brackets (val folds added; repeated scores of the "
-            "same test images averaged). The paper's protocol reports the best-on-validation checkpoint scored on the "
+    return (f"Accuracy: rectangle metric ({metric.describe()}; exact polygon IoU), percent; mean ± std over trainings "
+            "(folds x seeds), then the pooled Wilson 95% interval in brackets, which counts image sampling only (val "
+            "folds added; repeated scores of the same test images averaged, never rounded). " + VERDICT_NOTE + " The paper's protocol reports the best-on-validation checkpoint scored on the "
             "fold that selected it; 'gap' = that minus the same checkpoint on the held-out test split (the selection "
             "bias). The centre baseline is one horizontal grasp at the crop's centre (the crop is centred on the "
             f"ground truth), its opening the median of the fold's training rectangles. {width_target_note(results)}")
 
 
+VERDICT_NOTE = ("Verdict interval (columns verdict_lo, verdict_hi, verdict_rule; the run is the unit): a run is one "
+                "seed of the whole protocol, its folds pooled; from the mean m and sd s (ddof = 1) of the r run "
+                "accuracies, the prediction interval for another mean of r_p runs, m ± t(0.975, r - 1) * s * sqrt(1/r + 1/r_p), "
+                "r_p from the runs condition of the claim about the row (claims.yaml; 1 where it states none, or "
+                "without a claim); none from one run. The audit judges a claimed accuracy by it.")
 SEED_NOTE = ("Across seeds (column 'across seeds'): each seed's accuracy is its folds pooled; mean and sd (ddof = 1) "
              "and range (min-max) of those per-seed accuracies, percent; the per-seed values and their Wilson 95% "
              f"intervals are in the table 'seeds'. Flag '{SPREAD_FLAG}': {SPREAD_RULE}.")
@@ -319,15 +330,23 @@ def timing_note(results: LoadedResults, claims: Sequence[Claim], audit: Sequence
             f"({', '.join(sorted(timing_ids)) or 'none'}): {_verdict_summary(timing_rows)}.")
 
 
+SIMULATION_RATE_NOTE = (
+    "Success rate = successful attempts over all attempts. Its interval counts trials: a bootstrap over trials (whole "
+    "trials resampled with all their attempts; columns attempt_ci_lo, attempt_ci_hi, attempt_ci_method, percent), "
+    "because the attempts of one trial are sequential on one scene, a failed attempt leaves the scene as it was and "
+    "five successive failures end the trial. The Wilson 95% interval over attempts stands beside it (ci95_lo_pct, "
+    f"ci95_hi_pct): it {WILSON_ATTEMPTS_WORDS}. The share of trials cleared has its Wilson interval over trials.")
+
+
 def simulation_note(audit: Sequence[AuditRow]) -> str:
     """What the audit found about Table 5's intervals (the Wilson rows at the stated n and back-solved)."""
     stated = [r for r in rows_of(audit, "t5.sim.") if r.hypothesis == STATED_N]
     solved = [r for r in rows_of(audit, "t5.sim.") if r.hypothesis == BACK_SOLVED]
     if not stated:
-        return "Success rate = successful attempts over all attempts, with its Wilson 95% interval."
+        return SIMULATION_RATE_NOTE
     ok = sum(r.verdict == CONSISTENT for r in stated)
-    return (f"Success rate = successful attempts over all attempts, with its Wilson 95% interval. Audit of the paper's "
-            f"Table 5: {ok} of its {len(stated)} printed intervals are consistent with its stated number of trials "
+    return (f"{SIMULATION_RATE_NOTE} Audit of the paper's Table 5 (the paper's per-attempt Wilson intervals assume "
+            f"independent attempts): {ok} of its {len(stated)} printed intervals are consistent with its stated number of trials "
             f"({', '.join(r.claim_id for r in stated)}); back-solved, {sum(r.verdict == CONSISTENT for r in solved)} of "
             f"{len(solved)} fit some number of attempts (see the audit's 'why' for each).")
 
@@ -354,13 +373,46 @@ def _accuracy_row(group: dict) -> dict:
         "eval_dataset": group["eval_dataset"], "format": group["eval_format"], "split": group["split"],
         "split_mode": group["split_mode"], "model": group["model"], "network": group["architecture"],
         "architecture": group["description"] if spec is None
-        else spec.label, "kernels": spec.kernels_label if spec else "", "runs": group["runs"],
+        else spec.label, "kernels": spec.kernels_label if spec else "", "trainings": group["runs"],
         "parameters_full_width": group["parameters_full_width"], "parameters_trained": group["parameters_trained"],
         "protocol": group["protocol"],
     }
     row.update({key: group[key] for key in ACCURACY_CSV_FIELDS})
     row["selection_gap_pct"] = group["selection_gap_pct"]
     return row
+
+
+#: The verdict block of an accuracy row (the run as the unit): runs (r), their mean and sd, the prediction interval for a
+#: mean of r_p runs, and the rule in words (:class:`grasprepro.report.seeds.RunVerdict`).
+VERDICT_FIELDS = ("runs", "mean_pct", "between_run_sd_pct", "verdict_lo", "verdict_hi", "verdict_rule")
+
+
+def _verdict_claim(claims: Sequence[Claim]) -> Claim | None:
+    """The claim whose runs condition sets r_p: the first naming one number of runs, else the first, else none."""
+    for claim in claims:
+        runs = claim.condition("runs")
+        if runs is not None and runs.values is not None and len(runs.values) == 1:
+            return claim
+    return claims[0] if claims else None
+
+
+def verdict_fields(group: dict, scoring: str, claims: Sequence[Claim]) -> dict:
+    """:data:`VERDICT_FIELDS` of one group scored one way, r_p from the claims about it (:func:`_verdict_claim`),
+    with the scoring and the claim they rest on."""
+    claim = _verdict_claim(claims)
+    if _missing(group.get(f"{scoring}_seeds")):
+        return {"verdict_scoring": scoring, "verdict_claim": "", **dict.fromkeys(VERDICT_FIELDS[:-1], math.nan),
+                "verdict_rule": NOT_RUN}
+    verdict = run_verdict(claim, group, scoring)
+    lo, hi = verdict.interval or (math.nan, math.nan)
+    return {"verdict_scoring": scoring, "verdict_claim": claim.id if claim else "", "runs": verdict.runs,
+            "mean_pct": verdict.mean_pct, "between_run_sd_pct": verdict.sd_pct, "verdict_lo": lo, "verdict_hi": hi,
+            "verdict_rule": verdict.rule}
+
+
+def _verdict_column() -> Column:
+    return Column("verdict interval (runs as units), %", lambda r: fmt_interval(r.get("verdict_lo"), r.get("verdict_hi"))
+                  or ("one run: none" if r.get("runs") == 1 else ""), reproduced=True)
 
 
 def _seed_fields(group: dict, protocols: Sequence[str]) -> dict:
@@ -460,7 +512,8 @@ def table2(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[Audi
         for group in part.to_dict("records"):
             acc = _claims_for(claims, group, "accuracy", "Table 2", fmt)
             params = _claims_for(claims, group, "params", "Table 2", None)
-            rows.append({**_accuracy_row(group), "val_loss_best_mean": best_epoch_val_loss(results, group),
+            rows.append({**_accuracy_row(group), **verdict_fields(group, "val_best", acc),
+                         "val_loss_best_mean": best_epoch_val_loss(results, group),
                          "claimed_accuracy_pct": _first_claimed(acc), "claimed_parameters": _first_claimed(params),
                          "claim_ids": _ids(acc + params)})
     columns = [
@@ -472,6 +525,7 @@ def table2(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[Audi
         Column("params", lambda r: fmt_params(r.get("parameters_full_width"))),
         Column("claimed params", lambda r: fmt_params(r.get("claimed_parameters"))),
         *_accuracy_columns(["val_best", "val_last", "test_best"]),
+        _verdict_column(),
         Column("gap", lambda r: fmt_number(r.get("selection_gap_pct")), reproduced=True),
         Column("claimed, %", lambda r: fmt_number(r.get("claimed_accuracy_pct"))),
         Column("val loss, best epoch", lambda r: fmt_number(r.get("val_loss_best_mean"), 4), reproduced=True),
@@ -508,7 +562,8 @@ def comparison_table(results: LoadedResults, claims: Sequence[Claim], audit: Seq
         timing = _claims_for(claims, group, "timing", table, dataset)
         kernel = [c for c in timing if c.measures == "kernel"]
         pipeline = [c for c in timing if c.measures == "pipeline" and c.bound is None]
-        rows.append({**_accuracy_row(group), **_seed_fields(group, ("val_best", "test_best")),
+        rows.append({**_accuracy_row(group), **verdict_fields(group, "val_best", acc),
+                     **_seed_fields(group, ("val_best", "test_best")),
                      **_timing_fields(results, group["eval_dataset"], group["model"]), **_label_free_fields(results, group),
                      "claimed_accuracy_pct": _first_claimed(acc), "claimed_parameters": _first_claimed(params),
                      "claimed_kernel_ms": _first_claimed(kernel), "claimed_pipeline_ms": _first_claimed(pipeline),
@@ -536,6 +591,7 @@ def comparison_table(results: LoadedResults, claims: Sequence[Claim], audit: Seq
         Column("params", lambda r: fmt_params(r.get("parameters_full_width"))),
         Column("claimed params", lambda r: fmt_params(r.get("claimed_parameters"))),
         *_accuracy_columns(["val_best", "test_best"]),
+        _verdict_column(),
         _label_free_column(),
         _seed_column(("val_best", "test_best")),
         Column("claimed, %", lambda r: fmt_number(r.get("claimed_accuracy_pct"))),
@@ -558,7 +614,8 @@ def multi_table(results: LoadedResults, claims: Sequence[Claim]) -> PaperTable:
         rows.append(_not_run_row(format="multi", architecture="any model"))
     for group in part.to_dict("records"):
         acc = _claims_for(claims, group, "accuracy", None, "multi-cornell")
-        rows.append({**_accuracy_row(group), **_seed_fields(group, ("test_best", "test_last")),
+        rows.append({**_accuracy_row(group), **verdict_fields(group, "test_best", acc),
+                     **_seed_fields(group, ("test_best", "test_last")),
                      **_label_free_fields(results, group), "claimed_accuracy_pct": _first_claimed(acc),
                      "claim_ids": _ids(acc)})
     columns = [
@@ -569,6 +626,7 @@ def multi_table(results: LoadedResults, claims: Sequence[Claim]) -> PaperTable:
         Column("model", lambda r: r.get("architecture", "")),
         Column("runs", lambda r: fmt_count(r.get("runs"))),
         *_accuracy_columns(["test_best", "test_last"]),
+        _verdict_column(),
         _label_free_column(),
         _seed_column(("test_best", "test_last")),
         Column("claimed, %", lambda r: fmt_number(r.get("claimed_accuracy_pct"))),
@@ -602,7 +660,9 @@ def table5(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[Audi
                 "commit": s["prov_commit"], "trials": s["trials"],
                 "attempts": s["attempts"], "successes": s["successes"], "trial_successes": s["trial_successes"],
                 "trial_success_rate_pct": 100.0 * s["trial_success_rate"], "success_rate_pct": s["success_rate_pct"],
-                "ci95_lo_pct": s["ci95_lo_pct"], "ci95_hi_pct": s["ci95_hi_pct"],
+                "attempt_ci_lo": s["attempt_ci_lo_pct"], "attempt_ci_hi": s["attempt_ci_hi_pct"],
+                "attempt_ci_method": s["attempt_ci_method"],
+                "ci95_lo_pct": s["ci95_lo_pct"], "ci95_hi_pct": s["ci95_hi_pct"], "ci95_method": s["ci_method"],
                 **{c: s[c] for c in ("slippage", "occlusion", "recognition")},
                 "claimed_trials": claim.trials if claim else math.nan,
                 "claimed_rate_pct": claim.claimed if claim and claim.claimed is not None else math.nan,
@@ -618,8 +678,10 @@ def table5(results: LoadedResults, claims: Sequence[Claim], audit: Sequence[Audi
         Column("trials", lambda r: fmt_count(r.get("trials"))),
         Column("attempts", lambda r: fmt_count(r.get("attempts"))),
         Column("successes", lambda r: fmt_count(r.get("successes"))),
-        Column("success, % [Wilson 95%]", lambda r: f"{fmt_number(r.get('success_rate_pct'))} "
-               f"{fmt_interval(r.get('ci95_lo_pct'), r.get('ci95_hi_pct'))}".strip(), reproduced=True),
+        Column("success, % [bootstrap over trials]", lambda r: f"{fmt_number(r.get('success_rate_pct'))} "
+               f"{fmt_interval(r.get('attempt_ci_lo'), r.get('attempt_ci_hi'))}".strip(), reproduced=True),
+        Column("Wilson 95% over attempts (assumes independent attempts)",
+               lambda r: fmt_interval(r.get("ci95_lo_pct"), r.get("ci95_hi_pct")), reproduced=True),
         Column("slippage", lambda r: fmt_count(r.get("slippage"))),
         Column("occlusion", lambda r: fmt_count(r.get("occlusion"))),
         Column("recognition", lambda r: fmt_count(r.get("recognition"))),
@@ -641,7 +703,8 @@ def _comparison_claims(claims: Sequence[Claim]) -> list[Claim]:
 
 
 def table5_paired(results: LoadedResults, claims: Sequence[Claim]) -> PaperTable:
-    """Every two CNN policies on the same scenes per number of objects: McNemar on trials, CMH on attempts."""
+    """Every two CNN policies on the same scenes per number of objects: McNemar on tables cleared (the trial as the
+    unit), the sign-flip test on per-scene success shares (the scene as the unit)."""
     from grasprepro.report.comparability import SIMULATOR_WORDS
 
     linked = _comparison_claims(claims)
@@ -652,6 +715,13 @@ def table5_paired(results: LoadedResults, claims: Sequence[Claim]) -> PaperTable
     else:
         rows = [{**r, "data": data_label(r["prov_synthetic"]) if r["status"] == RUN else "",
                  "claim_ids": _ids(linked), "verdict": verdict} for r in paired.to_dict("records")]
+
+    def scene_cell(r: dict) -> str:
+        if r["status"] != RUN or _missing(r.get("scene_difference_pct")):
+            return ""
+        return (f"{r['scene_difference_pct']:+.1f} {fmt_interval(r.get('scene_ci95_lo'), r.get('scene_ci95_hi'))}, "
+                f"p = {_fmt_p(r.get('scene_p'))} ({fmt_count(r.get('scenes'))} scenes)")
+
     columns = [
         Column("data", lambda r: r["data"]),
         Column("objects", _status_or(lambda r: r["status"] if r["status"] != RUN else fmt_count(r["n_objects"]))),
@@ -667,23 +737,25 @@ def table5_paired(results: LoadedResults, claims: Sequence[Claim]) -> PaperTable
                if r["status"] == RUN else ""),
         Column("successes A / B", lambda r: f"{fmt_count(r['successes_a'])} / {fmt_count(r['successes_b'])}"
                if r["status"] == RUN else ""),
-        Column("CMH odds ratio", lambda r: fmt_number(r.get("cmh_odds_ratio"), 2), reproduced=True),
-        Column("CMH p", lambda r: _fmt_p(r.get("cmh_p")), reproduced=True),
-        Column("strata used / skipped", lambda r: f"{fmt_count(r['strata_used'])} / {fmt_count(r['strata_skipped'])}"
-               if r["status"] == RUN else ""),
+        Column("per-scene share, A - B, pp [95%], sign-flip p", scene_cell, reproduced=True),
     ]
     claim_words = (f"Linked claims ({_ids(linked)}): {verdict}." if linked else
                    "The paper states no simulated comparison of GR-AttNet with GR-CNN (claims.yaml has no simulation "
                    "claim about GR-CNN), so no row carries a verdict.")
-    note = ("Paired by scene: trial i of every policy starts from the same objects in the same poses (the scene depends "
-            "only on the seed, the number of objects and the trial index). Trials: 'cleared' = the table was cleared "
-            "before five successive failures; exact McNemar test (scipy's binomial test of 'only A' against 'only B' at "
-            "1/2). Attempts: one 2x2 stratum per scene (policy x attempt succeeded or failed), Cochran-Mantel-Haenszel "
-            "test, odds ratio of A's attempt success over B's (Mantel-Haenszel), continuity-corrected chi-square p; a "
-            "stratum where a policy made no attempt, or where every attempt of both succeeded (or failed), has no "
-            f"variance and is skipped (counted). {claim_words}")
     return PaperTable("table5_paired", "Table 5, paired: two CNN policies on the same simulated scenes.", _frame(rows),
-                      tuple(columns), (note,))
+                      tuple(columns), (f"{SIMULATION_PAIRED_NOTE} {claim_words}",))
+
+
+SIMULATION_PAIRED_NOTE = (
+    "Paired by scene: trial i of every policy starts from the same objects in the same poses (the scene depends only on "
+    "the seed, the number of objects and the trial index). Tables cleared, the trial as the unit: 'cleared' = the "
+    "table was cleared before five successive failures; exact McNemar test (scipy's binomial test of 'only A' against "
+    "'only B' at 1/2). Per-scene success share, the scene as the unit: each scene's successful attempts over its "
+    "attempts, A's minus B's (percentage points); their mean with a bootstrap interval over scenes (scene_ci95_lo, "
+    "scene_ci95_hi, scene_interval_method) and the paired sign-flip test of the per-scene differences (scene_p, "
+    "scene_test; a scene where a policy made no attempt is skipped and counted). No test counts attempts as units: the "
+    "attempts of one trial are sequential on one scene, a failed attempt leaves the scene as it was, and the stop "
+    "after five successive failures ties the number of attempts to their outcomes.")
 
 
 def selection_bias_table(results: LoadedResults) -> PaperTable:
@@ -695,7 +767,7 @@ def selection_bias_table(results: LoadedResults) -> PaperTable:
         Column("scored on", _dataset_cell),
         Column("split", lambda r: r["split"]),
         Column("model", lambda r: r["architecture"]),
-        Column("runs", lambda r: fmt_count(r["runs"])),
+        Column("trainings", lambda r: fmt_count(r["trainings"])),
         *_accuracy_columns(list(SCORINGS)),
         Column("gap (val - test)", lambda r: fmt_number(r.get("selection_gap_pct")), reproduced=True),
     ]
@@ -706,45 +778,96 @@ def selection_bias_table(results: LoadedResults) -> PaperTable:
                       _frame(rows), tuple(columns), (note,))
 
 
-POOLED_SEEDS_NOTE = (
-    "Rows 'seeds pooled': GR-AttNet seed s against GR-CNN seed s on the same images, the per-seed (b_s, c_s) combined "
-    "by the conditional binomial test: under H0 each discordant pair favours either model with probability 1/2, so "
-    "sum b_s ~ Binomial(sum (b_s + c_s), 1/2) (scipy's binomtest). It is exact and keeps its level at small counts; the "
-    "Mantel-Haenszel test for matched pairs stratified by seed is its normal approximation. The same images recur in "
-    "every seed, so the pooled unit is an (image, seed) pair and the test is about seed-averaged performance on these "
-    "images, not on new images. 'detectable difference': the smallest true difference in accuracy (p_b - p_c, "
-    f"percentage points) the test detects at alpha = {DETECT_ALPHA:g} (two-sided) with power {DETECT_POWER:g}, computed "
-    "exactly from the binomial distribution of b with the discordant total held at the observed one (N = images x "
-    "seeds pairs); blank where no count could reach significance.")
+#: The machine-readable columns of every paired comparison (paired_tests.csv), whatever its unit.
+PAIRED_TEST_COLUMNS = ("unit", "test", "n_units", "nonzero", "difference_pct", "ci95_lo", "ci95_hi", "interval_method",
+                       "p_value", "p_mc_error", "detectable_pct", "between_image_var", "between_run_var")
+PAIRED_NOTE = (
+    "Paired comparisons of GR-AttNet and GR-CNN, each row with its unit (column 'unit'). Image (the rows that decide): "
+    "for each image, each model's share of correct scorings over its runs (seeds, and folds wherever several score "
+    "the image); the paired sign-flip test of the per-image differences (scipy's permutation_test, exact where the "
+    "nonzero differences are few enough to enumerate, else 100,000 random flips with their seed and the Monte-Carlo "
+    "error p_mc_error); difference_pct the mean per-image difference, ci95_lo/ci95_hi its bootstrap interval over "
+    "images. An image is one unit however many runs scored it, and no seed is paired with a seed of the other model. "
+    f"detectable_pct: the smallest true difference this design detects at alpha = {ALPHA:g} (two-sided) with power "
+    f"{POWER:g}, from simulation under a logistic model with a random intercept per image shared by every run of both "
+    "models, fitted to these per-image results; its fitted between-image and between-run variances (logit scale) "
+    "beside it. Rows of one seed pair ('seed s alone', exact McNemar: b = images only GR-AttNet gets right, c = images "
+    "only GR-CNN gets right) describe that pair only; no test pools them. Data-free rows (arithmetic) ask whether the "
+    "paper's own numbers could show the improvement at its sample size (best case: every disagreement favours "
+    "GR-AttNet). Trial and scene rows: the two CNN policies on the same simulated scenes (table5_paired): tables "
+    "cleared (exact McNemar, the trial as the unit) and the per-scene success share (sign-flip test, the scene as the "
+    "unit).")
 
 
-def paired_table(audit: Sequence[AuditRow]) -> PaperTable:
-    """The paired comparisons (GR-AttNet against GR-CNN on the same images): data-free and on this run's results."""
+def _paired_audit_record(r: AuditRow) -> dict:
+    """A paired_tests row from a paired audit row (its PairedRow numbers where it has them)."""
+    kind = {NO_BASIS: "", ARITHMETIC: "arithmetic", MEASURED: REAL}.get(r.basis, "")  # none: not run, no data
+    numbers = r if isinstance(r, PairedRow) else None
+    interval = r.interval if r.unit else None
+    return {"data": SYNTHETIC if r.synthetic else kind, "status": RUN if r.reproduced is not None else NOT_RUN,
+            "claim_id": r.claim_id, "quantity": r.quantity, "unit": r.unit,
+            "test": numbers.test if numbers else "", "n_units": numbers.n_units if numbers else None,
+            "nonzero": numbers.nonzero if numbers else None,
+            "difference_pct": numbers.difference_pct if numbers else None,
+            "ci95_lo": interval[0] if interval else None, "ci95_hi": interval[1] if interval else None,
+            "interval_method": r.interval_method, "p_value": numbers.p_value if numbers else None,
+            "p_mc_error": numbers.p_mc_error if numbers else None, "detectable_pct": r.detectable_pct,
+            "between_image_var": numbers.image_variance if numbers else None,
+            "between_run_var": numbers.run_variance if numbers else None,
+            "verdict": r.verdict_text, "why": r.why, "source": r.data}
+
+
+def _simulation_paired_records(results: LoadedResults) -> list[dict]:
+    """Two paired_tests rows per policy pair and number of objects: tables cleared (trial) and per-scene shares."""
+    paired = results.simulation_paired
+    if paired is None:
+        return []
     rows = []
-    for r in audit:
-        if not r.claim_id.endswith(".paired"):
-            continue
-        kind = {NO_BASIS: "", ARITHMETIC: "arithmetic", MEASURED: REAL}[r.basis]  # none: not run, no data
-        rows.append({"data": SYNTHETIC if r.synthetic else kind,
-                     "status": RUN if r.reproduced is not None else NOT_RUN, "claim_id": r.claim_id, "quantity": r.quantity,
-                     "difference_images": r.reproduced, "detectable_pct": r.detectable_pct, "verdict": r.verdict_text,
-                     "why": r.why, "source": r.data})
+    for r in paired[paired["status"] == RUN].to_dict("records"):
+        where = f"policies {r['policy_a']} vs {r['policy_b']}, {int(r['n_objects'])} object(s), the same scenes"
+        common = {"data": data_label(r["prov_synthetic"]), "status": RUN, "claim_id": "", "verdict": "", "why": "",
+                  "source": f"simulation, policies trained on {r['train_datasets_a']} and {r['train_datasets_b']}"}
+        trials = int(r["trials"])
+        rows.append({**common, "quantity": f"{where}: tables cleared", "unit": TRIAL,
+                     "test": "exact McNemar on tables cleared", "n_units": trials,
+                     "nonzero": int(r["only_a"] + r["only_b"]),
+                     "difference_pct": 100.0 * (r["only_a"] - r["only_b"]) / trials if trials else math.nan,
+                     "p_value": r["mcnemar_p"], "p_mc_error": 0.0})
+        rows.append({**common, "quantity": f"{where}: per-scene success share", "unit": SCENE, "test": r["scene_test"],
+                     "n_units": int(r["scenes"]), "nonzero": int(r["scenes_nonzero"]),
+                     "difference_pct": r["scene_difference_pct"], "ci95_lo": r["scene_ci95_lo"],
+                     "ci95_hi": r["scene_ci95_hi"], "interval_method": r["scene_interval_method"],
+                     "p_value": r["scene_p"], "p_mc_error": r["scene_p_mc_error"]})
+    return rows
+
+
+def paired_table(results: LoadedResults, audit: Sequence[AuditRow]) -> PaperTable:
+    """Every paired comparison: GR-AttNet against GR-CNN on the same images (the audit's paired rows: data-free and on
+    this run's per-image results) and the two CNN policies on the same simulated scenes, each with its unit."""
+    rows = [_paired_audit_record(r) for r in audit if r.claim_id.endswith(".paired")]
+    rows += _simulation_paired_records(results)
     if not rows:
         rows.append(_not_run_row(claim_id="", quantity="no paired claim"))
+    frame = _frame(rows)
+    for column in PAIRED_TEST_COLUMNS:
+        if column not in frame:
+            frame[column] = None
     columns = [
         Column("data", lambda r: r["data"]),
-        Column("claim", lambda r: r["claim_id"]),
+        Column("claim", lambda r: r.get("claim_id", "")),
         Column("comparison", lambda r: r["quantity"]),
-        Column("images (b - c)", lambda r: fmt_number(r.get("difference_images"), 0), reproduced=True),
+        Column("unit", lambda r: r.get("unit") or ""),
+        Column("units (nonzero)", lambda r: "" if _missing(r.get("n_units")) else
+               f"{fmt_count(r['n_units'])}" + ("" if _missing(r.get("nonzero")) else f" ({fmt_count(r['nonzero'])})")),
+        Column("difference, pp [95%]", lambda r: f"{fmt_number(r.get('difference_pct'), 2)} "
+               f"{fmt_interval(r.get('ci95_lo'), r.get('ci95_hi'))}".strip(), reproduced=True),
+        Column("p", lambda r: _fmt_p(r.get("p_value")), reproduced=True),
         Column("detectable difference, pp", lambda r: fmt_number(r.get("detectable_pct")), reproduced=True),
-        Column("verdict", lambda r: r.get("verdict", "")),
-        Column("why", lambda r: r.get("why", "")),
+        Column("verdict", lambda r: r.get("verdict", "") or ""),
+        Column("why", lambda r: r.get("why", "") or ""),
     ]
-    note = ("Exact McNemar test (scipy's binomial test of the discordant images at 1/2): b = images only GR-AttNet gets "
-            "right, c = images only GR-CNN gets right. Data-free rows ask whether the paper's own numbers could show "
-            "the improvement at its sample size; the other rows test this run's per-image results. " + POOLED_SEEDS_NOTE)
     return PaperTable("paired_tests", "Paired comparisons: is GR-AttNet's improvement over GR-CNN distinguishable?",
-                      _frame(rows), tuple(columns), (note,))
+                      frame, tuple(columns), (PAIRED_NOTE,))
 
 
 SENSITIVITY_KEYS = ["train_dataset", "eval_dataset", "split", "model"]
@@ -816,16 +939,26 @@ SCORING_COLUMN_LABELS = {"val_best": "best-on-val, val", "val_last": "last epoch
                          "test_last": "last epoch, test"}
 
 
-def seeds_table(results: LoadedResults) -> PaperTable:
+def _accuracy_claims(claims: Sequence[Claim], group: dict) -> list[Claim]:
+    """The accuracy claims about a group: its architecture (and kernels) on its dataset's format, a transfer claim
+    for a transfer group."""
+    spec = spec_of(group)
+    return [c for c in claims if "accuracy" in c.checks and claim_matches(c, spec)
+            and CLAIM_FORMATS.get(c.dataset) == group["eval_format"] and (c.dataset == "multi-cornell") == bool(group["transfer"])]
+
+
+def seeds_table(results: LoadedResults, claims: Sequence[Claim] = ()) -> PaperTable:
     """One row per dataset pair x split x model x evaluation protocol x scoring (a SCORINGS key) x seed: that
-    seed's accuracy and Wilson 95% interval, with the group's across-seed summary beside."""
+    seed's (run's) accuracy and Wilson 95% interval (image sampling only), with the group's across-seed summary and
+    verdict interval (:data:`VERDICT_FIELDS`, the run as the unit; r_p from the claims about the group) beside."""
     rows = []
     seeds = results.seeds
     for group in results.protocols.to_dict("records"):
         same = (seeds[GROUP_KEYS] == pd.Series({k: group[k] for k in GROUP_KEYS})).all(axis=1) if not seeds.empty else []
+        about = _accuracy_claims(claims, group)
         for s in (seeds[same].to_dict("records") if len(seeds) else []):
             rows.append({**_provenance_fields(group), "status": RUN, **s, "architecture": _accuracy_row(group)["architecture"],
-                         "split_mode": group["split_mode"],
+                         "split_mode": group["split_mode"], **verdict_fields(group, s["scoring"], about),
                          "seed_note": SPREAD_FLAG if bool(s["seed_spread_exceeds"]) else ""})
     if not rows:
         rows.append(_not_run_row(model="any model", scoring="", seed=math.nan))
@@ -837,16 +970,18 @@ def seeds_table(results: LoadedResults) -> PaperTable:
         Column("model", lambda r: r.get("architecture", "")),
         Column("scoring", lambda r: SCORING_COLUMN_LABELS.get(r.get("scoring"), "")),
         Column("seed", lambda r: fmt_count(r.get("seed"))),
-        Column("correct / n", lambda r: "" if _missing(r.get("n")) else f"{int(r['correct'])} / {int(r['n'])}",
+        Column("correct / n", lambda r: "" if _missing(r.get("n")) else f"{r['correct']:g} / {int(r['n'])}",
                reproduced=True),
-        Column("accuracy, % [Wilson 95%]", lambda r: f"{fmt_number(r.get('accuracy_pct'))} "
+        Column("accuracy, % [Wilson 95%, image sampling only]", lambda r: f"{fmt_number(r.get('accuracy_pct'))} "
                f"{fmt_interval(r.get('ci95_lo_pct'), r.get('ci95_hi_pct'))}".strip(), reproduced=True),
         Column("across seeds, %", fmt_seed_spread, reproduced=True),
+        _verdict_column(),
     ]
-    note = ("Seeds as a factor: each seed's accuracy is its runs (folds) pooled as in the other tables (val folds added, "
-            "repeated scores of the same test images averaged), with the Wilson 95% interval of that count. "
-            + seed_note(results))
-    return PaperTable("seeds", "Accuracy per seed, with the spread across seeds.", _frame(rows), tuple(columns), (note,))
+    note = ("Accuracy per run: each seed is one run of the whole protocol, its folds pooled as in the other tables (val "
+            "folds added, repeated scores of the same test images averaged, never rounded), with the Wilson 95% interval "
+            "of that count (image sampling only). " + VERDICT_NOTE + " " + seed_note(results))
+    return PaperTable("seeds", "Accuracy per run (seed), with the spread across runs and the verdict interval.",
+                      _frame(rows), tuple(columns), (note,))
 
 
 def _frame(rows: list[dict]) -> pd.DataFrame:
@@ -865,9 +1000,9 @@ def paper_tables(results: LoadedResults, claims: Sequence[Claim], audit: Sequenc
         table5(results, claims, audit),
         table5_paired(results, claims),
         selection_bias_table(results),
-        paired_table(audit),
+        paired_table(results, audit),
         protocol_sensitivity_table(results),
-        seeds_table(results),
+        seeds_table(results, claims),
     ]
     assert tuple(t.name for t in tables) == TABLE_NAMES
     return tables

@@ -5,12 +5,15 @@ Every trial's scene depends only on (seed, number of objects, trial index)
 and trial i of policy B start from the same objects in the same poses. Per number of objects:
 
 * trial outcomes (the trials CSV's ``success``: the scene was cleared rather than ending in five
-  successive failures), paired by trial: the exact McNemar test
+  successive failures), the trial as the unit, paired by scene: the exact McNemar test
   (:func:`grasprepro.metrics.exact_mcnemar_p`) of the trials only A cleared against those only B cleared;
-* attempt success stratified by scene: per paired trial a 2×2 table (policy × attempt succeeded or
-  failed) from the attempts CSV, combined by the Cochran–Mantel–Haenszel test
-  (:func:`grasprepro.metrics.cochran_mantel_haenszel`); strata without a variance (a policy made no
-  attempt, or every attempt of both succeeded or failed) are skipped and counted.
+* each scene's success share (its trial's successful attempts over its attempts), the scene as the unit:
+  the paired sign-flip test of the per-scene differences A - B (:func:`grasprepro.uncertainty.sign_flip_test`),
+  their mean with a bootstrap interval over scenes. A scene where either policy made no attempt is skipped
+  and counted.
+
+A trial's attempts are not independent (they are sequential on one scene, a failed attempt leaves it as
+it was, five successive failures end the trial), so no test here counts attempts as units.
 
 The pairs: every two non-heuristic policies; A is the one whose architecture is ``grattnet`` when the
 other's is ``grcnn``, else the first by name.
@@ -24,9 +27,10 @@ import pandas as pd
 
 from grasprepro import GraspReproError
 from grasprepro.layout import RUN
-from grasprepro.metrics import cochran_mantel_haenszel, exact_mcnemar_p
+from grasprepro.metrics import exact_mcnemar_p
 from grasprepro.provenance import Provenance
 from grasprepro.simulation.policy import HEURISTIC
+from grasprepro.uncertainty import BOOTSTRAP_DRAWS, REPORT_SEED, bootstrap_mean_interval, sign_flip_test
 
 #: The trial's identity within one policy: its scene.
 SCENE_KEY = ["n_objects", "seed", "trial"]
@@ -35,13 +39,18 @@ PAIRED_COLUMNS = [
     "status", "n_objects", "policy_a", "policy_b", "architecture_a", "architecture_b",
     "trials", "unpaired_trials", "both_cleared", "only_a", "only_b", "neither", "mcnemar_p",
     "attempts_a", "attempts_b", "successes_a", "successes_b",
-    "cmh_odds_ratio", "cmh_statistic", "cmh_p", "strata_used", "strata_skipped",
+    "scenes", "scenes_skipped", "scenes_nonzero", "scene_difference_pct", "scene_ci95_lo", "scene_ci95_hi",
+    "scene_interval_method", "scene_p", "scene_p_mc_error", "scene_test",
     "prov_synthetic", "train_datasets_a", "train_datasets_b",
 ]
-#: Columns of text and of counts (the rest are p-values, the odds ratio, the statistic and the synthetic flag).
-PAIRED_TEXTS = ("status", "policy_a", "policy_b", "architecture_a", "architecture_b", "train_datasets_a", "train_datasets_b")
+#: Columns of text, of counts, of p-values and of other numbers (the rest: the synthetic flag).
+PAIRED_TEXTS = ("status", "policy_a", "policy_b", "architecture_a", "architecture_b", "scene_interval_method",
+                "scene_test", "train_datasets_a", "train_datasets_b")
 PAIRED_COUNTS = ("n_objects", "trials", "unpaired_trials", "both_cleared", "only_a", "only_b", "neither",
-                 "attempts_a", "attempts_b", "successes_a", "successes_b", "strata_used", "strata_skipped")
+                 "attempts_a", "attempts_b", "successes_a", "successes_b", "scenes", "scenes_skipped", "scenes_nonzero")
+PAIRED_P_VALUES = ("mcnemar_p", "scene_p")
+PAIRED_NUMBERS = ("scene_difference_pct", "scene_ci95_lo", "scene_ci95_hi", "scene_p_mc_error")
+SCENE_INTERVAL_METHOD = f"bootstrap over scenes, {BOOTSTRAP_DRAWS:,} draws, seed {REPORT_SEED}, percentile 95%"
 
 
 def policy_pairs(records: dict[str, dict]) -> list[tuple[str, str]]:
@@ -64,19 +73,25 @@ def trial_counts(trials_a: pd.DataFrame, trials_b: pd.DataFrame) -> dict:
             "mcnemar_p": exact_mcnemar_p(only_a, only_b) if len(merged) else float("nan")}
 
 
-def scene_tables(attempts_a: pd.DataFrame, attempts_b: pd.DataFrame, scenes: pd.DataFrame) -> list[tuple[int, int, int, int]]:
-    """Per scene (a row of `scenes`' SCENE_KEY): (A's successes, A's failures, B's successes, B's failures)."""
-    def counts(attempts: pd.DataFrame) -> pd.DataFrame:
-        success = attempts["success"].astype(bool)
-        return attempts.assign(yes=success, no=~success).groupby(SCENE_KEY)[["yes", "no"]].sum()
-
-    a, b = counts(attempts_a), counts(attempts_b)
-    tables = []
-    for key in scenes[SCENE_KEY].itertuples(index=False, name=None):
-        ya, na = (int(v) for v in a.loc[key]) if key in a.index else (0, 0)
-        yb, nb = (int(v) for v in b.loc[key]) if key in b.index else (0, 0)
-        tables.append((ya, na, yb, nb))
-    return tables
+def scene_shares(trials_a: pd.DataFrame, trials_b: pd.DataFrame) -> dict:
+    """Per scene both policies ran: A's share of successful attempts minus B's (percentage points), its sign-flip
+    test and bootstrap interval over scenes; scenes where either made no attempt are skipped and counted."""
+    columns = SCENE_KEY + ["attempts", "successes"]
+    merged = trials_a[columns].merge(trials_b[columns], on=SCENE_KEY, suffixes=("_a", "_b"))
+    usable = (merged["attempts_a"] > 0) & (merged["attempts_b"] > 0)
+    kept = merged[usable]
+    differences = 100.0 * (kept["successes_a"] / kept["attempts_a"] - kept["successes_b"] / kept["attempts_b"])
+    if kept.empty:
+        return {"scenes": 0, "scenes_skipped": int((~usable).sum()), "scenes_nonzero": 0,
+                "scene_difference_pct": float("nan"), "scene_ci95_lo": float("nan"), "scene_ci95_hi": float("nan"),
+                "scene_interval_method": SCENE_INTERVAL_METHOD, "scene_p": float("nan"),
+                "scene_p_mc_error": float("nan"), "scene_test": "no scene with attempts of both policies"}
+    test = sign_flip_test(differences.to_numpy())
+    lo, hi = bootstrap_mean_interval(differences.to_numpy())
+    return {"scenes": len(kept), "scenes_skipped": int((~usable).sum()), "scenes_nonzero": test.nonzero,
+            "scene_difference_pct": float(differences.mean()), "scene_ci95_lo": lo, "scene_ci95_hi": hi,
+            "scene_interval_method": SCENE_INTERVAL_METHOD, "scene_p": test.p, "scene_p_mc_error": test.mc_error,
+            "scene_test": test.describe()}
 
 
 def _rows_of(frame: pd.DataFrame, policy: str, n_objects: int) -> pd.DataFrame:
@@ -90,8 +105,6 @@ def _pair_row(trials: pd.DataFrame, attempts: pd.DataFrame, records: dict[str, d
     first, second = pair
     trials_a, trials_b = _rows_of(trials, first, n_objects), _rows_of(trials, second, n_objects)
     attempts_a, attempts_b = _rows_of(attempts, first, n_objects), _rows_of(attempts, second, n_objects)
-    scenes = trials_a[SCENE_KEY].merge(trials_b[SCENE_KEY], on=SCENE_KEY)
-    cmh = cochran_mantel_haenszel(scene_tables(attempts_a, attempts_b, scenes))
     provenance = [records[p]["provenance"] for p in pair]
     return {
         "status": RUN, "n_objects": int(n_objects), "policy_a": first, "policy_b": second,
@@ -100,8 +113,7 @@ def _pair_row(trials: pd.DataFrame, attempts: pd.DataFrame, records: dict[str, d
         "attempts_a": len(attempts_a), "attempts_b": len(attempts_b),
         "successes_a": int(attempts_a["success"].astype(bool).sum()),
         "successes_b": int(attempts_b["success"].astype(bool).sum()),
-        "cmh_odds_ratio": cmh.odds_ratio, "cmh_statistic": cmh.statistic, "cmh_p": cmh.p,
-        "strata_used": cmh.used, "strata_skipped": cmh.skipped,
+        **scene_shares(trials_a, trials_b),
         "prov_synthetic": any(Provenance.from_dict(p, f"policy {name}: provenance").flat()["prov_synthetic"]
                               for name, p in zip(pair, provenance)),
         "train_datasets_a": _trained_on(provenance[0]), "train_datasets_b": _trained_on(provenance[1]),

@@ -3,8 +3,14 @@
 The success rate is successful attempts over all attempts; the share of trials that did not fail
 is given too. Which denominator the paper's Table 5 intervals rest on is for the audit to say
 (its ``t5.sim.*`` rows test each printed interval against the stated trials and back-solve the
-number of attempts); nothing here assumes an answer. Both
-come with Wilson 95% intervals (:func:`grasprepro.metrics.wilson_interval`). Each row carries the
+number of attempts); nothing here assumes an answer.
+
+The trial is the unit: a trial's attempts are sequential, a failed attempt leaves the scene as it was,
+and five successive failures end the trial, so its attempts are not independent trials of a rate. The
+per-attempt rate's interval is a bootstrap over trials (:data:`ATTEMPT_CI_METHOD`: whole trials resampled
+with all their attempts); the Wilson interval over attempts (:func:`grasprepro.metrics.wilson_interval`)
+stays beside it, labelled :data:`WILSON_ATTEMPTS_METHOD`. The share of trials cleared has its Wilson
+interval over trials (independent trials). Each row carries the
 policy's provenance, read from the chunks' setup JSONs: its architecture (or ``heuristic``), the
 checkpoint's sha256, the datasets it was trained on and whether any is synthetic.
 """
@@ -21,6 +27,7 @@ from grasprepro.metrics import wilson_interval
 from grasprepro.provenance import POLICY_PROV_COLUMNS, RUN_PROV_COLUMNS, Provenance
 from grasprepro.simulation.failures import FailureType
 from grasprepro.simulation.trials import ATTEMPT_COLUMNS, TRIAL_COLUMNS
+from grasprepro.uncertainty import BOOTSTRAP_DRAWS, REPORT_SEED, bootstrap_ratio_interval
 
 TRIAL_KEY = ["policy", "n_objects", "seed", "trial"]
 #: Columns that hold names or codes (object names such as "000" must not become numbers).
@@ -28,9 +35,16 @@ TEXT_COLUMNS = ("policy", "end", "target", "held", "failure_type", "failure_rule
 SUMMARY_COLUMNS = [
     "policy", "n_objects", "trials", "trial_successes", "trial_success_rate", "trial_ci_low", "trial_ci_high",
     "attempts", "successes", "slippage", "occlusion", "recognition", "objects_lost",
-    "success_rate", "ci_low", "ci_high",
+    "success_rate", "ci_low", "ci_high", "ci_method", "attempt_ci_lo", "attempt_ci_hi", "attempt_ci_method",
     "policy_architecture", "policy_scale", *POLICY_PROV_COLUMNS, *RUN_PROV_COLUMNS,
 ]
+
+
+#: How each interval of the per-attempt success rate is computed (the summary's ``attempt_ci_method`` and
+#: ``ci_method`` columns).
+ATTEMPT_CI_METHOD = (f"bootstrap over trials (whole trials with their attempts), {BOOTSTRAP_DRAWS:,} draws, seed "
+                     f"{REPORT_SEED}, percentile 95%")
+WILSON_ATTEMPTS_METHOD = "Wilson 95% over attempts: assumes independent attempts (the paper's method)"
 
 
 def attempts_path_for(trials_csv: str | os.PathLike) -> Path:
@@ -135,6 +149,11 @@ def summarise(trials: pd.DataFrame, attempts: pd.DataFrame, records: dict[str, d
         n_trials, trial_success = len(group), int(group["success"].astype(bool).sum())
         trial_low, trial_high = wilson_interval(trial_success, n_trials)
         low, high = wilson_interval(n_success, n_attempts) if n_attempts else (float("nan"), float("nan"))
+        if int(group["attempts"].sum()) != n_attempts or int(group["successes"].sum()) != n_success:
+            raise GraspReproError(f"policy {policy!r}, {n_objects} object(s): the trials count {int(group['attempts'].sum())} "
+                                  f"attempts and {int(group['successes'].sum())} successes, the attempt rows "
+                                  f"{n_attempts} and {n_success}")
+        boot_low, boot_high = bootstrap_ratio_interval(group["successes"].to_numpy(), group["attempts"].to_numpy())
         kinds = tries["failure_type"].fillna("").value_counts()
         rows.append({
             "policy": policy, "n_objects": int(n_objects), "trials": n_trials, "trial_successes": trial_success,
@@ -143,6 +162,8 @@ def summarise(trials: pd.DataFrame, attempts: pd.DataFrame, records: dict[str, d
             **{kind.value: int(kinds.get(kind.value, 0)) for kind in FailureType},
             "objects_lost": int(group["objects_lost"].sum()),
             "success_rate": n_success / n_attempts if n_attempts else float("nan"), "ci_low": low, "ci_high": high,
+            "ci_method": WILSON_ATTEMPTS_METHOD, "attempt_ci_lo": boot_low, "attempt_ci_hi": boot_high,
+            "attempt_ci_method": ATTEMPT_CI_METHOD,
             **_policy_columns(records.get(policy)),
         })
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)

@@ -7,17 +7,21 @@ differs (the ``mismatches`` field, and in words in *why*). A verdict carries wha
 (``rests_on``: "reconstructed architecture", assumed or unstated conditions).
 
 - accuracy: the claim against every group of its architecture (and kernels) on its dataset's
-  format: pooled accuracy and Wilson interval (the paper's protocol and the held-out test; best and
-  last checkpoint for the transfer to a multi-object set);
+  format, the run as the unit: the mean of the runs (seeds) and the prediction interval for another
+  mean of as many runs as the claim's (:class:`grasprepro.report.seeds.RunVerdict`), each run's and
+  the pooled Wilson interval beside it (image sampling only); no verdict from one run (the paper's
+  protocol and the held-out test; best and last checkpoint for the transfer to a multi-object set);
 - timing: the claim's conditions plus the FLOPs at the measured size and the timing's own
   ``valid`` flag. Kernel claims are compared with the forward pass, pipeline claims with the whole
   pipeline (the claim's ``measures``) and with the re-implementation of the public evaluation loop;
 - simulation: the harness's simulator is not the paper's, so every rate is "not comparable: a
-  different simulator" (the data-free Wilson checks are in :mod:`grasprepro.report.audit.data_free`);
-- paired: the exact McNemar test on per-image results of the two models of a paired claim,
-  per fold and pooled over the disjoint validation folds, when both groups match their claims;
-  with several seeds, per part also pooled over seeds by the stratified exact test
-  (:func:`grasprepro.report.seeds.stratified_exact_test`), with the minimum detectable difference.
+  different simulator"; the trial is the unit of its interval (a bootstrap over trials), the Wilson
+  interval over attempts beside it (the data-free Wilson checks are in :mod:`grasprepro.report.audit.data_free`);
+- paired: the two models of a paired claim on the same images, the image as the unit: per part, each
+  image's share of correct scorings over each model's runs, the paired sign-flip test of the per-image
+  differences, their mean with a bootstrap interval, and the minimum detectable difference
+  (:mod:`grasprepro.report.paired_images`); beside it, descriptive rows of each run pair's exact McNemar
+  table (per fold and seed, and a seed's disjoint val folds together), labelled per seed.
 """
 
 from __future__ import annotations
@@ -32,16 +36,21 @@ from grasprepro import GraspReproError
 from grasprepro.metrics import exact_mcnemar_p
 from grasprepro.models.spec import FAMILY_LABELS, ModelSpec
 from grasprepro.report.audit.data_free import bound_verdict
+from grasprepro.report.audit.paired import PairedRow, paired_finding
 from grasprepro.report.audit.rows import (
     CONSISTENT,
     DATA_BACKED_CHECKS,
+    IMAGE,
     INCONSISTENT,
     NO_BASIS,
     NOT_CHECKABLE,
     NOT_CLAIMED,
     NOT_COMPARABLE,
-    PAIRED_ALPHA,
+    RUN_UNIT,
+    RUNS_POOLED,
+    SCORED_ONCE,
     SYNTHETIC_WHY,
+    TRIAL,
     AuditRow,
 )
 from grasprepro.report.claims import CLAIM_FORMATS, Claim
@@ -56,12 +65,8 @@ from grasprepro.report.comparability import (
     simulation_measured,
     timing_mismatches,
 )
-from grasprepro.report.results import SCORING_LABELS, LoadedResults
-from grasprepro.report.seeds import (
-    detectable_words,
-    minimum_detectable_difference,
-    stratified_exact_test,
-)
+from grasprepro.report.results import GROUP_KEYS, SCORING_LABELS, LoadedResults
+from grasprepro.report.seeds import RunVerdict, future_runs_of
 
 
 def _pick_check(claim: Claim, check: str | None) -> str:
@@ -198,17 +203,56 @@ def _dataset_label(group: dict, role: str = "eval") -> str:
 # --------------------------------------------------------------------------- accuracy
 
 
-def judge_accuracy(claim: Claim, group: dict, scoring: str) -> AuditRow:
-    """One accuracy group scored one way (val_best, test_best, ...: a key of SCORINGS) against the claim."""
+def run_verdict(claim: Claim | None, group: dict, scoring: str) -> RunVerdict:
+    """The verdict interval of one group scored one way: its runs (seeds, each its folds pooled) against a mean of as
+    many runs as `claim` states (one where it states none, or without a claim)."""
+    runs = claim.condition("runs") if claim is not None else None
+    future, basis = future_runs_of(runs.values if runs is not None else None, claim.id if claim else None)
+    count = group[f"{scoring}_seeds"]
+    return RunVerdict(0 if _missing(count) else int(count), group[f"{scoring}_seed_mean_pct"],
+                      group[f"{scoring}_seed_sd_pct"], future, basis)
+
+
+def _missing(value) -> bool:
+    return value is None or (isinstance(value, float) and math.isnan(value))
+
+
+def image_sampling_words(group: dict, scoring: str, per_run: Sequence[dict]) -> str:
+    """Each run's Wilson interval and the pooled one, labelled as what they count (image sampling only)."""
+    runs = "; ".join(f"seed {int(r['seed'])} {r['accuracy_pct']:.1f}% [{r['ci95_lo_pct']:.1f}, {r['ci95_hi_pct']:.1f}]"
+                     for r in per_run)
+    return (f"beside it, image sampling only (Wilson 95%): pooled {group[f'{scoring}_pooled_pct']:.1f}% "
+            f"[{group[f'{scoring}_ci95_lo_pct']:.1f}, {group[f'{scoring}_ci95_hi_pct']:.1f}] of "
+            f"{group[f'{scoring}_n']:.0f} images" + (f"; per run: {runs}" if runs else ""))
+
+
+def judge_accuracy(claim: Claim, group: dict, scoring: str, per_run: Sequence[dict] = ()) -> AuditRow:
+    """One accuracy group scored one way (val_best, test_best, ...: a key of SCORINGS) against the claim, the run as
+    the unit: the mean of its runs, judged by the prediction interval for a mean of the claim's runs (`per_run`: the
+    group's rows of :attr:`LoadedResults.seeds` for this scoring, whose Wilson intervals stand beside it)."""
     transfer = bool(group["transfer"])
     where = f"trained on {_dataset_label(group, 'train')}" if transfer else f"split {group['split']} ({group['split_mode']})"
-    quantity = (f"{claim.quantity}: {group['model']} on {group['eval_dataset']} ({where}, "
-                f"{group[f'{scoring}_runs']:.0f} run(s), n={group[f'{scoring}_n']:.0f}); "
-                f"{SCORING_LABELS[scoring]}; pooled accuracy, Wilson 95%")
+    verdict = run_verdict(claim, group, scoring)
+    quantity = (f"{claim.quantity}: {group['model']} on {group['eval_dataset']} ({where}, {verdict.runs} run(s), "
+                f"n={group[f'{scoring}_n']:.0f}); {SCORING_LABELS[scoring]}; mean of the runs, prediction interval "
+                "(the run as the unit)")
     found = mismatches(claim, "accuracy", accuracy_measured(group, scoring))
-    return judged(claim, "accuracy", found, group[f"{scoring}_pooled_pct"],
-                  (group[f"{scoring}_ci95_lo_pct"], group[f"{scoring}_ci95_hi_pct"]), _dataset_label(group),
-                  synthetic=bool(group["synthetic"]), quantity=quantity)
+    row = judged(claim, "accuracy", found, verdict.mean_pct, verdict.interval, _dataset_label(group),
+                 synthetic=bool(group["synthetic"]), quantity=quantity)
+    why = row.why
+    if verdict.interval is None and row.verdict == NOT_CHECKABLE and not group["synthetic"]:
+        why = f"{verdict.rule} ({_dataset_label(group)})"
+    return replace(row, why=f"{why}; {verdict.rule}; {image_sampling_words(group, scoring, per_run)}",
+                   unit=RUN_UNIT, interval_method=verdict.rule)
+
+
+def _per_run(results: LoadedResults, group: dict, scoring: str) -> list[dict]:
+    """The group's per-seed rows of one scoring (:attr:`LoadedResults.seeds`)."""
+    seeds = results.seeds
+    if seeds.empty:
+        return []
+    same = (seeds[GROUP_KEYS] == pd.Series({k: group[k] for k in GROUP_KEYS})).all(axis=1)
+    return seeds[same & (seeds["scoring"] == scoring)].to_dict("records")
 
 
 def audit_accuracy(claim: Claim, results: LoadedResults) -> list[AuditRow]:
@@ -222,7 +266,7 @@ def audit_accuracy(claim: Claim, results: LoadedResults) -> list[AuditRow]:
             continue
         for scoring in (("test_best", "test_last") if transfer else ("val_best", "test_best")):
             if not math.isnan(group[f"{scoring}_pooled_pct"]):
-                rows.append(judge_accuracy(claim, group, scoring))
+                rows.append(judge_accuracy(claim, group, scoring, _per_run(results, group, scoring)))
     if not rows:
         kernels = f" with kernels {'+'.join(map(str, claim.kernels))}" if claim.kernels else ""
         kind = "transfer to a multi-object dataset" if transfer else f"in-dataset runs on a {claim.dataset}-format dataset"
@@ -265,6 +309,10 @@ def audit_timing(claim: Claim, results: LoadedResults) -> list[AuditRow]:
 
 # --------------------------------------------------------------------------- simulation
 
+#: What a Wilson interval over simulated attempts assumes (the paper's method for Table 5).
+WILSON_ATTEMPTS_WORDS = "assumes independent attempts (the paper's method)"
+
+
 
 def audit_simulation(claim: Claim, results: LoadedResults, claims_by_id: dict[str, Claim]) -> list[AuditRow]:
     """Rates per number of objects against the claim (its own `objects`, or those of its `refs` for a bound);
@@ -281,11 +329,16 @@ def audit_simulation(claim: Claim, results: LoadedResults, claims_by_id: dict[st
     rows = []
     for s in sim[sim["objects"].isin(objects)].to_dict("records"):
         quantity = (f"{claim.quantity}: {s['objects']} object(s), policy {s['policy']} ({s['policy_architecture']}), "
-                    f"{s['successes']} of {s['attempts']} attempts, Wilson 95%")
+                    f"{s['successes']} of {s['attempts']} attempts in {s['trials']} trials; bootstrap over trials "
+                    "(the trial as the unit)")
         data = f"simulation, policy trained on {s['prov_train_datasets'] or 'nothing'}"
         found = mismatches(claim, "simulation", simulation_measured(s))
-        rows.append(judged(claim, "simulation", found, s["success_rate_pct"], (s["ci95_lo_pct"], s["ci95_hi_pct"]), data,
-                           synthetic=bool(s["prov_synthetic"]), quantity=quantity))
+        interval = (s["attempt_ci_lo_pct"], s["attempt_ci_hi_pct"])
+        row = judged(claim, "simulation", found, s["success_rate_pct"], None if any(map(_missing, interval)) else interval,
+                     data, synthetic=bool(s["prov_synthetic"]), quantity=quantity)
+        beside = (f"beside it, Wilson 95% over the {s['attempts']} attempts [{s['ci95_lo_pct']:.1f}, "
+                  f"{s['ci95_hi_pct']:.1f}]: {WILSON_ATTEMPTS_WORDS}")
+        rows.append(replace(row, why=f"{row.why}; {beside}", unit=TRIAL, interval_method=s["attempt_ci_method"]))
     if not rows:
         rows.append(_not_run(claim, f"no simulation with {objects} object(s)"))
     return rows
@@ -322,85 +375,108 @@ def _paired_groups(claim: Claim, results: LoadedResults, by_id: dict[str, Claim]
 
 
 def _paired_mismatches(claim: Claim, group: dict) -> list[Mismatch]:
-    """The accuracy conditions on which a group differs from its claim, named by model (runs aside: the test is per fold)."""
+    """The accuracy conditions on which a group differs from its claim, named by model (runs aside: the test is per
+    image, whatever the number of runs)."""
     found = mismatches(claim, "accuracy", accuracy_measured(group, "val_best"))
     return [replace(m, words=f"{group['model']}: {m.words}") for m in found if m.condition != "runs"]
 
 
 def audit_paired_results(claim: Claim, results: LoadedResults, by_id: dict[str, Claim]) -> list[AuditRow]:
-    """Exact McNemar on the same images: per fold (val, test) and, per seed, pooled over its disjoint val folds."""
+    """Per part, the image-level comparison of the two models' best-on-val checkpoints (the row that decides), and
+    beside it the descriptive exact McNemar table of each run pair: per fold and seed, and per seed over its disjoint
+    val folds."""
+    from grasprepro.report.paired_images import compare_images
+
     rows = []
     per_image = results.per_image
     for first, second, group in _paired_groups(claim, results, by_id):
         chosen = per_image[(per_image["train_dataset"] == group["train_dataset"]) & (per_image["split"] == group["split"])
                            & (per_image["eval_dataset"] == group["eval_dataset"]) & (per_image["checkpoint"] == "best")]
-        pooled: dict[int, dict] = {}
-        strata: dict[str, list[tuple[int, int, int, int]]] = {}  # part -> (fold, seed, b, c, n) per run pair
-        for (fold, seed, part), images in chosen.groupby(["fold", "seed", "part"], sort=True):
+        pair = f"{first} vs {second}"
+        for part, images in chosen.groupby("part", sort=True):
             one, other = images[images["model"] == first], images[images["model"] == second]
             if one.empty or other.empty:
                 continue
-            b, c, n = discordant(one, other)
-            strata.setdefault(str(part), []).append((int(fold), int(seed), b, c, n))
-            if part == "val":
-                total = pooled.setdefault(int(seed), {"b": 0, "c": 0, "n": 0, "folds": 0})
-                total.update(b=total["b"] + b, c=total["c"] + c, n=total["n"] + n, folds=total["folds"] + 1)
-            rows.append(_paired_row(claim, group, f"{first} vs {second}, fold {fold} seed {seed}, {part} part", b, c, n))
-        for seed, total in sorted(pooled.items()):
-            if total["folds"] > 1:
-                rows.append(_paired_row(claim, group, f"{first} vs {second}, seed {seed}, its {total['folds']} val folds "
-                                        "pooled (disjoint images)", total["b"], total["c"], total["n"]))
-        for part, runs in sorted(strata.items()):
-            if len({seed for _, seed, _, _, _ in runs}) > 1:
-                rows.append(_seeds_pooled_row(claim, group, f"{first} vs {second}", part, runs))
+            rows.append(_image_level_row(claim, group, pair, str(part), compare_images(one, other)))
+            rows += _run_pair_rows(claim, group, pair, str(part), one, other)
     if not rows:
         rows.append(_not_run(claim, "no per-image results of both models on the same images"))
     return rows
 
 
-def _seeds_pooled_row(claim: Claim, group: dict, pair: str, part: str, runs: list[tuple[int, int, int, int, int]]) -> AuditRow:
-    """One part's paired comparison pooled over seeds: the stratified exact test of the per-run (b_s, c_s).
-
-    Seeds are paired by index (the first model's seed s against the second's seed s, same fold, same
-    images). The same images recur in every seed, so the pooled unit is an (image, seed) pair and the
-    test is about the seed-averaged performance on these images, not about new images."""
-    test = stratified_exact_test([(b, c) for _, _, b, c, _ in runs])
-    pairs = sum(n for *_, n in runs)
-    seeds = sorted({seed for _, seed, _, _, _ in runs})
-    folds = sorted({fold for fold, *_ in runs})
-    detectable = minimum_detectable_difference(pairs, test.discordant)
-    strata = ", ".join(f"seed {seed}{'' if len(folds) == 1 else f' fold {fold}'}: ({b}, {c})" for fold, seed, b, c, _ in runs)
-    where = (f"{pair}, {part} part, {len(seeds)} seeds pooled (stratified exact test, seeds paired by index)")
-    row = _paired_row(claim, group, where, test.b, test.c, pairs, unit="(image, seed) pairs", p=test.p)
-    extra = (f"; per seed (b, c): {strata}; the same images recur in every seed, so the test is about seed-averaged "
-             f"performance on these images, not on new images; {detectable_words(pairs, test.discordant, detectable)}")
-    return replace(row, why=row.why + extra, detectable_pct=None if math.isnan(detectable) else detectable)
+def _runs_words(comparison, model: int, name: str) -> str:
+    runs = [run for run, m in zip(comparison.outcomes.runs, comparison.outcomes.model_of_run) if m == model]
+    seeds, folds = sorted({seed for _, _, seed in runs}), sorted({fold for _, fold, _ in runs})
+    return f"{name} over {len(runs)} run(s) (seeds {', '.join(map(str, seeds))}; folds {', '.join(map(str, folds))})"
 
 
-def _paired_row(claim: Claim, group: dict, where: str, b: int, c: int, n: int, unit: str = "images",
-                p: float | None = None) -> AuditRow:
-    p = exact_mcnemar_p(b, c) if p is None else p
+def _image_level_row(claim: Claim, group: dict, pair: str, part: str, comparison) -> PairedRow:
+    """The image-level row: per-image shares over each model's runs, the sign-flip test, the bootstrap interval."""
+    test, fit, detectable = comparison.test, comparison.fit, comparison.detectable
+    first, second = pair.split(" vs ")
+    quantity = (f"{claim.quantity}: {pair}, {part} part, best-on-val checkpoints: each image's share of correct "
+                f"scorings over each model's runs, paired sign-flip test on the {comparison.images} images")
+    lo, hi = comparison.interval_pct
+    numbers = (f"mean per-image difference {comparison.difference_pct:+.2f} percentage points, 95% interval "
+               f"[{lo:+.2f}, {hi:+.2f}] ({comparison.interval_method}); {comparison.images} images, {test.nonzero} with "
+               f"a nonzero difference; {test.describe()}: p = {test.p:.3g}; shares: {_runs_words(comparison, 0, first)}, "
+               f"{_runs_words(comparison, 1, second)}; each image is one unit however many runs scored it, and no "
+               f"seed is paired with a seed of the other model; {detectable.describe()}; {fit.describe()}")
+    fields = dict(test="paired sign-flip test on per-image share differences", n_units=comparison.images,
+                  nonzero=test.nonzero, difference_pct=comparison.difference_pct, p_value=test.p,
+                  p_mc_error=test.mc_error, image_variance=fit.image_variance,
+                  run_variance=None if math.isnan(fit.run_variance) else fit.run_variance,
+                  detectable_pct=None if math.isnan(detectable.difference_pct) else detectable.difference_pct,
+                  unit=IMAGE, interval_method=comparison.interval_method, hypothesis=RUNS_POOLED)
+    return _paired_audit_row(claim, group, quantity, comparison.difference_pct, (lo, hi), numbers,
+                             paired_finding(comparison.difference_pct, test.p), fields)
+
+
+def _run_pair_rows(claim: Claim, group: dict, pair: str, part: str, one: pd.DataFrame, other: pd.DataFrame) -> list[PairedRow]:
+    """Descriptive rows, one per run pair (same fold, same seed index) and one per seed over its disjoint val folds:
+    the exact McNemar table of that pair alone. No test pools them (the image-level row decides)."""
+    rows, pooled = [], {}
+    runs = sorted(set(map(tuple, one[["fold", "seed"]].drop_duplicates().to_numpy())) &
+                  set(map(tuple, other[["fold", "seed"]].drop_duplicates().to_numpy())))
+    for fold, seed in runs:
+        b, c, n = discordant(*(rows_[(rows_["fold"] == fold) & (rows_["seed"] == seed)] for rows_ in (one, other)))
+        rows.append(_mcnemar_row(claim, group, f"{pair}, seed {seed} alone (fold {fold}), {part} part", seed, b, c, n))
+        if part == "val":
+            total = pooled.setdefault(int(seed), [0, 0, 0, 0])
+            total[:] = [total[0] + b, total[1] + c, total[2] + n, total[3] + 1]
+    for seed, (b, c, n, folds) in sorted(pooled.items()):
+        if folds > 1:
+            rows.append(_mcnemar_row(claim, group, f"{pair}, seed {seed} alone, its {folds} val folds together "
+                                     "(disjoint images)", seed, b, c, n))
+    return rows
+
+
+def _mcnemar_row(claim: Claim, group: dict, where: str, seed: int, b: int, c: int, n: int) -> PairedRow:
+    p = exact_mcnemar_p(b, c)
+    difference = 100.0 * (b - c) / n if n else math.nan
+    quantity = f"{claim.quantity}: {where}, best-on-val checkpoints, exact McNemar on the same {n} images (descriptive)"
+    numbers = (f"{b} images only the first model gets right, {c} only the second: exact McNemar p = {p:.3g}; one seed "
+               "pair of the runs, described, not a test of the architectures (the image-level row decides)")
+    finding = f"seed {seed} alone: {paired_finding(b - c, p)} (descriptive)"
+    fields = dict(test="exact McNemar, one run pair (descriptive)", n_units=n, nonzero=b + c, difference_pct=difference,
+                  p_value=p, p_mc_error=0.0, unit=IMAGE, hypothesis=SCORED_ONCE)
+    return _paired_audit_row(claim, group, quantity, difference, None, numbers, finding, fields)
+
+
+def _paired_audit_row(claim: Claim, group: dict, quantity: str, reproduced: float, interval, numbers: str,
+                      finding: str, fields: dict) -> PairedRow:
+    """A paired row: "not comparable" naming the mismatches, else "not claimed" with what the test shows."""
     data = _dataset_label(group)
-    quantity = f"{claim.quantity}: {where}, best-on-val checkpoints, exact McNemar on the same {n} {unit}"
     found = group["mismatches"]
     if found:
         names = tuple(dict.fromkeys(m.condition for m in found))
-        return AuditRow(claim.id, quantity, claim.claimed, float(b - c), None, NOT_COMPARABLE,
-                        f"b = {b}, c = {c} discordant {unit}, p = {p:.3g}; not comparable: " + "; ".join(m.words for m in found),
-                        data, synthetic=bool(group["synthetic"]), mismatches=names)
-    finding = paired_finding(b, c, p)
-    why = (f"{b} {unit} only the first model gets right, {c} only the second: exact McNemar p = {p:.3g} ({finding}). "
-           "The paper claims a higher accuracy, not a significant difference: no verdict (the accuracy rows judge each "
-           "claimed accuracy)")
-    return AuditRow(claim.id, quantity, claim.claimed, float(b - c), None, NOT_CLAIMED, why, data,
-                    synthetic=bool(group["synthetic"]), rests_on=group["rests_on"], finding=finding)
-
-
-def paired_finding(b: int, c: int, p: float) -> str:
-    """What a paired test shows, in words: the first model significantly better, worse, or no significant difference."""
-    if p >= PAIRED_ALPHA or b == c:
-        return f"no significant difference at {PAIRED_ALPHA:g}"
-    return f"a significant {'improvement' if b > c else 'deterioration'} at {PAIRED_ALPHA:g}"
+        return PairedRow(claim.id, quantity, claim.claimed, reproduced, interval, NOT_COMPARABLE,
+                         f"{numbers}; not comparable: " + "; ".join(m.words for m in found), data,
+                         synthetic=bool(group["synthetic"]), mismatches=names, **fields)
+    why = (f"{numbers} ({finding}). The paper claims a higher accuracy, not a significant difference: no verdict (the "
+           "accuracy rows judge each claimed accuracy)")
+    return PairedRow(claim.id, quantity, claim.claimed, reproduced, interval, NOT_CLAIMED, why, data,
+                     synthetic=bool(group["synthetic"]), rests_on=group["rests_on"], finding=finding, **fields)
 
 
 # --------------------------------------------------------------------------- everything

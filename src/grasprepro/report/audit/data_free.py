@@ -9,6 +9,7 @@ from typing import Sequence
 
 from grasprepro import GraspReproError
 from grasprepro.metrics import exact_mcnemar_p, wilson_interval
+from grasprepro.report.audit.paired import PairedRow
 from grasprepro.report.audit.rows import (
     ARCHITECTURE,
     ARITHMETIC,
@@ -174,6 +175,7 @@ def _wilson_rows(claim: Claim, found: WilsonFindings, n_max: int) -> list[AuditR
             claimed_interval=(lo, hi),
             basis=ARITHMETIC,
             hypothesis=STATED_N,
+            interval_method=f"Wilson 95% (scipy) of k of the stated n = {claim.trials} trials",
         )
     ]
     rows.append(_backsolved_row(claim, found, n_max))
@@ -198,7 +200,9 @@ def _backsolved_row(claim: Claim, found: WilsonFindings, n_max: int) -> AuditRow
         why = (
             f"smallest n whose {rate_part}Wilson interval rounds to the claim: {fit_text(fit)}"
             + (f" (also k={others} at that n)" if others else "")
-            + f"; the paper states {claim.trials} trials, so n would count grasp attempts, not trials"
+            + f"; the paper states {claim.trials} trials, so n would count grasp attempts, not trials, and a Wilson "
+            "interval over attempts assumes independent attempts, which the attempts of one trial are not (they are "
+            "sequential on one scene)"
         )
         verdict = CONSISTENT
         if found.success_cap is not None and k > found.success_cap:
@@ -225,6 +229,7 @@ def _backsolved_row(claim: Claim, found: WilsonFindings, n_max: int) -> AuditRow
         claimed_interval=(lo, hi),
         basis=ARITHMETIC,
         hypothesis=BACK_SOLVED,
+        interval_method="Wilson 95% (scipy) of k of the back-solved n: assumes independent attempts (the paper's method)",
     )
 
 
@@ -383,11 +388,12 @@ def _paired_row(claim: Claim, a: Claim, b: Claim, images, reading: PairedReading
     quantity = f"{claim.quantity}: n = {images.count:,} images ({images.basis}), {reading_words}; best-case exact McNemar p"
     pooled_note = ("; pooling takes the runs' scorings of the same image as independent trials, which they are not: it "
                    "shows the most a test over pooled scorings could reach" if hypothesis == RUNS_POOLED else "")
+    test = "best-case exact McNemar"
     if not reading.printable:
         which = a if not reading.counts_a else b
         why = f"{where}, {scored}: no count k of {reading.n:,} prints as {which.claimed:g}%{pooled_note}"
-        return AuditRow(claim.id, quantity, claim.claimed, None, None, NOT_CLAIMED, why, "arithmetic", basis=ARITHMETIC,
-                        hypothesis=hypothesis, finding=finding)
+        return PairedRow(claim.id, quantity, claim.claimed, None, None, NOT_CLAIMED, why, "arithmetic", basis=ARITHMETIC,
+                         hypothesis=hypothesis, finding=finding, test=test, n_units=reading.n)
     low, high = reading.difference
     other = largest_other_way(high)
     tail = (f"; with b = c + {high}, p < {PAIRED_ALPHA:g} only while {FAMILY_LABELS[b.model]} is right on at most "
@@ -399,8 +405,10 @@ def _paired_row(claim: Claim, a: Claim, b: Claim, images, reading: PairedReading
            f"favours {FAMILY_LABELS[a.model]}: b = {high}, c = 0): exact McNemar p = {reading.best_p:.3g} "
            f"({'below' if reading.best_p < PAIRED_ALPHA else 'not below'} {PAIRED_ALPHA:g}){tail}{pooled_note}. "
            "The paper claims a higher accuracy, not a significant difference: no verdict")
-    return AuditRow(claim.id, quantity, claim.claimed, float(high), (float(low), float(high)), NOT_CLAIMED, why,
-                    "arithmetic", basis=ARITHMETIC, hypothesis=hypothesis, finding=finding)
+    return PairedRow(claim.id, quantity, claim.claimed, float(high), (float(low), float(high)), NOT_CLAIMED, why,
+                     "arithmetic", basis=ARITHMETIC, hypothesis=hypothesis, finding=finding, test=test,
+                     n_units=reading.n, nonzero=high, difference_pct=100.0 * high / reading.n, p_value=reading.best_p,
+                     p_mc_error=0.0)
 
 
 def audit_paired(claim: Claim, by_id: dict[str, Claim]) -> list[AuditRow]:

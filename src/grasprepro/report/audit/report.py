@@ -30,7 +30,7 @@ def _flat(row: AuditRow) -> dict:
 CSV_COLUMNS = [
     "claim_id", "quantity", "claimed", "claimed_interval_lo", "claimed_interval_hi", "reproduced",
     "interval_lo", "interval_hi", "verdict", "verdict_text", "why", "data", "synthetic", "basis", "hypothesis",
-    "mismatches", "rests_on", "finding", "detectable_pct",
+    "mismatches", "rests_on", "finding", "detectable_pct", "unit", "interval_method",
 ]
 
 MARKDOWN_PREFACE = """\

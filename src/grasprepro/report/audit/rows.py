@@ -28,9 +28,14 @@ PAIRED_ALPHA = 0.05
 ARCHITECTURE, ARITHMETIC, MEASURED, NO_BASIS = "architecture", "arithmetic", "measured", "none"
 BASES = (ARCHITECTURE, ARITHMETIC, MEASURED, NO_BASIS)
 STATED_N, BACK_SOLVED = "stated_n", "back_solved"
-#: Paired rows: each image scored once, or the scorings of the claim's runs pooled.
+#: Paired rows: each image scored once (the data-free reading; on data, one run pair's McNemar table, descriptive), or
+#: the scorings of the claim's runs pooled (the data-free best case; on data, the image-level test that decides).
 SCORED_ONCE, RUNS_POOLED = "scored_once", "runs_pooled"
 HYPOTHESES = ("", STATED_N, BACK_SOLVED, SCORED_ONCE, RUNS_POOLED)
+#: What a row's interval or test counts: an image, a run (seed), a simulated trial, a scene; "" for none (architecture,
+#: arithmetic).
+IMAGE, RUN_UNIT, TRIAL, SCENE = "image", "run", "trial", "scene"
+UNITS = ("", IMAGE, RUN_UNIT, TRIAL, SCENE)
 
 ParamCounter = Callable[[str, tuple[int, ...], str], int]
 """(architecture name as in claims.yaml, attention kernel sizes, variant) -> number of parameters."""
@@ -55,7 +60,9 @@ class AuditRow:
     mismatches: tuple[str, ...] = ()  # not comparable: the conditions that differ (grasprepro.report.comparability names)
     rests_on: tuple[str, ...] = ()  # what the row rests on beyond the paper: reconstructions, assumptions, open conditions
     finding: str = ""  # not claimed: what the arithmetic shows
-    detectable_pct: float | None = None  # paired rows pooled over seeds: minimum detectable difference (grasprepro.report.seeds)
+    detectable_pct: float | None = None  # image-level paired rows: minimum detectable difference (report.paired_images)
+    unit: str = ""  # what the interval or test counts: one of UNITS
+    interval_method: str = ""  # how `interval` was computed, in words a reader can check
 
     @property
     def verdict_text(self) -> str:
@@ -77,6 +84,8 @@ class AuditRow:
             raise ValueError(f"basis must be one of {BASES}, got {self.basis!r}")
         if self.hypothesis not in HYPOTHESES:
             raise ValueError(f"hypothesis must be one of {HYPOTHESES}, got {self.hypothesis!r}")
+        if self.unit not in UNITS:
+            raise ValueError(f"unit must be one of {UNITS}, got {self.unit!r}")
         if (self.verdict == NOT_CLAIMED) != bool(self.finding):
             raise ValueError("a 'not claimed' row states its finding, and only such a row has one")
 
