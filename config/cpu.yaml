@@ -2,7 +2,7 @@
 # SYNTHETIC data at scale in the native formats (Cornell format: 640 images of 160 distinct objects; 100
 # multi-object scenes), an object-wise held-out test split of 40 objects no training or validation image shows,
 # GR-CNN and GR-AttNet 3x3+7x7 (paper variant) with 3 seeds each and GG-CNN with one, the centre-grasp baseline,
-# every evaluation under the ground-truth-centred crop and a label-free one, paired tests pooled over seeds,
+# every evaluation under the ground-truth-centred crop and a label-free one, paired tests with the image as the unit,
 # timing of the trained checkpoints, and Table 5 with the GR-AttNet and GR-CNN policies beside the heuristic on
 # the same scenes.
 # Every number is synthetic and labelled so. Run: snakemake --cores 2 --configfile config/cpu.yaml
@@ -35,9 +35,9 @@ training:
   width_mult: 0.5
   # input 64 (crop 224 -> 64), 30 x 30 batches of 8 = 7,200 samples, one-cycle rate: chosen on validation (GR-CNN
   # seed 2, fold 0; docs/cpu-preset-avx2/README.md). At input 128, 3,840 samples reached 64.6% and the 7 trainings
-  # did not fit 90 minutes on a 2 GHz AVX2-only EPYC in float32. With this recipe, input 64 reached 94.8% at its
-  # last epoch (best 95.8%) and input 96 91.7% (best 93.8%) in about 2x the time: validation cannot tell them
-  # apart, so the cheaper one. Cut: the input size, from 128 to 64.
+  # did not fit 90 minutes on a 2 GHz AVX2-only EPYC in float32 (input 128 at 7,200 samples was never run). With
+  # 7,200 samples, input 64 reached 94.8% at its last epoch (best 95.8%) and input 96 91.7% (best 93.8%) in about
+  # 2x the time: validation cannot tell them apart, so the cheaper one. Cut: the input size, from 128 to 64.
   input_size: 64
   epochs: 30
   batches_per_epoch: 30
@@ -52,7 +52,8 @@ training:
   resources: {threads: 1, gpu: 0, mem_mb: 4000, runtime: 120}
 
 experiments:
-  # seeds are a factor: 3 per compared architecture (the paired tests pool them); GG-CNN keeps one
+  # 3 seeds per compared architecture: each image's share of correct scorings over them is the paired test's unit,
+  # and the runs' spread is the verdict interval's; GG-CNN keeps one
   - dataset: cpu-cornell
     splits: [object]
     models: [grcnn, grattnet-3-7]
