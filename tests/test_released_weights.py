@@ -18,22 +18,62 @@ from torch import nn
 from grasprepro import GraspReproError
 from grasprepro.cli import main
 from grasprepro.models.checkpoints import load_model
-from grasprepro.models.released import RELEASES, import_release, load_release, read_tensors
+from grasprepro.models.released import import_release, load_release, read_tensors
 from grasprepro.models.spec import ModelSpec
 
 
+def _conv(c_in: int, c_out: int, k: int) -> dict:
+    return {"weight": (c_out, c_in, k, k), "bias": (c_out,)}
+
+
+def _deconv(c_in: int, c_out: int, k: int) -> dict:  # nn.ConvTranspose2d stores (in, out, k, k)
+    return {"weight": (c_in, c_out, k, k), "bias": (c_out,)}
+
+
+def _bn(c: int) -> dict:
+    return {"weight": (c,), "bias": (c,), "running_mean": (c,), "running_var": (c,), "num_batches_tracked": ()}
+
+
+def public_layers(kind: str, width_mult: float) -> dict[str, dict]:
+    """The public networks' layers as their code defines them (written out here, not read from the harness):
+    GR-ConvNet3 (skumra/robotic-grasping, inference/models/grconvnet3.py: channel_size 32 at full width) and GG-CNN
+    (dougsm/ggcnn, models/ggcnn.py: filter sizes 32, 16, 8, 8, 16, 32; kernels 9, 5, 3, 3, 5, 9), at `width_mult`."""
+    if kind == "grconvnet":
+        c = int(32 * width_mult)
+        layers = {"conv1": _conv(4, c, 9), "bn1": _bn(c), "conv2": _conv(c, 2 * c, 4), "bn2": _bn(2 * c),
+                  "conv3": _conv(2 * c, 4 * c, 4), "bn3": _bn(4 * c)}
+        for i in range(1, 6):  # ResidualBlock: conv1, bn1, conv2, bn2 at 4c, kernel 3
+            layers |= {f"res{i}.conv1": _conv(4 * c, 4 * c, 3), f"res{i}.bn1": _bn(4 * c),
+                       f"res{i}.conv2": _conv(4 * c, 4 * c, 3), f"res{i}.bn2": _bn(4 * c)}
+        layers |= {"conv4": _deconv(4 * c, 2 * c, 4), "bn4": _bn(2 * c), "conv5": _deconv(2 * c, c, 4), "bn5": _bn(c),
+                   "conv6": _deconv(c, c, 9)}
+    else:
+        f = [int(v * width_mult) for v in (32, 16, 8, 8, 16, 32)]
+        layers = {"conv1": _conv(1, f[0], 9), "conv2": _conv(f[0], f[1], 5), "conv3": _conv(f[1], f[2], 3),
+                  "convt1": _deconv(f[2], f[3], 3), "convt2": _deconv(f[3], f[4], 5), "convt3": _deconv(f[4], f[5], 9)}
+    last = layers["conv6" if kind == "grconvnet" else "convt3"]["bias"][0]
+    return layers | {f"{head}_output": _conv(last, 1, 2) for head in ("pos", "cos", "sin", "width")}
+
+
 def public_state(kind: str, width_mult: float, seed: int = 0) -> dict:
-    """A random network of ours at `width_mult`, its tensors under the public repository's names."""
-    torch.manual_seed(seed)
-    release = RELEASES[kind]
-    ours = ModelSpec(release.architecture, width_mult=width_mult).build().state_dict()
-    back = {v: k for k, v in release.layers.items()}
+    """Random tensors under the public repository's names and shapes (:func:`public_layers`)."""
+    generator = torch.Generator().manual_seed(seed)
     state = {}
-    for name, tensor in ours.items():
-        layer = next(o for o in sorted(back, key=len, reverse=True) if name.startswith(o + "."))
-        value = torch.randn_like(tensor.float()).to(tensor.dtype) if tensor.is_floating_point() else tensor
-        state[f"{back[layer]}.{name[len(layer) + 1:]}"] = value
+    for layer, tensors in public_layers(kind, width_mult).items():
+        for name, shape in tensors.items():
+            state[f"{layer}.{name}"] = (torch.tensor(0, dtype=torch.long) if name == "num_batches_tracked"
+                                        else torch.randn(shape, generator=generator))
     return state
+
+
+def test_the_public_layouts_written_out_here_count_as_the_releases_do():
+    # docs/released-weights/import-*.json: GR-ConvNet3 ch16 115 tensors and 479,156 parameters; GG-CNN 20 and 62,420
+    for kind, width, tensors, parameters in (("grconvnet", 0.5, 115, 479_156), ("ggcnn", 1.0, 20, 62_420)):
+        state = public_state(kind, width)
+        assert len(state) == tensors
+        counted = sum(v.numel() for k, v in state.items() if not k.endswith(("running_mean", "running_var",
+                                                                                 "num_batches_tracked")))
+        assert counted == parameters, kind
 
 
 def save(obj, path, legacy: bool) -> str:
@@ -70,7 +110,8 @@ def fake_public_module(monkeypatch, module_name: str, class_name: str, layers: d
 def ggcnn_layers(state: dict) -> dict:
     """nn layers under GG-CNN's public names holding `state`."""
     layers = {}
-    for name in RELEASES["ggcnn"].layers:
+    for name in ("conv1", "conv2", "conv3", "convt1", "convt2", "convt3", "pos_output", "cos_output", "sin_output",
+                 "width_output"):
         w = state[f"{name}.weight"]
         if name.startswith("convt"):
             layer = nn.ConvTranspose2d(w.shape[0], w.shape[1], w.shape[2])
