@@ -221,30 +221,40 @@ def accuracy_difference(fit: RandomInterceptFit, logit_difference: float) -> flo
     return 100.0 * float(np.sum(np.exp(log_weights) * (expit(eta + half) - expit(eta - half))))
 
 
+#: Simulated outcomes held in memory at once (data sets x images x runs), so a large design is simulated in chunks.
+DETECT_CHUNK = 2_000_000
+
+
 def minimum_detectable_difference(outcomes: ImageOutcomes, fit: RandomInterceptFit, alpha: float = ALPHA,
                                   power: float = POWER, data_sets: int = DETECT_DATA_SETS, flips: int = DETECT_FLIPS,
                                   seed: int = REPORT_SEED) -> Detectable:
     """Simulate the design under `fit` with a true logit difference between the models and find the smallest
     difference whose sign-flip test rejects at `alpha` in at least `power` of the data sets (common random numbers
-    across the differences tried; bracketing by doubling from 0.25 logits up to 8, then 14 bisections)."""
-    rng = np.random.default_rng(seed)
+    across the differences tried: each chunk of data sets redraws the same numbers from its own seed; bracketing by
+    doubling from 0.25 logits up to 8, then 14 bisections)."""
+    from scipy.special import expit
+
     scored = outcomes.scored
     images, runs = scored.shape
     run_sd = 0.0 if math.isnan(fit.run_variance) else math.sqrt(fit.run_variance)
-    difficulty = rng.normal(0.0, math.sqrt(fit.image_variance), (data_sets, images, 1))
-    run_effects = rng.normal(0.0, run_sd, (data_sets, 1, runs))
-    uniforms = rng.random((data_sets, images, runs), dtype=np.float32)
-    signs = random_signs(flips, images, rng)
+    signs = random_signs(flips, images, np.random.default_rng([seed, 0]))
     side = np.where(outcomes.model_of_run == 0, 0.5, -0.5)[None, None, :]
     scored_a, scored_b = (scored & (outcomes.model_of_run == m)[None, :] for m in (0, 1))
     count_a, count_b = scored_a.sum(axis=1), scored_b.sum(axis=1)
+    per_chunk = max(1, DETECT_CHUNK // (images * runs))
+    chunks = [(k, min(per_chunk, data_sets - start)) for k, start in enumerate(range(0, data_sets, per_chunk))]
 
     def rejection(delta: float) -> float:
-        from scipy.special import expit
-
-        correct = uniforms < expit(fit.centre + delta * side + difficulty + run_effects)
-        d = (correct & scored_a[None]).sum(axis=2) / count_a - (correct & scored_b[None]).sum(axis=2) / count_b
-        return float((sign_flip_p_values(d, signs) < alpha).mean())
+        rejected = 0
+        for k, size in chunks:
+            rng = np.random.default_rng([seed, 1 + k])
+            difficulty = rng.normal(0.0, math.sqrt(fit.image_variance), (size, images, 1))
+            run_effects = rng.normal(0.0, run_sd, (size, 1, runs))
+            uniforms = rng.random((size, images, runs), dtype=np.float32)
+            correct = uniforms < expit(fit.centre + delta * side + difficulty + run_effects)
+            d = (correct & scored_a[None]).sum(axis=2) / count_a - (correct & scored_b[None]).sum(axis=2) / count_b
+            rejected += int((sign_flip_p_values(d, signs) < alpha).sum())
+        return rejected / data_sets
 
     null = rejection(0.0)
     lo, hi = 0.0, 0.25
