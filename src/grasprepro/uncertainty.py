@@ -34,6 +34,9 @@ SIGN_FLIPS = 100_000
 BOOTSTRAP_DRAWS = 10_000
 #: The seed of every resampling the report does (each result records it).
 REPORT_SEED = 0
+#: What a Wilson interval over simulated grasp attempts assumes (the paper's method for Table 5): its label wherever
+#: it stands beside the bootstrap over trials.
+WILSON_ATTEMPTS_WORDS = "assumes independent attempts (the paper's method)"
 
 
 def _sum(x: np.ndarray, axis: int = -1) -> np.ndarray:

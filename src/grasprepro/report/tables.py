@@ -30,7 +30,7 @@ import pandas as pd
 from grasprepro.atomic import atomic_path, write_text_atomic
 from grasprepro.layout import RUN, TABLE_CSV, TABLE_NAMES, TABLE_NOTES, TABLE_TEX
 from grasprepro.models.spec import FAMILY_LABELS
-from grasprepro.report.audit.data_backed import WILSON_ATTEMPTS_WORDS, NOT_RUN, claim_matches, rows_of, run_verdict, spec_of
+from grasprepro.report.audit.data_backed import NOT_RUN, claim_matches, rows_of, run_verdict, spec_of
 from grasprepro.report.audit.paired import PairedRow
 from grasprepro.report.audit.rows import (
     ARCHITECTURE,
@@ -48,10 +48,10 @@ from grasprepro.report.audit.rows import (
 )
 from grasprepro.report.claims import CLAIM_FORMATS, Claim
 from grasprepro.report.comparability import rehearsal_label
-from grasprepro.report.results import BASELINE_ARCHITECTURE, GROUP_KEYS, SCORINGS, SEED_SUMMARY_FIELDS, LoadedResults
 from grasprepro.report.paired_images import POWER
+from grasprepro.report.results import BASELINE_ARCHITECTURE, GROUP_KEYS, SCORINGS, SEED_SUMMARY_FIELDS, LoadedResults
 from grasprepro.report.seeds import SPREAD_FLAG, SPREAD_RULE
-from grasprepro.uncertainty import ALPHA
+from grasprepro.uncertainty import ALPHA, WILSON_ATTEMPTS_WORDS
 
 INVALID = "invalid timing"  # the bench's figures contradicted each other (timing.timing_problems)
 SYNTHETIC = "synthetic"

@@ -27,7 +27,7 @@ from grasprepro.metrics import wilson_interval
 from grasprepro.provenance import POLICY_PROV_COLUMNS, RUN_PROV_COLUMNS, Provenance
 from grasprepro.simulation.failures import FailureType
 from grasprepro.simulation.trials import ATTEMPT_COLUMNS, TRIAL_COLUMNS
-from grasprepro.uncertainty import BOOTSTRAP_DRAWS, REPORT_SEED, bootstrap_ratio_interval
+from grasprepro.uncertainty import BOOTSTRAP_DRAWS, REPORT_SEED, WILSON_ATTEMPTS_WORDS, bootstrap_ratio_interval
 
 TRIAL_KEY = ["policy", "n_objects", "seed", "trial"]
 #: Columns that hold names or codes (object names such as "000" must not become numbers).
@@ -44,7 +44,7 @@ SUMMARY_COLUMNS = [
 #: ``ci_method`` columns).
 ATTEMPT_CI_METHOD = (f"bootstrap over trials (whole trials with their attempts), {BOOTSTRAP_DRAWS:,} draws, seed "
                      f"{REPORT_SEED}, percentile 95%")
-WILSON_ATTEMPTS_METHOD = "Wilson 95% over attempts: assumes independent attempts (the paper's method)"
+WILSON_ATTEMPTS_METHOD = f"Wilson 95% over attempts: {WILSON_ATTEMPTS_WORDS}"
 
 
 def attempts_path_for(trials_csv: str | os.PathLike) -> Path:

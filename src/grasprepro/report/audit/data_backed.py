@@ -65,8 +65,10 @@ from grasprepro.report.comparability import (
     simulation_measured,
     timing_mismatches,
 )
+from grasprepro.report.paired_images import ImageComparison, compare_images
 from grasprepro.report.results import GROUP_KEYS, SCORING_LABELS, LoadedResults
 from grasprepro.report.seeds import RunVerdict, future_runs_of
+from grasprepro.uncertainty import WILSON_ATTEMPTS_WORDS
 
 
 def _pick_check(claim: Claim, check: str | None) -> str:
@@ -309,9 +311,6 @@ def audit_timing(claim: Claim, results: LoadedResults) -> list[AuditRow]:
 
 # --------------------------------------------------------------------------- simulation
 
-#: What a Wilson interval over simulated attempts assumes (the paper's method for Table 5).
-WILSON_ATTEMPTS_WORDS = "assumes independent attempts (the paper's method)"
-
 
 
 def audit_simulation(claim: Claim, results: LoadedResults, claims_by_id: dict[str, Claim]) -> list[AuditRow]:
@@ -385,36 +384,35 @@ def audit_paired_results(claim: Claim, results: LoadedResults, by_id: dict[str, 
     """Per part, the image-level comparison of the two models' best-on-val checkpoints (the row that decides), and
     beside it the descriptive exact McNemar table of each run pair: per fold and seed, and per seed over its disjoint
     val folds."""
-    from grasprepro.report.paired_images import compare_images
-
     rows = []
     per_image = results.per_image
     for first, second, group in _paired_groups(claim, results, by_id):
         chosen = per_image[(per_image["train_dataset"] == group["train_dataset"]) & (per_image["split"] == group["split"])
                            & (per_image["eval_dataset"] == group["eval_dataset"]) & (per_image["checkpoint"] == "best")]
-        pair = f"{first} vs {second}"
         for part, images in chosen.groupby("part", sort=True):
             one, other = images[images["model"] == first], images[images["model"] == second]
             if one.empty or other.empty:
                 continue
-            rows.append(_image_level_row(claim, group, pair, str(part), compare_images(one, other)))
-            rows += _run_pair_rows(claim, group, pair, str(part), one, other)
+            rows.append(_image_level_row(claim, group, (first, second), str(part), compare_images(one, other)))
+            rows += _run_pair_rows(claim, group, f"{first} vs {second}", str(part), one, other)
     if not rows:
         rows.append(_not_run(claim, "no per-image results of both models on the same images"))
     return rows
 
 
-def _runs_words(comparison, model: int, name: str) -> str:
+def _runs_words(comparison: ImageComparison, model: int, name: str) -> str:
+    """Which runs make a model's per-image shares, in words."""
     runs = [run for run, m in zip(comparison.outcomes.runs, comparison.outcomes.model_of_run) if m == model]
     seeds, folds = sorted({seed for _, _, seed in runs}), sorted({fold for _, fold, _ in runs})
     return f"{name} over {len(runs)} run(s) (seeds {', '.join(map(str, seeds))}; folds {', '.join(map(str, folds))})"
 
 
-def _image_level_row(claim: Claim, group: dict, pair: str, part: str, comparison) -> PairedRow:
+def _image_level_row(claim: Claim, group: dict, models: tuple[str, str], part: str,
+                     comparison: ImageComparison) -> PairedRow:
     """The image-level row: per-image shares over each model's runs, the sign-flip test, the bootstrap interval."""
     test, fit, detectable = comparison.test, comparison.fit, comparison.detectable
-    first, second = pair.split(" vs ")
-    quantity = (f"{claim.quantity}: {pair}, {part} part, best-on-val checkpoints: each image's share of correct "
+    first, second = models
+    quantity = (f"{claim.quantity}: {first} vs {second}, {part} part, best-on-val checkpoints: each image's share of correct "
                 f"scorings over each model's runs, paired sign-flip test on the {comparison.images} images")
     lo, hi = comparison.interval_pct
     numbers = (f"mean per-image difference {comparison.difference_pct:+.2f} percentage points, 95% interval "
@@ -439,7 +437,7 @@ def _run_pair_rows(claim: Claim, group: dict, pair: str, part: str, one: pd.Data
     runs = sorted(set(map(tuple, one[["fold", "seed"]].drop_duplicates().to_numpy())) &
                   set(map(tuple, other[["fold", "seed"]].drop_duplicates().to_numpy())))
     for fold, seed in runs:
-        b, c, n = discordant(*(rows_[(rows_["fold"] == fold) & (rows_["seed"] == seed)] for rows_ in (one, other)))
+        b, c, n = discordant(*(model[(model["fold"] == fold) & (model["seed"] == seed)] for model in (one, other)))
         rows.append(_mcnemar_row(claim, group, f"{pair}, seed {seed} alone (fold {fold}), {part} part", seed, b, c, n))
         if part == "val":
             total = pooled.setdefault(int(seed), [0, 0, 0, 0])

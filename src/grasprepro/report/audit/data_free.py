@@ -41,6 +41,7 @@ from grasprepro.report.audit.wilson import (
     wilson_halfwidth_pct,
 )
 from grasprepro.report.claims import DATA_FREE_CHECKS, Claim
+from grasprepro.uncertainty import WILSON_ATTEMPTS_WORDS
 
 # --------------------------------------------------------------------------- parameter counts
 
@@ -229,7 +230,7 @@ def _backsolved_row(claim: Claim, found: WilsonFindings, n_max: int) -> AuditRow
         claimed_interval=(lo, hi),
         basis=ARITHMETIC,
         hypothesis=BACK_SOLVED,
-        interval_method="Wilson 95% (scipy) of k of the back-solved n: assumes independent attempts (the paper's method)",
+        interval_method=f"Wilson 95% (scipy) of k of the back-solved n: {WILSON_ATTEMPTS_WORDS}",
     )
 
 
