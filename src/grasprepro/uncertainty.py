@@ -63,7 +63,7 @@ class SignFlipResult:
         """How p was computed, in words a reader can check."""
         test = "paired sign-flip test (scipy permutation_test, permutation_type='samples', statistic: the sum)"
         if self.nonzero == 0:
-            return f"{test}: no nonzero difference among {self.units}, p = 1"
+            return f"{test}: no nonzero difference among {self.units}"
         if self.exact:
             return f"{test}: exact over the {self.flips:,} sign assignments of the {self.nonzero} nonzero differences"
         return (f"{test}: {self.flips:,} random sign flips of the {self.nonzero} nonzero differences, seed {self.seed}, "
