@@ -30,7 +30,8 @@ def _flat(row: AuditRow) -> dict:
 CSV_COLUMNS = [
     "claim_id", "quantity", "claimed", "claimed_interval_lo", "claimed_interval_hi", "reproduced",
     "interval_lo", "interval_hi", "verdict", "verdict_text", "why", "data", "synthetic", "basis", "hypothesis",
-    "mismatches", "rests_on", "finding", "detectable_pct", "prov_dtype", "prov_train_dtype", "prov_train_precision",
+    "mismatches", "rests_on", "finding", "detectable_pct", "unit", "interval_method", "prov_dtype", "prov_train_dtype",
+    "prov_train_precision",
 ]
 
 MARKDOWN_PREFACE = """\
