@@ -140,6 +140,20 @@ datasets:
           set that the second part of the dataset's README describes; not in data01..10.tar.gz)
           and place it at resources/datasets/cornell/z.txt. Without it the Cornell set has no
           object ids, and object-wise splits stop with this message.
+      - name: cgd_objects.txt
+        manual: true   # placed by hand instead of z.txt (both at once is an error); only object-wise splits need it
+        url: https://raw.githubusercontent.com/tnikolla/robot-grasp-detection/2de3eedc9cf791dce85790ee595da7c6f740521e/cgd_objects.txt
+        size: 198451
+        md5: null      # the file is pinned by its sha256 below
+        sha256: 112d574888b94b862db4d086cf5d9330dd7329eeede3359f51e3db324209deed
+        archive: null
+        extract_to: .
+        instructions: >-
+          The Cornell object list (one line per rectangle: image-index object-id object-name background-id),
+          from tnikolla/robot-grasp-detection at commit 2de3eed (absent from that repository's later commits):
+          git -C <clone> show 2de3eed:cgd_objects.txt > resources/datasets/cornell/cgd_objects.txt, or the url above.
+          Its index is read as the pcd number (index 123 is pcd0123), not verified against the images
+          (grasprepro.data.formats.cornell.INDEX_READING). Place it instead of z.txt, not beside it.
     layout:
       - glob: "[0-9][0-9]"
         type: dir

@@ -9,7 +9,7 @@
 #   dataset   cornell, jacquard, multi-cornell, simulation, or "-" (none)
 #   claimed   the number in `unit`; null only where the text gives an interval and
 #             the point value is printed in a table the text does not reproduce
-#   unit      percent, ms, params or count
+#   unit      percent, ms, params, count or rank (1: the first; the highest, or for an error the lowest)
 #   number    how `claimed` (and `interval`, `trials`, `objects`) was obtained: `stated` (printed
 #             in the `source` sentence) or {derived: how it was derived from stated numbers}
 #   source    the sentence of the paper's text the number comes from, verbatim
@@ -29,6 +29,15 @@
 #               accuracy   rectangle-metric accuracy on a dataset (needs data)
 #               timing     inference latency (needs a measurement)
 #               simulation grasp trials in a simulator (needs the simulation)
+#             and the checks of the paper's released evidence (paper_tables/released/; every preset runs them):
+#               log_accuracy  the accuracy against the authors' training log of its kernels: best epoch, last
+#                          epoch, mean of the last 10, each with its Wilson interval at the log's n, the gap
+#                          between them (selection on the validation set), and whether the number can be a
+#                          count (or a mean of counts) of the log's validation images
+#               log_ranking  the kernel combinations ranked by `fact` (accuracy, mean squared error) in the
+#                          logs, and whether the logs' validation images can separate the top two
+#               log_protocol a protocol `fact` (folds, runs, images) against the logs and the scripts
+#               object_list  a dataset `fact` (images, annotations, objects) against the Cornell object list
 #   conditions  what the claim implies, one entry per condition, each with its `basis` (stated:
 #             the paper says so; derived: follows from what it says; assumed: the paper is silent
 #             and this is the harness's reading; reconstructed: rests on code the authors did not
@@ -64,6 +73,8 @@
 #   device_class  timing: the device the claim implies (gpu | cpu); its condition's reason says why
 #   images      paired: the numbers of images the two accuracies may rest on, each
 #               {count, basis (stated | derived | assumed), reason}; the check is shown under each
+#   fact        a released check's subject: log_ranking ranks by accuracy or mean squared error;
+#               log_protocol reads folds, runs or images; object_list reads images, annotations or objects
 #
 # `shared` holds condition entries several claims use (YAML anchors), so each reason is written once.
 
@@ -284,6 +295,46 @@ shared:
     width: *width_full
 
 claims:
+  # --- Table 1: the datasets (the text before it describes Cornell) --------------
+  - id: t1.cornell.images
+    table: Table 1
+    quantity: RGB-D images in the Cornell Grasping dataset
+    model: "-"
+    dataset: cornell
+    claimed: 1035
+    unit: count
+    number: stated
+    resolution: 1
+    fact: images
+    checks: [object_list, log_protocol]
+    source: "The Cornell Grasping dataset is the most common benchmark dataset, containing 1,035 RGB-D images and 8,019 grasping annotations, covering 240 objects."
+
+  - id: t1.cornell.annotations
+    table: Table 1
+    quantity: grasping annotations (rectangles) in the Cornell Grasping dataset
+    model: "-"
+    dataset: cornell
+    claimed: 8019
+    unit: count
+    number: stated
+    resolution: 1
+    fact: annotations
+    checks: [object_list]
+    source: "The Cornell Grasping dataset is the most common benchmark dataset, containing 1,035 RGB-D images and 8,019 grasping annotations, covering 240 objects."
+
+  - id: t1.cornell.objects
+    table: Table 1
+    quantity: objects in the Cornell Grasping dataset
+    model: "-"
+    dataset: cornell
+    claimed: 240
+    unit: count
+    number: stated
+    resolution: 1
+    fact: objects
+    checks: [object_list]
+    source: "The Cornell Grasping dataset is the most common benchmark dataset, containing 1,035 RGB-D images and 8,019 grasping annotations, covering 240 objects."
+
   # --- Table 2: attention kernel pairs (five runs each, averaged) ---------------
   - id: t2.grattnet.k3-7.cornell.acc
     table: Table 2
@@ -295,7 +346,7 @@ claims:
     number: stated
     resolution: 0.1
     kernels: [3, 7]
-    checks: [accuracy]
+    checks: [accuracy, log_accuracy]
     source: "Specifically, in the network architecture proposed in this paper, convolutional kernels of size 3 × 3 and 7 × 7 achieved the highest accuracy, reaching 98.1% on the Cornell Grasping Dataset, with only 2.8M parameters."
     conditions:
       <<: *accuracy_grattnet
@@ -365,7 +416,61 @@ claims:
       <<: *params_grattnet
       kernels: *kernels_named
 
+  - id: t2.grattnet.k3-7.rank.accuracy
+    table: Table 2
+    quantity: rank of kernels 3x3 + 7x7 among the kernel combinations by accuracy (1 = the highest)
+    model: grattnet
+    dataset: cornell
+    claimed: 1
+    unit: rank
+    number: {derived: "rank 1 of the combinations: 'achieved the highest accuracy'"}
+    resolution: 1
+    kernels: [3, 7]
+    fact: accuracy
+    checks: [log_ranking]
+    source: "Specifically, in the network architecture proposed in this paper, convolutional kernels of size 3 × 3 and 7 × 7 achieved the highest accuracy, reaching 98.1% on the Cornell Grasping Dataset, with only 2.8M parameters."
+
+  - id: t2.grattnet.k3-7.rank.mse
+    table: Table 2
+    quantity: rank of kernels 3x3 + 7x7 among the kernel combinations by mean squared error (1 = the lowest)
+    model: grattnet
+    dataset: cornell
+    claimed: 1
+    unit: rank
+    number: {derived: "rank 1 of the combinations: 'the lowest mean squared error'"}
+    resolution: 1
+    kernels: [3, 7]
+    fact: mean squared error
+    checks: [log_ranking]
+    source: "Through in-depth analysis, we have determined that the combination of 3 × 3 and 7 × 7 convolutional kernels achieves the highest accuracy and the lowest mean squared error."
+
+  - id: t2.grattnet.runs
+    table: Table 2
+    quantity: independent experiments per kernel combination, their results averaged
+    model: grattnet
+    dataset: "-"
+    claimed: 5
+    unit: count
+    number: {derived: "'five independent experiments': 5"}
+    resolution: 1
+    fact: runs
+    checks: [log_protocol]
+    source: "Each convolution kernel combination is tested through five independent experiments, and the results are averaged."
+
   # --- Table 3: Cornell (five-fold cross-validation) ---------------------------
+  - id: t3.cornell.folds
+    table: Table 3
+    quantity: folds of the cross-validation on Cornell
+    model: "-"
+    dataset: cornell
+    claimed: 5
+    unit: count
+    number: {derived: "'five-fold cross-validation': 5 folds"}
+    resolution: 1
+    fact: folds
+    checks: [log_protocol]
+    source: "Due to the relatively small size of the Cornell dataset, five-fold cross-validation is adopted in this paper."
+
   - id: t3.grattnet.cornell.acc
     table: Table 3
     quantity: grasp detection accuracy

@@ -45,7 +45,7 @@ from grasprepro.report.audit.rows import (
     AuditRow,
 )
 from grasprepro.report.audit.wilson import backsolve_wilson, closest_wilson, wilson_halfwidth_pct
-from grasprepro.report.claims import Claim, ImageCount, load_claims
+from grasprepro.report.claims import RELEASED_CHECKS, Claim, ImageCount, load_claims
 from grasprepro.report.comparability import timing_mismatches
 from grasprepro.report.results import discover_inputs, load_results, load_simulation, load_timing
 
@@ -685,6 +685,8 @@ def test_every_data_backed_claim_gets_rows_and_merge_keeps_order(real, claims, r
     assert positions == sorted(positions)
     assert {r.claim_id for r in merged} == set(order)
     assert not any(r.data == "none" and "data-free audit" in r.why for r in merged)
+    released_only = {c.id for c in claims if set(c.checks) <= RELEASED_CHECKS}  # no released records given here
+    assert {r.claim_id for r in merged if r.data == "none" and "released evidence" in r.why} == released_only
     paired = rows_of(merged, "t3.grattnet_vs_grcnn.cornell.paired")
     assert paired[0].data == "arithmetic" and len(paired) == 9  # the 4 data-free rows stay beside the 5 data rows
     with pytest.raises(GraspReproError, match="unknown claim id"):
@@ -712,7 +714,7 @@ def test_write_audit_files(tmp_path, rows):
     assert markdown.startswith("# Audit") and "How to read this" in markdown and "**not comparable**" in markdown
     assert "63.2 (synthetic)" in markdown and "310 (synthetic)" not in markdown
     assert markdown.count("\n| ") == len(rows) + 3  # header + rows (+ the two extra rows)
-    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["audit.csv", "audit.md"]
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["audit.csv", "audit.md", "audit_summary.rst"]
 
 
 # --------------------------------------------------------------------------- CLI

@@ -128,13 +128,17 @@ def test_claims_file_holds_the_required_numbers(claims):
 def test_every_claim_names_known_checks(claims):
     for claim in claims:
         assert claim.checks
-        assert set(claim.checks) <= {"params", "wilson", "halfwidth", "bound", "paired", "accuracy", "timing", "simulation"}
+        assert set(claim.checks) <= {"params", "wilson", "halfwidth", "bound", "paired", "accuracy", "timing", "simulation",
+                                     "log_accuracy", "log_ranking", "log_protocol", "object_list"}
 
 
 def test_claims_name_models_by_architecture(claims):
-    assert {c.model for c in claims} == {"grattnet", "grcnn", "ggcnn"}
+    assert {c.model for c in claims} == {"grattnet", "grcnn", "ggcnn", "-"}  # "-": a dataset's or protocol's fact
+    assert {c.id for c in claims if c.model == "-"} == {"t1.cornell.images", "t1.cornell.annotations",
+                                                        "t1.cornell.objects", "t3.cornell.folds"}
     assert {c.id: c.kernels for c in claims if c.kernels} == {
         "t2.grattnet.k3-7.cornell.acc": (3, 7), "t2.grattnet.k3-7.params": (3, 7),
+        "t2.grattnet.k3-7.rank.accuracy": (3, 7), "t2.grattnet.k3-7.rank.mse": (3, 7),
         "t2.grattnet.k5-7.jacquard.acc": (5, 7), "t2.grattnet.k5-7.params": (5, 7),
         "t3.grattnet.cornell.acc": (3, 7), "t3.grattnet.params": (3, 7), "t3.grattnet.cornell.time": (3, 7),
     }
@@ -186,8 +190,11 @@ def test_every_data_backed_claim_states_each_condition_its_check_compares(claims
 def test_every_number_is_marked_stated_or_derived(claims):
     assert {c.number for c in claims} == {"stated", "derived"}
     derived = {c.id: c.derivation for c in claims if c.number == "derived"}
-    assert set(derived) == {"t3.grattnet_vs_grcnn.cornell.paired", "t4.grattnet_vs_grcnn.jacquard.paired"}
-    assert all("difference of the two stated accuracies" in d for d in derived.values())
+    paired = {"t3.grattnet_vs_grcnn.cornell.paired", "t4.grattnet_vs_grcnn.jacquard.paired"}
+    worded = {"t2.grattnet.k3-7.rank.accuracy", "t2.grattnet.k3-7.rank.mse", "t2.grattnet.runs", "t3.cornell.folds"}
+    assert set(derived) == paired | worded
+    assert all("difference of the two stated accuracies" in derived[i] for i in paired)
+    assert all(derived[i].count("'") == 2 for i in worded)  # each quotes the words its number is read from
 
 
 def test_paired_claims_compare_two_accuracy_claims(claims):
@@ -226,6 +233,10 @@ def test_every_source_sentence_occurs_in_the_paper(claims):
 def test_every_number_occurs_in_its_source_sentence(claims):
     by_id = {c.id: c for c in claims}
     for claim in claims:
+        if claim.number == "derived" and "paired" not in claim.checks:  # a number written in words: quoted in the derivation
+            words = claim.derivation.split("'")[1]
+            assert words in claim.source, (claim.id, words)
+            continue
         if "paired" in claim.checks:  # a difference: the sentence prints the two accuracies it is computed from
             numbers = [by_id[r].claimed for r in claim.refs]
         else:
@@ -233,7 +244,7 @@ def test_every_number_occurs_in_its_source_sentence(claims):
         numbers += list(claim.interval or ())
         for value in numbers:
             shown = value / 1e6 if claim.unit == "params" else value
-            assert f"{shown:g}" in claim.source or f"{shown:.1f}" in claim.source, (claim.id, value)
+            assert any(form in claim.source for form in (f"{shown:g}", f"{shown:.1f}", f"{shown:,.0f}")), (claim.id, value)
 
 
 def test_missing_sentence_is_reported():

@@ -131,8 +131,18 @@ FIGURE_FORMATS = ("png", "pdf")
 FIGURE = FIGURES_DIR.join("{name}.{format}")
 AUDIT_CSV = Pattern("audit.csv")
 AUDIT_MD = Pattern("audit.md")
+#: The audit's summary as reStructuredText: the HTML report's caption of audit.md.
+AUDIT_SUMMARY = Pattern("audit_summary.rst")
 #: The ``status`` of a table row (or a row of simulation/paired.csv) that was run; other rows say why they were not.
 RUN = "run"
+
+# --------------------------------------------------------------------------- the paper's released evidence
+
+#: Records of the paper's released evidence, committed in the repository (paths from its root, not under results/):
+#: one per released training log (grasprepro import-log), and the Cornell object list's (grasprepro object-list).
+RELEASED_DIR = "paper_tables/released"
+RELEASED_LOGS_GLOB = f"{RELEASED_DIR}/logs/*.json"
+RELEASED_OBJECT_LIST = f"{RELEASED_DIR}/cgd_objects.json"
 
 # --------------------------------------------------------------------------- jobs: the stems of their logs and benchmarks
 

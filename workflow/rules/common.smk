@@ -1,6 +1,7 @@
 # Helpers shared by the rules: paths and parameters derived from the config.
 # Every config value is read through C (grasprepro.workflow.ConfigReader), which records what the rules
 # read; tests/test_config_reaches_commands.py fails when a preset holds a key no rule passes on.
+import glob
 import os
 
 from grasprepro import GraspReproError, layout, preset_jobs
@@ -19,6 +20,9 @@ LOGS = f"logs/{PRESET}"
 BENCH = f"benchmarks/{PRESET}"
 MANIFEST = load_manifest("config/datasets.yaml")
 CLAIMS = "paper_tables/claims.yaml"
+# The paper's released evidence as committed records (the audit's released rows; read offline by every preset).
+RELEASED_LOGS = sorted(glob.glob(layout.RELEASED_LOGS_GLOB))
+RELEASED_OBJECT_LIST = layout.RELEASED_OBJECT_LIST
 # Data and training are the long chain every evaluation, timing and CNN-policy trial waits for: the scheduler starts
 # them before jobs that could wait (the heuristic's simulation chunks), which then fill the cores training leaves idle.
 CRITICAL_PATH = 10

@@ -37,11 +37,15 @@ rule paper_tables:
         simulation=result(layout.SIMULATION_SUMMARY),
         simulation_paired=result(layout.SIMULATION_PAIRED),
         claims=CLAIMS,
+        released_logs=RELEASED_LOGS,
+        object_list=RELEASED_OBJECT_LIST,
     output:
         **table_outputs(),
         **figure_outputs(),
         audit_csv=report(result(layout.AUDIT_CSV), caption="../report/audit.rst", category="Audit"),
-        audit_md=report(result(layout.AUDIT_MD), caption="../report/audit.rst", category="Audit"),
+        # The audit's own summary is its caption in the HTML report: a file this rule writes, found from the rule file.
+        audit_md=report(result(layout.AUDIT_MD), caption=f"../../{result(layout.AUDIT_SUMMARY)}", category="Audit"),
+        audit_summary=result(layout.AUDIT_SUMMARY),
     params:
         out=RESULTS,
         rehearsal="--rehearsal" if C.get("rehearsal", default=False) else "",
@@ -59,4 +63,5 @@ rule paper_tables:
         "grasprepro tables --claims {input.claims} --accuracy {input.accuracy} --per-image {input.per_image}"
         " --metrics {input.metrics} --timing {input.timing} --simulation {input.simulation}"
         " --simulation-paired {input.simulation_paired}"
+        " --released-logs {input.released_logs} --object-list {input.object_list}"
         " {params.rehearsal} --out {params.out} > {log} 2>&1"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 from typing import Any
 
 from grasprepro import GraspReproError
@@ -30,3 +31,22 @@ def json_block(text: str, option: str) -> Any:
         return json.loads(text)
     except json.JSONDecodeError as error:
         raise GraspReproError(f"{option}: not valid JSON ({error})") from None
+
+
+def add_released_options(parser: argparse.ArgumentParser) -> None:
+    """``--released-logs`` and ``--object-list``: the records of the paper's released evidence the audit reads."""
+    parser.add_argument("--released-logs", type=Path, nargs="*", default=[],
+                        help="records of the authors' released training logs (grasprepro import-log; committed: "
+                             "paper_tables/released/logs/*.json)")
+    parser.add_argument("--object-list", type=Path, default=None,
+                        help="the record of the Cornell object list (grasprepro object-list; committed: "
+                             "paper_tables/released/cgd_objects.json)")
+
+
+def released_rows(args: argparse.Namespace, claims) -> list:
+    """The audit rows of the released evidence the options name (none when they name none)."""
+    if not args.released_logs and args.object_list is None:
+        return []
+    from grasprepro.report.audit.released import audit_released, load_evidence
+
+    return audit_released(claims, load_evidence(args.released_logs, args.object_list))

@@ -1,4 +1,5 @@
-"""`grasprepro audit`: the data-free checks of the paper's claims, written as audit.csv and audit.md."""
+"""`grasprepro audit`: the data-free checks of the paper's claims (and, given their records, the checks of its
+released evidence), written as audit.csv and audit.md."""
 
 from __future__ import annotations
 
@@ -6,8 +7,9 @@ import argparse
 from pathlib import Path
 
 from grasprepro import GraspReproError
+from grasprepro.cli._options import add_released_options, released_rows
 from grasprepro.report.audit.data_free import audit_data_free, param_counter_from_models
-from grasprepro.report.audit.report import verdict_counts, write_audit
+from grasprepro.report.audit.report import merge_audit_rows, verdict_counts, write_audit
 from grasprepro.report.audit.rows import PARAM_ROUNDING_RULES
 from grasprepro.report.claims import claims_missing_from_text, load_claims
 
@@ -25,6 +27,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="how a printed count such as 2.8M is read (default: nearest)",
     )
     parser.add_argument("--n-max", type=int, default=5000, help="largest n the Wilson back-solve tries")
+    add_released_options(parser)
     parser.set_defaults(func=run_audit)
 
 
@@ -42,7 +45,8 @@ def run_audit(args: argparse.Namespace) -> int:
     if args.n_max < 1:
         raise GraspReproError(f"--n-max must be positive, got {args.n_max}")
     rows = audit_data_free(claims, param_counter_from_models(), param_rounding=args.param_rounding, n_max=args.n_max)
-    csv_path, md_path = write_audit(rows, args.out)
+    rows = merge_audit_rows(claims, rows, [], released_rows(args, claims))
+    csv_path, md_path = write_audit(rows, args.out, claims)
     summary = ", ".join(f"{n} {v}" for v, n in verdict_counts(rows).items() if n)
     print(f"audit: {len(rows)} rows for {len(claims)} claims ({summary}) -> {csv_path}, {md_path}")
     return 0

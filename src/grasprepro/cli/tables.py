@@ -8,6 +8,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from grasprepro.cli._options import add_released_options, released_rows
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `tables` subcommand."""
@@ -30,6 +32,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--rehearsal", action="store_true",
                    help="the preset is a rehearsal (grasprepro rehearsal): an error unless the results' provenance says "
                         "so too (the provenance decides the labels either way)")
+    add_released_options(p)
     p.set_defaults(func=run)
 
 
@@ -71,10 +74,10 @@ def run(args: argparse.Namespace) -> int:
     if args.rehearsal and not rehearsal:
         raise GraspReproError("--rehearsal: the preset is a rehearsal, but no result's provenance names a rehearsal's "
                               "stand-in dataset (datasets.<name>.rehearsal: true, written by grasprepro rehearsal)")
-    rows = merge_audit_rows(claims, free, as_rehearsal(backed) if rehearsal else backed)
+    rows = merge_audit_rows(claims, free, as_rehearsal(backed) if rehearsal else backed, released_rows(args, claims))
     tables = write_tables(results, claims, rows, args.out, rehearsal=rehearsal)
     figures = write_figures(results, claims, args.out, rehearsal=rehearsal)
-    csv_path, md_path = write_audit(rows, args.out)
+    csv_path, md_path = write_audit(rows, args.out, claims)
     counts = ", ".join(f"{n} {v}" for v, n in verdict_counts(rows).items())
     print(f"tables: {len(tables)} files, figures: {len(figures)} files, audit: {len(rows)} rows ({counts}) "
           f"-> {csv_path}, {md_path}")

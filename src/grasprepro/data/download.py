@@ -63,6 +63,7 @@ _FILE_ENTRY = {
         "url": {"type": ["string", "null"], "pattern": r"^https?://"},
         "size": {"type": ["integer", "null"], "minimum": 0},
         "md5": {"type": ["string", "null"], "pattern": r"^[0-9a-f]{32}$"},
+        "sha256": {"type": "string", "pattern": r"^[0-9a-f]{64}$"},
         "archive": {"enum": ["zip", "tar", None]},
         "extract_to": {"type": "string", "minLength": 1},
         "manual": {"type": "boolean"},
@@ -124,6 +125,8 @@ def _file_problem(dataset: dict, entry: dict) -> str | None:
             return "instructions: a file placed by hand (manual: true) needs instructions on how to get it"
     elif not dataset["manual"] and entry["url"] is None:
         return "url: null, but neither the dataset nor the file is manual"
+    if "sha256" in entry and not entry.get("manual"):
+        return "sha256: pinned for files placed by hand (manual: true) only; fetched files are verified by md5"
     return None
 
 
@@ -472,14 +475,19 @@ def count_images(dataset: dict, target: Path) -> int | None:
 def manual_files(dataset: dict, target: Path) -> list[tuple[Path, bool, str]]:
     """The dataset's files placed by hand (``manual: true``): (where it goes, present?, instructions).
 
-    A present file whose md5 is recorded and differs is an error naming it.
+    A present file whose md5 or sha256 is recorded and differs is an error naming it.
     """
+    from grasprepro.provenance import file_sha256
+
     found = []
     for entry in (e for e in dataset["files"] if e.get("manual")):
         place = target / entry["extract_to"] / entry["name"]
         present = place.is_file()
         if present and entry["md5"] is not None and md5sum(place) != entry["md5"]:
             raise GraspReproError(f"{place}: md5 {md5sum(place)}, expected {entry['md5']}; {_one_line(entry['instructions'])}")
+        if present and entry.get("sha256") and file_sha256(place) != entry["sha256"]:
+            raise GraspReproError(f"{place}: sha256 {file_sha256(place)}, expected {entry['sha256']}; "
+                                  f"{_one_line(entry['instructions'])}")
         found.append((place, present, _one_line(entry["instructions"])))
     return found
 

@@ -26,15 +26,25 @@ from grasprepro.provenance import WEIGHTS_ORIGINS
 from grasprepro.report.results import SCORINGS
 from grasprepro.yamlfile import read_yaml
 
-CHECKS = frozenset({"params", "wilson", "halfwidth", "bound", "paired", "accuracy", "timing", "simulation"})
+#: The checks of the released evidence (grasprepro.report.audit.released), with the facts each may be asked for (a
+#: claim's `fact` key): an accuracy against the authors' training log of its kernels; a ranking of the kernel
+#: combinations by a quantity; a protocol fact against the logs and the scripts; a dataset fact against the object list.
+RELEASED_FACTS = {
+    "log_accuracy": (),
+    "log_ranking": ("accuracy", "mean squared error"),
+    "log_protocol": ("folds", "runs", "images"),
+    "object_list": ("images", "annotations", "objects"),
+}
+RELEASED_CHECKS = frozenset(RELEASED_FACTS)
+CHECKS = frozenset({"params", "wilson", "halfwidth", "bound", "paired", "accuracy", "timing", "simulation"}) | RELEASED_CHECKS
 DATA_FREE_CHECKS = frozenset({"params", "wilson", "halfwidth", "bound", "paired"})
-#: Claims name models by the architecture names of grasprepro.models.spec ("-" for none).
-MODELS = frozenset(ARCHITECTURES)
+#: Claims name models by the architecture names of grasprepro.models.spec ("-" for none: a fact of a dataset or protocol).
+MODELS = frozenset(ARCHITECTURES) | {"-"}
 DATASETS = frozenset({"cornell", "jacquard", "multi-cornell", "simulation", "-"})
 #: What a timing claim measures: the whole Python pipeline, or the network's kernel (forward) time.
 MEASURES = frozenset({"pipeline", "kernel"})
 DEVICE_CLASSES = frozenset({"gpu", "cpu"})
-UNITS = frozenset({"percent", "ms", "params", "count"})
+UNITS = frozenset({"percent", "ms", "params", "count", "rank"})
 #: GR-AttNet variants a claim may name (grasprepro.models.spec owns them).
 VARIANTS = frozenset(GRATTNET_VARIANTS)
 BOUNDS = frozenset({"lower", "upper"})
@@ -42,7 +52,7 @@ BOUNDS = frozenset({"lower", "upper"})
 REQUIRED_KEYS = ("id", "table", "quantity", "model", "dataset", "claimed", "unit", "source", "checks", "number")
 OPTIONAL_KEYS = (
     "interval", "resolution", "kernels", "variants", "trials", "objects", "refs", "factor", "bound", "tolerance",
-    "measures", "device_class", "images", "conditions",
+    "measures", "device_class", "images", "conditions", "fact",
 )
 #: The conditions a claim can imply, in the order rows list them (one owner: claims.yaml and the comparability rule).
 CONDITIONS = ("architecture", "variant", "kernels", "width", "input_size", "dataset", "dataset_images", "data_source",
@@ -147,6 +157,7 @@ class Claim:
     derivation: str | None = None  # how a derived number was obtained
     tolerance_reason: str | None = None  # why the timing tolerance is what it is
     conditions: tuple[Condition, ...] = ()
+    fact: str | None = None  # released checks: what the evidence is read for (a value of RELEASED_FACTS[check])
 
     @property
     def device_basis(self) -> str | None:
@@ -366,7 +377,7 @@ def _claim_from_mapping(entry: Any, index: int, path: Path) -> Claim:
         raise where.error("bound", f"expected one of {sorted(BOUNDS)}, got {bound!r}")
     model = _text(entry["model"], where, "model")
     if model not in MODELS:
-        raise where.error("model", f"expected an architecture name, one of {sorted(MODELS)}, got {model!r}")
+        raise where.error("model", f"expected an architecture name or '-', one of {sorted(MODELS)}, got {model!r}")
     dataset = _text(entry["dataset"], where, "dataset")
     if dataset not in DATASETS:
         raise where.error("dataset", f"expected one of {sorted(DATASETS)}, got {dataset!r}")
@@ -405,6 +416,7 @@ def _claim_from_mapping(entry: Any, index: int, path: Path) -> Claim:
         derivation=derivation,
         tolerance_reason=tolerance_reason,
         conditions=_conditions(entry["conditions"], fields, where) if "conditions" in entry else (),
+        fact=_text(entry["fact"], where, "fact") if "fact" in entry else None,
     )
     _check_requirements(claim, where)
     _check_conditions(claim, where)
@@ -446,6 +458,27 @@ def _check_requirements(claim: Claim, where: _Where) -> None:
         elif check in ("accuracy", "simulation"):
             if claim.bound is None and claim.claimed is None and claim.interval is None:
                 raise where.error("claimed", f"check '{check}' needs a claimed value or interval")
+        elif check in RELEASED_CHECKS:
+            _check_released(claim, where, check)
+    released = [c for c in claim.checks if c in RELEASED_CHECKS and RELEASED_FACTS[c]]
+    if claim.fact is not None and not released:
+        raise where.error("fact", "only a claim with a released check that reads a fact "
+                                  f"({', '.join(c for c, f in RELEASED_FACTS.items() if f)}) names one")
+
+
+def _check_released(claim: Claim, where: _Where, check: str) -> None:
+    """A released check's needs: a claimed number; an accuracy its kernels and percent; a ranking its kernels, a rank
+    and what it ranks by; a protocol or dataset fact its `fact`."""
+    _require(claim, where, check, ("claimed",))
+    facts = RELEASED_FACTS[check]
+    if check in ("log_accuracy", "log_ranking"):
+        _require(claim, where, check, ("kernels",))
+    if check == "log_accuracy" and claim.unit != "percent":
+        raise where.error("unit", "check 'log_accuracy' needs unit 'percent'")
+    if check == "log_ranking" and claim.unit != "rank":
+        raise where.error("unit", "check 'log_ranking' needs unit 'rank' (1: the highest, or for an error the lowest)")
+    if facts and claim.fact not in facts:
+        raise where.error("fact", f"check '{check}' needs one of {list(facts)}, got {claim.fact!r}")
 
 
 def _check_conditions(claim: Claim, where: _Where) -> None:

@@ -74,14 +74,17 @@ class DatasetIndex:
 
 
 def _cornell_objects(root: Path) -> tuple[dict[str, str] | None, str]:
-    path = cornell.z_path(root)
     objects = cornell.read_object_ids(root)
     if objects is not None:
-        return objects, str(path)
+        path = cornell.object_ids_path(root)
+        reading = f" ({cornell.INDEX_READING})" if path.name == cornell.OBJECT_LIST_FILE else ""
+        return objects, f"{path}{reading}"
+    path = cornell.z_path(root)
     return None, (
         f"{path} is missing; get z.txt from the Cornell dataset's processed-data files "
         f"(described in the second part of its README) and place it at resources/datasets/<name>/z.txt "
-        f"(here: {path})"
+        f"(here: {path}), or the object list {cornell.OBJECT_LIST_FILE} (config/datasets.yaml) at "
+        f"{cornell.object_list_path(root)}"
     )
 
 

@@ -13,11 +13,18 @@ whitespace-separated fields ``image object description background`` (image id as
 digits ``0000``–``1034`` meaning ``pcdXXXX``, object id ``0``–``281``, a one-token
 description, a background image id). It is placed by hand at ``<root>/z.txt``; without
 it the dataset has no object ids (``read_object_ids`` returns None).
+
+The format beside it: an object list ``cgd_objects.txt`` (tnikolla/robot-grasp-detection@2de3eed, the one public copy
+of Cornell's object ids found), one line per rectangle, ``image-index object-id object-name background-id`` with the
+index as four digits ``0000``-``1034`` and the background as ``pcdb_NNNN`` (:func:`parse_object_list`). Its index is
+read as the image's pcd number (:data:`INDEX_READING`: a reading, not verified against the images). Placed at
+``<root>/cgd_objects.txt`` instead of ``z.txt``, it gives the object ids; both at once is an error.
 """
 
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -135,16 +142,96 @@ def z_path(root: str | Path) -> Path:
     return Path(root) / Z_FILE
 
 
+def object_ids_path(root: str | Path) -> Path | None:
+    """Where the object ids are read from: ``<root>/z.txt`` or ``<root>/cgd_objects.txt``; None when neither is there;
+    both is an error (two sources of one fact)."""
+    present = [p for p in (z_path(root), object_list_path(root)) if p.exists()]
+    if len(present) > 1:
+        raise GraspReproError(f"{Path(root)}: both {Z_FILE} and {OBJECT_LIST_FILE} give object ids; keep one")
+    return present[0] if present else None
+
+
 def read_object_ids(root: str | Path) -> dict[str, str] | None:
-    """The image → object mapping from ``<root>/z.txt``; None when the file is absent."""
-    path = z_path(root)
-    if not path.exists():
+    """The image → object mapping from ``<root>/z.txt`` or ``<root>/cgd_objects.txt``; None when neither is there."""
+    path = object_ids_path(root)
+    if path is None:
         return None
     try:
         text = path.read_text(encoding="utf-8", errors="strict")
     except (UnicodeDecodeError, OSError) as error:
-        raise GraspReproError(f"{path}: cannot read z.txt ({error})") from None
+        raise GraspReproError(f"{path}: cannot read the object ids ({error})") from None
+    if path.name == OBJECT_LIST_FILE:
+        return {line.image_id: line.object_id for line in parse_object_list(text, str(path))}
     return parse_z_text(text, str(path))
+
+
+OBJECT_LIST_FILE = "cgd_objects.txt"
+#: The images Cornell distributes: ids 0100-0949 and 1000-1034 in folders 01..10 (885; config/datasets.yaml's layout).
+DISTRIBUTED_RANGES = ((100, 949), (1000, 1034))
+_BACKGROUND = re.compile(r"^pcdb_\d{4}$")
+#: How an object list's image index maps to an image, and how far that is established.
+INDEX_READING = ("index i is image pcd{i:04d}: the list's indices run 0000-1034 with none missing, the 1,035 images the "
+                 "original Cornell set numbered (the 885 distributed are 0100-0949 and 1000-1034), so an index over the "
+                 "885 alone would end at 0884; not verified against the images, whose rectangle files are not available "
+                 "here")
+
+
+def distributed_ids() -> list[str]:
+    """The 885 image ids Cornell distributes, sorted."""
+    return [f"pcd{i:04d}" for lo, hi in DISTRIBUTED_RANGES for i in range(lo, hi + 1)]
+
+
+@dataclass(frozen=True)
+class ObjectListLine:
+    """One line of an object list: its line number, the image index as written, object id, name, background."""
+
+    line: int
+    index: int
+    object_id: str
+    name: str
+    background: str
+
+    @property
+    def image_id(self) -> str:
+        """The image this line is about, by :data:`INDEX_READING`."""
+        return f"pcd{self.index:04d}"
+
+
+def parse_object_list(text: str, source: str = "<cgd_objects.txt>") -> list[ObjectListLine]:
+    """The lines of an object list (``image-index object-id object-name background-id``); a malformed line, or an
+    image whose lines name two objects or two backgrounds, is an error naming the line (and the earlier one)."""
+    lines: list[ObjectListLine] = []
+    first: dict[int, ObjectListLine] = {}
+    for number, raw in enumerate(text.split("\n"), start=1):
+        line = raw[:-1] if raw.endswith("\r") else raw
+        if not line:
+            if number == text.count("\n") + 1:
+                continue  # the end of the file
+            raise GraspReproError(f"{source}:{number}: a blank line in the object list")
+        fields = line.split()
+        if len(fields) != 4:
+            raise GraspReproError(f"{source}:{number}: expected 4 fields 'image-index object-id object-name background-id', "
+                                  f"got {len(fields)} in {line.strip()!r}")
+        index, obj, name, background = fields
+        if not _Z_IMAGE.match(index):
+            raise GraspReproError(f"{source}:{number}: image index must be 4 digits (0000-1034), got {index!r}")
+        if not _INTEGER.match(obj):
+            raise GraspReproError(f"{source}:{number}: object id must be a non-negative integer, got {obj!r}")
+        if not _BACKGROUND.match(background):
+            raise GraspReproError(f"{source}:{number}: background id must be pcdb_NNNN, got {background!r}")
+        entry = ObjectListLine(number, int(index), str(int(obj)), name, background)
+        earlier = first.setdefault(entry.index, entry)
+        if (earlier.object_id, earlier.background) != (entry.object_id, entry.background):
+            raise GraspReproError(f"{source}:{number}: image index {index} has object {entry.object_id} on {background}, but "
+                                  f"line {earlier.line} gives object {earlier.object_id} on {earlier.background}")
+        lines.append(entry)
+    if not lines:
+        raise GraspReproError(f"{source}: no object list lines")
+    return lines
+
+
+def object_list_path(root: str | Path) -> Path:
+    return Path(root) / OBJECT_LIST_FILE
 
 
 def write_pcd(path: str | Path, points: np.ndarray) -> None:
@@ -225,7 +312,8 @@ def _object_id(root: str | Path, image_id: str, object_ids: dict[str, str] | Non
     if object_ids is None:
         return image_id
     if image_id not in object_ids:
-        raise GraspReproError(f"{z_path(root)}: no object id for image {image_id} (z.txt must cover every image)")
+        raise GraspReproError(f"{object_ids_path(root)}: no object id for image {image_id} (the object ids must cover "
+                              "every image)")
     return object_ids[image_id]
 
 

@@ -39,7 +39,7 @@ from grasprepro.report.audit.wilson import (
     wilson_fit,
     wilson_halfwidth_pct,
 )
-from grasprepro.report.claims import DATA_FREE_CHECKS, Claim
+from grasprepro.report.claims import DATA_FREE_CHECKS, RELEASED_CHECKS, Claim
 
 # --------------------------------------------------------------------------- parameter counts
 
@@ -431,7 +431,12 @@ def audit_paired(claim: Claim, by_id: dict[str, Claim]) -> list[AuditRow]:
 
 
 def _pending_row(claim: Claim) -> AuditRow:
-    needs = ", ".join(c for c in claim.checks if c not in DATA_FREE_CHECKS)
+    needed = [c for c in claim.checks if c not in DATA_FREE_CHECKS]
+    needs = ", ".join(needed)
+    why = f"needs data for check(s) {needs}; the data-free audit does not run them"
+    if set(needed) <= RELEASED_CHECKS:
+        why = (f"needs the records of the paper's released evidence for check(s) {needs} (paper_tables/released/, "
+               "given by --released-logs and --object-list); none was given")
     return AuditRow(
         claim_id=claim.id,
         quantity=claim.quantity,
@@ -439,7 +444,7 @@ def _pending_row(claim: Claim) -> AuditRow:
         reproduced=None,
         interval=None,
         verdict=NOT_CHECKABLE,
-        why=f"needs data for check(s) {needs}; the data-free audit does not run them",
+        why=why,
         data="none",
         claimed_interval=claim.interval,
         basis=NO_BASIS,

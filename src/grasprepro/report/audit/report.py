@@ -1,4 +1,5 @@
-"""The audit written out: its rows merged claim by claim, as CSV and Markdown, and counted by verdict."""
+"""The audit written out: its rows merged claim by claim, as CSV and Markdown (opening with its summary,
+:mod:`grasprepro.report.audit.summary`), the summary again as the HTML report's caption, and counted by verdict."""
 
 from __future__ import annotations
 
@@ -11,8 +12,9 @@ import pandas as pd
 
 from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path, write_text_atomic
-from grasprepro.layout import AUDIT_CSV, AUDIT_MD
+from grasprepro.layout import AUDIT_CSV, AUDIT_MD, AUDIT_SUMMARY
 from grasprepro.report.audit.rows import VERDICTS, AuditRow
+from grasprepro.report.audit.summary import row_ids, summary_markdown, summary_rst
 from grasprepro.report.claims import Claim
 
 
@@ -30,11 +32,12 @@ def _flat(row: AuditRow) -> dict:
 CSV_COLUMNS = [
     "claim_id", "quantity", "claimed", "claimed_interval_lo", "claimed_interval_hi", "reproduced",
     "interval_lo", "interval_hi", "verdict", "verdict_text", "why", "data", "synthetic", "basis", "hypothesis",
-    "mismatches", "rests_on", "finding", "detectable_pct",
+    "mismatches", "rests_on", "finding", "detectable_pct", "kind",
 ]
 
+MARKDOWN_TITLE = "# Audit of the paper's claims\n\n"
 MARKDOWN_PREFACE = """\
-# Audit of the paper's claims
+## How to read the table
 
 How to read this: each row compares one number the paper claims (see
 `paper_tables/claims.yaml` for the sentence it comes from) with what the harness
@@ -58,9 +61,11 @@ A verdict that rests on a reconstruction or an assumption says so in brackets, e
 "consistent (reconstructed architecture; assumed input size)"; the CSV's `rests_on` holds it.
 
 *data* says where the reproduced value comes from: `architecture` (counted from the
-model definition), `arithmetic` (recomputed from the paper's own printed numbers), or the
-dataset or measurement; *synthetic* in the CSV is the provenance flag. Percentages are in
-percent, times in ms.
+model definition), `arithmetic` (recomputed from the paper's own printed numbers), the
+dataset or measurement, or a released file (`released log ...`: the authors' training logs;
+`object list ...`: the Cornell object list); *synthetic* in the CSV is the provenance flag, *basis*
+and *kind* (the finding the summary ranks it as) are fields of the CSV. *#* numbers a claim's
+rows: the summary cites them as `claim#n`. Percentages are in percent, times in ms.
 
 """
 
@@ -77,22 +82,24 @@ def _cell(value: object) -> str:
     return str(value).replace("|", "\\|").replace("\n", " ")
 
 
-def audit_markdown(rows: Sequence[AuditRow]) -> str:
-    """The audit as a Markdown table with its preface."""
-    header = ["claim", "quantity", "claimed", "reproduced", "interval", "verdict", "why", "data"]
+def audit_markdown(rows: Sequence[AuditRow], claims: Sequence[Claim] = ()) -> str:
+    """The audit as Markdown: its summary, then the table with its preface."""
+    header = ["claim", "#", "quantity", "claimed", "reproduced", "interval", "verdict", "why", "data"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for row in rows:
+    for row_id, row in zip(row_ids(rows), rows):
         claimed = _cell(row.claimed)
         if row.claimed_interval is not None:
             claimed = f"{claimed} {_cell(row.claimed_interval)}".strip()
         reproduced = _cell(row.reproduced)
         if reproduced and row.synthetic:
             reproduced += " (synthetic)"
-        cells = [row.claim_id, row.quantity, claimed, reproduced, _cell(row.interval), row.verdict_text, row.why, row.data]
+        cells = [row.claim_id, row_id.split("#")[1], row.quantity, claimed, reproduced, _cell(row.interval),
+                 row.verdict_text, row.why, row.data]
         lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
     counts = verdict_counts(rows)
     summary = ", ".join(f"{n} {v}" for v, n in counts.items())
-    return MARKDOWN_PREFACE + f"{len(rows)} rows: {summary}.\n\n" + "\n".join(lines) + "\n"
+    return (MARKDOWN_TITLE + summary_markdown(rows, claims) + "\n" + MARKDOWN_PREFACE + f"{len(rows)} rows: {summary}.\n\n"
+            + "\n".join(lines) + "\n")
 
 
 def verdict_counts(rows: Iterable[AuditRow]) -> dict[str, int]:
@@ -103,36 +110,38 @@ def verdict_counts(rows: Iterable[AuditRow]) -> dict[str, int]:
     return counts
 
 
-def write_audit(rows: Sequence[AuditRow], out_dir: str | Path) -> tuple[Path, Path]:
-    """Write the audit's CSV and Markdown into `out_dir` (:data:`grasprepro.layout.AUDIT_CSV`, ``AUDIT_MD``) atomically;
-    return their paths."""
+def write_audit(rows: Sequence[AuditRow], out_dir: str | Path, claims: Sequence[Claim] = ()) -> tuple[Path, Path]:
+    """Write the audit's CSV and Markdown into `out_dir` (:data:`grasprepro.layout.AUDIT_CSV`, ``AUDIT_MD``) and its
+    summary for the HTML report (``AUDIT_SUMMARY``) atomically; return the CSV's and the Markdown's paths."""
     out_dir = Path(out_dir)
     csv_path, md_path = out_dir / AUDIT_CSV.format(), out_dir / AUDIT_MD.format()
     frame = pd.DataFrame([_flat(r) for r in rows], columns=CSV_COLUMNS)
     with atomic_path(csv_path) as tmp:
         frame.to_csv(tmp, index=False)
-    write_text_atomic(md_path, audit_markdown(rows))
+    write_text_atomic(md_path, audit_markdown(rows, claims))
+    write_text_atomic(out_dir / AUDIT_SUMMARY.format(), summary_rst(rows, claims))
     return csv_path, md_path
 
 
 def merge_audit_rows(
-    claims: Sequence[Claim], data_free: Sequence[AuditRow], data_backed: Sequence[AuditRow]
+    claims: Sequence[Claim], data_free: Sequence[AuditRow], data_backed: Sequence[AuditRow],
+    released: Sequence[AuditRow] = (),
 ) -> list[AuditRow]:
-    """Data-free and data-backed rows, claim by claim in the claims' order.
+    """Data-free, data-backed and released-evidence rows, claim by claim in the claims' order.
 
     A claim's placeholder row from :func:`audit_data_free` (data "none": the data-free audit
-    did not run its data-backed checks) is dropped when data-backed rows for it are given.
+    did not run its data-backed checks) is dropped when data-backed or released rows for it are given.
     Rows for an unknown claim id are an error.
     """
     known = {c.id for c in claims}
-    for row in list(data_free) + list(data_backed):
+    for row in list(data_free) + list(data_backed) + list(released):
         if row.claim_id not in known:
             raise GraspReproError(f"audit row for unknown claim id {row.claim_id!r}")
-    backed_ids = {r.claim_id for r in data_backed}
+    backed_ids = {r.claim_id for r in data_backed} | {r.claim_id for r in released}
     merged: list[AuditRow] = []
     for claim in claims:
         free = [r for r in data_free if r.claim_id == claim.id]
         if claim.id in backed_ids:
             free = [r for r in free if r.data != "none"]
-        merged += free + [r for r in data_backed if r.claim_id == claim.id]
+        merged += free + [r for r in data_backed if r.claim_id == claim.id] + [r for r in released if r.claim_id == claim.id]
     return merged

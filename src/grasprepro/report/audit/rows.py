@@ -24,9 +24,19 @@ PARAM_ROUNDING_RULES = ("nearest", "truncate")
 VARIANT_BLOCKS = {variant: preset.residual_blocks for variant, preset in GRATTNET_VARIANTS.items()}
 PAIRED_ALPHA = 0.05
 #: An audit row's basis: counted from the model definition, recomputed from the paper's printed numbers,
-#: measured by this run (data, timing, simulation), or none (nothing was run).
+#: measured by this run (data, timing, simulation), none (nothing was run), or read from a public file of real
+#: evidence (the authors' released training logs, the Cornell object list: :mod:`grasprepro.report.audit.released`).
 ARCHITECTURE, ARITHMETIC, MEASURED, NO_BASIS = "architecture", "arithmetic", "measured", "none"
-BASES = (ARCHITECTURE, ARITHMETIC, MEASURED, NO_BASIS)
+RELEASED = "released"
+BASES = (ARCHITECTURE, ARITHMETIC, MEASURED, NO_BASIS, RELEASED)
+#: What a finding is, for the ranking at the top of the audit (grasprepro.report.audit.summary): a claim the paper's own
+#: numbers contradict, one its released evidence contradicts, a protocol the paper states against the one its released
+#: runs followed, a number raised by selecting on the set it is scored on; "" for every other row.
+PAPER_CONTRADICTS_ITSELF = "paper_contradicts_itself"
+RELEASED_CONTRADICTS = "released_contradicts"
+PROTOCOL_CONTRADICTION = "protocol_contradiction"
+SELECTION_EFFECT = "selection_effect"
+KINDS = ("", PAPER_CONTRADICTS_ITSELF, RELEASED_CONTRADICTS, PROTOCOL_CONTRADICTION, SELECTION_EFFECT)
 STATED_N, BACK_SOLVED = "stated_n", "back_solved"
 #: Paired rows: each image scored once, or the scorings of the claim's runs pooled.
 SCORED_ONCE, RUNS_POOLED = "scored_once", "runs_pooled"
@@ -56,6 +66,7 @@ class AuditRow:
     rests_on: tuple[str, ...] = ()  # what the row rests on beyond the paper: reconstructions, assumptions, open conditions
     finding: str = ""  # not claimed: what the arithmetic shows
     detectable_pct: float | None = None  # paired rows pooled over seeds: minimum detectable difference (grasprepro.report.seeds)
+    kind: str = ""  # one of KINDS: what the finding is, for the summary's ranking; "" for the other rows
 
     @property
     def verdict_text(self) -> str:
@@ -77,6 +88,8 @@ class AuditRow:
             raise ValueError(f"basis must be one of {BASES}, got {self.basis!r}")
         if self.hypothesis not in HYPOTHESES:
             raise ValueError(f"hypothesis must be one of {HYPOTHESES}, got {self.hypothesis!r}")
+        if self.kind not in KINDS:
+            raise ValueError(f"kind must be one of {KINDS}, got {self.kind!r}")
         if (self.verdict == NOT_CLAIMED) != bool(self.finding):
             raise ValueError("a 'not claimed' row states its finding, and only such a row has one")
 
