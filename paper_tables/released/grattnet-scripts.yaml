@@ -1,5 +1,5 @@
 # What the authors' scripts at zsliu0304/GR-AttNet@16b3dde establish about their released training runs
-# (checkpoints/*/train.log). Read by grasprepro.evidence.scripts: each script's sha256 must be the one pinned here,
+# (checkpoints/*/train.log). Read by grasprepro.report.evidence.scripts: each script's sha256 must be the one pinned here,
 # and each quoted line must be the script's line at that number, or `grasprepro import-log` stops naming the fact.
 # This is the project's reading of the scripts, checked against them; no code is taken from them.
 #

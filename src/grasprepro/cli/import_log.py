@@ -7,7 +7,7 @@ from pathlib import Path
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from grasprepro.evidence.log_record import READERS
+    from grasprepro.report.evidence.log_record import READERS
 
     p = subparsers.add_parser("import-log", help="read a released training log strictly into a JSON record (epochs, "
                               "sha256, source, device, protocol facts)")
@@ -20,6 +20,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         "--script for each script it pins")
     p.add_argument("--script", action="append", default=[], metavar="NAME=PATH",
                    help="a script of the facts file as it is at the source's commit, e.g. train.py=/tmp/train.py")
+    p.add_argument("--listing", type=Path, default=None,
+                   help="the repository's file list at the commit (git ls-tree -r --name-only COMMIT): the checkpoints "
+                        "the run's folder lists must be ones the log saved")
     p.add_argument("--same-as", type=Path, default=None,
                    help="another record of the same run (its other format): an error unless the epochs agree")
     p.add_argument("--out", type=Path, required=True, help="the JSON record to write")
@@ -40,9 +43,17 @@ def _scripts(items: list[str]) -> dict[str, Path]:
 
 def run(args: argparse.Namespace) -> int:
     from grasprepro import GraspReproError
-    from grasprepro.evidence.grattnet_log import read_training_log
-    from grasprepro.evidence.log_record import Source, epochs_differ, load_log_record, log_facts, record_of, write_log_record
-    from grasprepro.evidence.scripts import script_facts
+    from grasprepro.report.evidence.grattnet_log import read_training_log
+    from grasprepro.report.evidence.log_record import (
+        Source,
+        epochs_differ,
+        listed_checkpoints,
+        load_log_record,
+        log_facts,
+        record_of,
+        write_log_record,
+    )
+    from grasprepro.report.evidence.scripts import script_facts
     from grasprepro.provenance import file_sha256
 
     source = Source.parse(args.source)
@@ -50,6 +61,12 @@ def run(args: argparse.Namespace) -> int:
         raise GraspReproError("--facts and --script go together: the facts are checked against the scripts")
     log = read_training_log(args.file)
     facts = log_facts(log)
+    if args.listing is not None:
+        try:
+            listing = args.listing.read_text(encoding="utf-8").splitlines()
+        except OSError as error:
+            raise GraspReproError(f"{args.listing}: cannot read the file list ({error.strerror})") from None
+        facts.append(listed_checkpoints(log, listing, source, str(args.listing)))
     if args.facts is not None:
         facts += script_facts(args.facts, _scripts(args.script), source.commit)
     record = record_of(log, args.reader, source, file_sha256(args.file), args.file.stat().st_size, facts)

@@ -35,8 +35,8 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.data.download import load_manifest
     from grasprepro.data.formats.cornell import parse_object_list
     from grasprepro.data.splits import SplitSettings
-    from grasprepro.evidence.log_record import Source
-    from grasprepro.evidence.object_list import object_list_record, write_object_list_record
+    from grasprepro.report.evidence.log_record import Source
+    from grasprepro.report.evidence.object_list import object_list_record, write_object_list_record
     from grasprepro.provenance import file_sha256
     from grasprepro.yamlfile import read_yaml
 

@@ -32,9 +32,9 @@ from typing import Callable, Iterable, Sequence
 
 from grasprepro import GraspReproError
 from grasprepro.data.formats.cornell import distributed_ids
-from grasprepro.evidence.grattnet_log import Epoch
-from grasprepro.evidence.log_record import LogRecord, load_log_record
-from grasprepro.evidence.object_list import ObjectListRecord, load_object_list_record
+from grasprepro.report.evidence.grattnet_log import Epoch
+from grasprepro.report.evidence.log_record import LogRecord, load_log_record
+from grasprepro.report.evidence.object_list import ObjectListRecord, load_object_list_record
 from grasprepro.metrics import exact_mcnemar_p, wilson_interval
 from grasprepro.models.spec import kernels_label
 from grasprepro.report.audit.data_backed import judged
@@ -223,7 +223,9 @@ def _selection_row(claim: Claim, log: LogRecord) -> AuditRow:
     finding = (f"the best epoch ({pct(top)}, epoch {best.epoch}) is {gap:.1f} points above the mean of the last "
                f"{LAST_EPOCHS} epochs ({pct(late)}); the paper's {claim.claimed:g}% lies {top - claim.claimed:.1f} below the "
                f"first and {claim.claimed - late:.1f} above the second")
-    why = (f"{finding}. The run keeps the weights of its highest validation score ({_evidence(log, 'selection')}), "
+    listed = _evidence(log, "released_checkpoints")
+    why = (f"{finding}. The run keeps the weights of its highest validation score ({_evidence(log, 'selection')}"
+           + (f"; {listed}" if listed else "") + "), "
            f"scored on the same {n} images that select them, with no held-out part ({_evidence(log, 'checkpoint_kept')}); "
            f"each epoch scores them at a new random rotation and zoom ({_evidence(log, 'augmentation')}), so the best of "
            f"{len(log.epochs)} scores is the largest of {len(log.epochs)} noisy draws, biased upwards as an estimate of "

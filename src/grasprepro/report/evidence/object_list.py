@@ -20,7 +20,7 @@ from grasprepro import GraspReproError
 from grasprepro.atomic import write_text_atomic
 from grasprepro.data.formats.cornell import INDEX_READING, ObjectListLine, distributed_ids
 from grasprepro.data.splits import SplitSettings, fold_summary, make_folds
-from grasprepro.evidence.log_record import Source
+from grasprepro.report.evidence.log_record import Source
 
 RECORD = "grasprepro object list"
 VERSION = 1

@@ -31,12 +31,13 @@ from grasprepro.yamlfile import read_yaml
 
 #: The facts the audit reads by name (grasprepro.report.audit.released), with what each holds.
 FACT_NAMES = {
-    # stated in the log (grasprepro.evidence.log_record.log_facts)
+    # stated in the log (grasprepro.report.evidence.log_record.log_facts)
     "device": "the device the log names",
     "epochs_run": "the epochs the log holds",
     "validation_images": "the validation images each epoch scores (n of 'Val IoU: x (k/n)')",
     "selection": "which checkpoint the run keeps, as its save lines show",
     "saved_checkpoints": "the checkpoint files the run saved, in order",
+    "released_checkpoints": "the checkpoint files the run's folder lists at the commit (each one the log saved)",
     # read from the scripts
     "dataset": "the dataset the script trains on",
     "split_mode": "how the script splits the dataset (a mode of grasprepro.data.splits)",

@@ -3,7 +3,7 @@
 ``grasprepro import-log`` writes it (:func:`write_log_record`); the audit reads it back (:func:`load_log_record`),
 strictly: every key is required and no other is allowed, an error naming the file and the key. Each fact carries
 its basis: ``stated in the log`` (:func:`log_facts`) or ``read from <script>@<commit>``
-(:func:`grasprepro.evidence.scripts.script_facts`).
+(:func:`grasprepro.report.evidence.scripts.script_facts`).
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ from typing import Any, Sequence
 
 from grasprepro import GraspReproError
 from grasprepro.atomic import write_text_atomic
-from grasprepro.evidence.grattnet_log import FORMATS, Epoch, TrainingLog
-from grasprepro.evidence.scripts import Fact
+from grasprepro.report.evidence.grattnet_log import FORMATS, Epoch, TrainingLog
+from grasprepro.report.evidence.scripts import Fact
 
 RECORD = "grasprepro released training log"
 VERSION = 1
@@ -108,6 +108,26 @@ def log_facts(log: TrainingLog) -> list[Fact]:
         Fact("saved_checkpoints", [e.saved for e in saves], STATED_IN_LOG,
              f"the 'New best IoU ... saved to' lines of epochs {', '.join(str(e.epoch) for e in saves)}"),
     ]
+
+
+LISTED = "listed in the repository's tree"
+
+
+def listed_checkpoints(log: TrainingLog, listing: Sequence[str], source: Source, where: str) -> Fact:
+    """The checkpoint files the run's folder lists (`listing`: the repository's file paths at the commit, one a line as
+    ``git ls-tree -r --name-only`` prints them): each must be one the log saved, or the log is not that folder's run."""
+    folder = Path(source.path).parent.as_posix()
+    names = [Path(p).name for p in listing if Path(p).parent.as_posix() == folder and p.endswith(".pth")]
+    saved = [e.saved for e in log.epochs if e.saved]
+    strangers = [n for n in names if n not in saved]
+    if strangers:
+        raise GraspReproError(f"{where}: {folder}/{strangers[0]} is listed, but the log saved no such checkpoint "
+                              f"(it saved {', '.join(saved) or 'none'})")
+    epochs = [next(e.epoch for e in log.epochs if e.saved == n) for n in names]
+    return Fact("released_checkpoints", names, f"{LISTED} at {source.commit[:7]}",
+                f"{folder}/ lists {', '.join(names) or 'no checkpoint'} (names only: the weights were not available): the "
+                f"saves of epochs "
+                f"{', '.join(map(str, epochs)) or 'none'} of the log's {len(saved)}")
 
 
 def record_of(log: TrainingLog, reader: str, source: Source, sha256: str, size: int, facts: Sequence[Fact]) -> dict:
