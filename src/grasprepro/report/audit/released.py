@@ -184,9 +184,10 @@ def logs_label(logs: Sequence[LogRecord]) -> str:
 
 
 def _row(claim: Claim, quantity: str, reproduced: float | None, interval: tuple[float, float] | None, verdict: str,
-         why: str, data: str, **fields) -> AuditRow:
-    return AuditRow(claim.id, quantity, claim.claimed, reproduced, interval, verdict, why, data, claim.interval,
-                    synthetic=False, basis=RELEASED, **fields)
+         why: str, data: str, *, of_claim: bool = True, **fields) -> AuditRow:
+    """A released row; `of_claim` False for a finding about another quantity than the claim's (no claimed value)."""
+    return AuditRow(claim.id, quantity, claim.claimed if of_claim else None, reproduced, interval, verdict, why, data,
+                    claim.interval if of_claim else None, synthetic=False, basis=RELEASED, **fields)
 
 
 def _evidence(log: LogRecord, *names: str) -> str:
@@ -400,7 +401,8 @@ def _folds_rows(claim: Claim, logs: list[LogRecord], evidence: ReleasedEvidence)
         rows.append(_row(claim, f"{claim.quantity}: the objects of the released runs' validation images, by the object "
                          f"list (unit: object)", float(objects["val"]), None, NOT_CLAIMED,
                          f"{finding} (by the object list's index reading: {record.reading}; images "
-                         f"{images['train']}/{images['val']})", f"{logs_label(logs)}; {record.label}", finding=finding))
+                         f"{images['train']}/{images['val']})", f"{logs_label(logs)}; {record.label}", of_claim=False,
+                         finding=finding))
     return rows
 
 
@@ -445,7 +447,7 @@ def _throughput_row(claim: Claim, log: LogRecord, gflop: GflopCounter) -> AuditR
            "size (its attention body is a reconstruction); the cost model counts the training steps only")
     return _row(claim, f"training throughput of the released run {log.run} ({kernels_label(log.kernels)}) on the "
                 "authors' GPU, against the cost model's assumed sustained rate (grasprepro cost)",
-                rate, None, NOT_CLAIMED, why, log.label, finding=finding)
+                rate, None, NOT_CLAIMED, why, log.label, of_claim=False, finding=finding)
 
 
 def _runs_rows(claim: Claim, logs: list[LogRecord], gflop: GflopCounter) -> list[AuditRow]:
@@ -457,9 +459,17 @@ def _runs_rows(claim: Claim, logs: list[LogRecord], gflop: GflopCounter) -> list
     why = (f"the paper: \"{claim.source}\" The repository releases {len(logs)} runs, one log each ({listed} per "
            f"combination), each keeping its best-on-validation weights ({_evidence(logs[0], 'selection')}); "
            f"{claim.claimed:g} runs a combination and their average cannot be recomputed from what is released")
+    speed = [_throughput_row(claim, log, gflop) for log in logs]
+    rates = [r.reproduced for r in speed if r.reproduced is not None]
+    flops = [f for log in logs if (f := gflop(log.kernels, log.value("variant") or "released")) is not None]
+    if len(rates) > 1 and len(flops) > 1:
+        why += (f". Their training rates span {min(rates):.1f}-{max(rates):.1f} samples/s for networks of {min(flops):.1f}-"
+                f"{max(flops):.1f} GFLOP (the throughput rows): an epoch's time hardly follows the network's FLOPs, so "
+                "something other than the network's arithmetic bounds it (the data loading on the CPU is one candidate; "
+                "the logs cannot tell), and each run's TFLOP/s is what it sustained, not what its GPU can")
     rows = [_row(claim, f"{claim.quantity}: runs per kernel combination released", float(runs), None, NOT_CHECKABLE, why,
                  logs_label(logs))]
-    return rows + [_throughput_row(claim, log, gflop) for log in logs]
+    return rows + speed
 
 
 def _images_row(claim: Claim, logs: list[LogRecord]) -> list[AuditRow]:
