@@ -99,6 +99,9 @@ def test_the_html_report_of_a_finished_run_holds_every_table_figure_and_the_audi
         assert f"{name}.{layout.FIGURE_FORMATS[0]}" in html, name
     for name in ("audit.md", "accuracy.csv", "summary.csv", "metrics.csv"):
         assert name in html, name
+    # audit.md's caption is the audit's own summary (results/<preset>/audit_summary.rst), rendered
+    assert "Summary: the findings that matter, ranked" in html and "Claims the paper" in html
+    assert (finished_tiny / "results" / "tiny" / "audit.md").read_text().startswith("# Audit of the paper's claims\n\n## Summary")
 
 
 @pytest.mark.slow

@@ -133,7 +133,7 @@ def source_of(row: AuditRow) -> str:
     if row.basis == MEASURED:
         if REHEARSAL in row.mismatches:
             return "this run, a rehearsal (synthetic stand-ins)"
-        return "this run, on synthetic data" if row.synthetic else "this run, on real data"
+        return "this run, on synthetic data" if row.synthetic else "this run, its provenance not synthetic"
     return {ARITHMETIC: "arithmetic on the paper's own numbers", ARCHITECTURE: "the architectures (parameter counts)",
             NO_BASIS: "nothing run for it (the preset ran no such check)"}[row.basis]
 
