@@ -481,7 +481,7 @@ claims:
     number: stated
     resolution: 0.1
     kernels: [3, 7]
-    checks: [accuracy]
+    checks: [accuracy, log_accuracy]
     source: "The GR-AttNet achieves an accuracy rate of 98.1%, which is higher than the baseline GR-CNN’s 97.7%."
     conditions:
       <<: *accuracy_grattnet

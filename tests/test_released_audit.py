@@ -221,12 +221,19 @@ def test_folds_contradict_the_five_fold_sentence(tmp_path, own, object_list):
 def test_runs_and_throughput(tmp_path, own):
     single = record(tmp_path, "11", COUNTS)
     runs, *speed = rows_for("t2.grattnet.runs", ReleasedEvidence((own, single)))
-    assert runs.verdict == NOT_CHECKABLE and runs.reproduced == 1
+    assert runs.verdict == NOT_CHECKABLE and runs.reproduced == 1  # the facts here give no epochs_constant: no script row
     fast, alone = speed
     rate = 796 / 10.0  # floor(0.9 x 885) training images in 10.0 s
     assert fast.reproduced == pytest.approx(rate) and fast.verdict == NOT_CLAIMED
     assert f"{3 * 24.3 * rate / 1000:.1f} TFLOP/s" in fast.finding and f"{100 * 3 * 24.3 * rate / 1000 / 7.8:.0f}%" in fast.finding
     assert "the GPU model is not named" in fast.why and "no FLOPs" in alone.finding
+
+
+def test_a_script_whose_epochs_differ_from_the_logs_is_named(tmp_path):
+    logs = tuple(record(tmp_path, run, COUNTS, facts=dict(SCRIPT_FACTS, epochs_constant=50)) for run in ("3377", "11"))
+    _, script, *_ = rows_for("t2.grattnet.runs", ReleasedEvidence(logs))
+    assert script.verdict == NOT_CLAIMED and script.reproduced == 12 and script.claimed is None
+    assert script.finding.startswith("the released runs trained 12 epochs, the committed script sets 50")
 
 
 def test_the_images_the_runs_used(own):
@@ -321,7 +328,8 @@ def test_the_committed_evidence_on_table_2(committed):
     assert [r.reproduced for r in by_claim["t1.cornell.objects"]] == [282, 244]
     assert by_claim["t1.cornell.annotations"][0].reproduced == 7037
     assert "t2.grattnet.k5-7.jacquard.acc" not in by_claim  # no released log of 5x5+7x7 or of Jacquard
-    speeds = [r.reproduced for r in by_claim["t2.grattnet.runs"][1:]]  # training samples/s, one row a run
+    assert by_claim["t2.grattnet.runs"][1].finding.startswith("the released runs trained 100 epochs, the committed script sets 50")
+    speeds = [r.reproduced for r in by_claim["t2.grattnet.runs"][2:]]  # training samples/s, one row a run
     assert len(speeds) == 5 and all(math.isclose(v, 75, abs_tol=1.5) for v in speeds)
 
 

@@ -469,7 +469,22 @@ def _runs_rows(claim: Claim, logs: list[LogRecord], gflop: GflopCounter) -> list
                 "the logs cannot tell), and each run's TFLOP/s is what it sustained, not what its GPU can")
     rows = [_row(claim, f"{claim.quantity}: runs per kernel combination released", float(runs), None, NOT_CHECKABLE, why,
                  logs_label(logs))]
-    return rows + speed
+    return rows + _script_rows(claim, logs) + speed
+
+
+def _script_rows(claim: Claim, logs: list[LogRecord]) -> list[AuditRow]:
+    """Whether the committed script can have written the logs: its epoch count against theirs."""
+    constant, run = logs[0].value("epochs_constant"), _agreed(logs, "epochs_run")
+    if constant is None or constant == run:
+        return []
+    finding = (f"the released runs trained {run} epochs, the committed script sets {constant}: the logs come from another "
+               "version of it, so what its lines establish (the split, the samplers, the augmentation, the checkpoint "
+               "kept) holds for the runs only as far as that version kept them")
+    why = (f"{finding}. {_evidence(logs[0], 'epochs_run')} ({logs[0].fact('epochs_run').basis}); "
+           f"{_evidence(logs[0], 'epochs_constant', 'checkpoint_kept')}; the logs save best_iou_<accuracy>.pth "
+           f"({_evidence(logs[0], 'saved_checkpoints')}), a name the committed script never writes")
+    return [_row(claim, f"{claim.quantity}: the script that wrote the released logs", float(run), None, NOT_CLAIMED, why,
+                 logs_label(logs), of_claim=False, finding=finding)]
 
 
 def _images_row(claim: Claim, logs: list[LogRecord]) -> list[AuditRow]:

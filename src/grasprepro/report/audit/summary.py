@@ -152,8 +152,8 @@ def source_lines(rows: Sequence[AuditRow], claims: Sequence[Claim] = ()) -> list
     unreached = [c.id for c in claims if "accuracy" in c.checks and c.id not in released]
     if claims and any(r.basis == RELEASED for r in rows):
         lines.append("no released log bears on the accuracy claims " + ", ".join(unreached)
-                     + " (every released log is a Cornell run of one kernel combination; none is of Jacquard, of GR-CNN "
-                       "or of the transfer)" if unreached else "every accuracy claim has a released row")
+                     + " (every released log is a Cornell run of a GR-AttNet kernel combination: none is of Jacquard, "
+                       "of another network or of the transfer)" if unreached else "every accuracy claim has a released row")
     return lines
 
 
