@@ -63,7 +63,7 @@ LAST_EPOCHS = 10
 #: Scorings of a log's epochs, as the comparability rule names them (the last is no scoring of the harness's).
 BEST, LAST, MEAN_LAST = "val_best", "val_last", f"val_mean_last{LAST_EPOCHS}"
 SCORING_WORDS = {BEST: "best epoch", LAST: "last epoch", MEAN_LAST: f"mean of the last {LAST_EPOCHS} epochs"}
-#: The variant whose FLOPs the throughput rows count (the released network.py's, as the record's 'variant' fact says).
+#: The FLOPs of a GR-AttNet at the logs' input size (the variant the record's 'variant' fact names; 'released' without one).
 GflopCounter = Callable[[tuple[int, ...], str], "float | None"]
 """(attention kernels, variant) -> GFLOP of one forward pass at the log's input size, None where the harness cannot
 build that network (a single branch)."""
