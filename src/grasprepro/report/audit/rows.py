@@ -24,9 +24,19 @@ PARAM_ROUNDING_RULES = ("nearest", "truncate")
 VARIANT_BLOCKS = {variant: preset.residual_blocks for variant, preset in GRATTNET_VARIANTS.items()}
 PAIRED_ALPHA = 0.05
 #: An audit row's basis: counted from the model definition, recomputed from the paper's printed numbers,
-#: measured by this run (data, timing, simulation), or none (nothing was run).
+#: measured by this run (data, timing, simulation), none (nothing was run), or read from a public file of real
+#: evidence (the authors' released training logs, the Cornell object list: :mod:`grasprepro.report.audit.released`).
 ARCHITECTURE, ARITHMETIC, MEASURED, NO_BASIS = "architecture", "arithmetic", "measured", "none"
-BASES = (ARCHITECTURE, ARITHMETIC, MEASURED, NO_BASIS)
+RELEASED = "released"
+BASES = (ARCHITECTURE, ARITHMETIC, MEASURED, NO_BASIS, RELEASED)
+#: What a finding is, for the ranking at the top of the audit (grasprepro.report.audit.summary): a claim the paper's own
+#: numbers contradict, one its released evidence contradicts, a protocol the paper states against the one its released
+#: runs followed, a number raised by selecting on the set it is scored on; "" for every other row.
+PAPER_CONTRADICTS_ITSELF = "paper_contradicts_itself"
+RELEASED_CONTRADICTS = "released_contradicts"
+PROTOCOL_CONTRADICTION = "protocol_contradiction"
+SELECTION_EFFECT = "selection_effect"
+KINDS = ("", PAPER_CONTRADICTS_ITSELF, RELEASED_CONTRADICTS, PROTOCOL_CONTRADICTION, SELECTION_EFFECT)
 STATED_N, BACK_SOLVED = "stated_n", "back_solved"
 #: Paired rows: each image scored once (the data-free reading; on data, one run pair's McNemar table, descriptive), or
 #: the scorings of the claim's runs pooled (the data-free best case; on data, the image-level test that decides).
@@ -66,6 +76,7 @@ class AuditRow:
     prov_dtype: str = ""  # the reproduced value's own dtype (the evaluation's, the timing's main rows); "" where none
     prov_train_dtype: str = ""  # the dtype its networks trained in (from their checkpoints); "" where none trained here
     prov_train_precision: str = ""  # how that was chosen (the checkpoints' precision records)
+    kind: str = ""  # one of KINDS: what the finding is, for the summary's ranking; "" for the other rows
 
     @property
     def verdict_text(self) -> str:
@@ -89,6 +100,8 @@ class AuditRow:
             raise ValueError(f"hypothesis must be one of {HYPOTHESES}, got {self.hypothesis!r}")
         if self.unit not in UNITS:
             raise ValueError(f"unit must be one of {UNITS}, got {self.unit!r}")
+        if self.kind not in KINDS:
+            raise ValueError(f"kind must be one of {KINDS}, got {self.kind!r}")
         if (self.verdict == NOT_CLAIMED) != bool(self.finding):
             raise ValueError("a 'not claimed' row states its finding, and only such a row has one")
 
