@@ -103,6 +103,10 @@ def test_the_accuracy_claim_against_its_log_under_the_comparability_rule(own):
     assert "epoch 4 of 12, 88 of 89" in best.quantity and "unit: image" in best.quantity
     assert "as numbers alone, the claimed 98.1 lies inside" in best.why
     assert best.data == "released log zsliu0304/GR-AttNet@16b3dde checkpoints/3377/train.log"
+    # the unit each interval counts, in the audit's own field: one run's validation images
+    assert {r.unit for r in (best, last, late, selection, count)} == {"image"}
+    assert best.interval_method == "Wilson 95% at n = 89, image sampling only"
+    assert late.interval_method == "Wilson 95% of one epoch's proportion at n = 89, image sampling only"
     # a mean count's interval: the same score formula as scipy's for a whole count
     assert released_wilson(82.7, 89) == pytest.approx(wilson_pct(82.7, 89))
     assert selection.verdict == NOT_CLAIMED and selection.kind == SELECTION_EFFECT

@@ -41,6 +41,7 @@ from grasprepro.report.audit.data_backed import judged
 from grasprepro.report.audit.data_free import counts_printed_as
 from grasprepro.report.audit.rows import (
     CONSISTENT,
+    IMAGE,
     INCONSISTENT,
     NOT_CHECKABLE,
     NOT_CLAIMED,
@@ -214,7 +215,10 @@ def _accuracy_row(claim: Claim, log: LogRecord, scoring: str) -> AuditRow:
     note = (f"; as numbers alone, the claimed {claim.claimed:g} lies {'inside' if inside else 'outside'} "
             f"{pct_interval(lo, hi)}" if found else "")
     facts = _evidence(log, "split_mode", "protocol") if found else ""
-    return replace(row, basis=RELEASED, why=row.why + note + (f". The log's conditions: {facts}" if facts else ""))
+    method = (f"Wilson 95% of one epoch's proportion at n = {n}, image sampling only" if scoring == MEAN_LAST
+              else f"Wilson 95% at n = {n}, image sampling only")
+    return replace(row, basis=RELEASED, why=row.why + note + (f". The log's conditions: {facts}" if facts else ""),
+                   unit=IMAGE, interval_method=method)
 
 
 def _selection_row(claim: Claim, log: LogRecord) -> AuditRow:
@@ -234,7 +238,7 @@ def _selection_row(claim: Claim, log: LogRecord) -> AuditRow:
            "images no selection looked at")
     return _row(claim, f"{claim.quantity}: selection on the evaluation set in the released run {log.run}: best epoch "
                 f"minus the mean of the last {LAST_EPOCHS} (points; unit: image, n = {n})", gap, None, NOT_CLAIMED, why,
-                log.label, finding=finding, kind=SELECTION_EFFECT)
+                log.label, finding=finding, kind=SELECTION_EFFECT, unit=IMAGE)
 
 
 def _runs_of(claim: Claim) -> int | None:
@@ -271,7 +275,7 @@ def _count_row(claim: Claim, log: LogRecord) -> AuditRow:
                 f"images, one run or the mean of {runs} (unit: image)", 100.0 * closest / scored, None,
                 CONSISTENT if fits else INCONSISTENT, why, log.label,
                 rests_on=(f"the paper's runs scored on the released runs' validation images (n = {n})",),
-                kind="" if fits else RELEASED_CONTRADICTS)
+                kind="" if fits else RELEASED_CONTRADICTS, unit=IMAGE)
 
 
 def audit_log_accuracy(claim: Claim, evidence: ReleasedEvidence) -> list[AuditRow]:
@@ -328,7 +332,7 @@ def _accuracy_ranking_row(claim: Claim, logs: list[LogRecord], scoring: str, own
                 f"(unit: image, the same {n} images in every run)")
     separated = rank > 1 and p < PAIRED_ALPHA  # a finding only where the images could tell the two apart
     return _row(claim, quantity, float(rank), None, CONSISTENT if rank == 1 else INCONSISTENT, why, logs_label(logs),
-                kind=RELEASED_CONTRADICTS if separated else "")
+                kind=RELEASED_CONTRADICTS if separated else "", unit=IMAGE)
 
 
 LOSS_STATISTICS = {"lowest over the epochs": lambda log: min(e.val_loss for e in log.epochs),
