@@ -34,6 +34,28 @@ def training_device(resources: Mapping[str, Any]) -> str:
     return "cuda" if gpus > 0 else "cpu"
 
 
+#: ``training.loader_workers`` when the config leaves it out: the job's threads less the one of its main process.
+AUTO_WORKERS = "auto"
+
+
+def loader_workers(setting: Any, threads: int) -> int:
+    """The worker processes that make a training's batches (``grasprepro train --workers``): `setting`, the config's
+    ``training.loader_workers`` (a count, or ``auto``: the job's `threads` less one, at least 0)."""
+    if setting == AUTO_WORKERS:
+        return max(0, int(threads) - 1)
+    if isinstance(setting, bool) or not isinstance(setting, int) or setting < 0:
+        raise GraspReproError(f"config: training.loader_workers: expected {AUTO_WORKERS!r} or a count (0 or more), "
+                              f"got {setting!r}")
+    return setting
+
+
+def main_threads(threads: int, workers: int) -> int:
+    """torch's threads in a training's main process (``grasprepro train --threads``): the job's `threads` that its
+    `workers` leave, at least 1 (``auto`` workers leave it one: the main process feeds the steps, the workers the
+    batches)."""
+    return max(1, int(threads) - int(workers))
+
+
 #: Each rule's allowance when the config's evaluation.resources block does not set it.
 DEFAULTS: dict[str, dict[str, float]] = {
     "evaluate": {"mem_mb": 2000, "runtime": 30, "s_per_image": 0.0},

@@ -5,7 +5,7 @@ import os
 
 from grasprepro import GraspReproError, layout, preset_jobs
 from grasprepro.data.download import load_manifest
-from grasprepro.job_resources import RESOURCES_KEY, job_resources, metric_keys, training_device
+from grasprepro.job_resources import AUTO_WORKERS, RESOURCES_KEY, job_resources, loader_workers, main_threads, metric_keys, training_device
 from grasprepro.models.spec import ModelSpec
 from grasprepro.train.recipe import RECIPE_KEYS
 from grasprepro.data.sample_store import cache_mb
@@ -156,6 +156,17 @@ def evaluation_resources(rule, wc):
 def train_cache_mb(resources):
     """`grasprepro train --cache-mb`: the share of the job's mem_mb its image cache may hold (grasprepro.data.sample_store)."""
     return cache_mb(resources.mem_mb)
+
+
+def train_workers(threads):
+    """`grasprepro train --workers`: training.loader_workers, by default auto (the job's threads less the main
+    process's one; grasprepro.job_resources.loader_workers)."""
+    return loader_workers(C.get("training", "loader_workers", default=AUTO_WORKERS), threads)
+
+
+def train_threads(threads):
+    """`grasprepro train --threads`: torch's threads in the main process, the job's threads its workers leave."""
+    return main_threads(threads, train_workers(threads))
 
 
 def run_file(pattern, run):

@@ -23,6 +23,8 @@ rule train:
         metric=metric_json(),
         out=lambda wc, output: os.path.dirname(output.best),
         cache_mb=lambda wc, resources: train_cache_mb(resources),
+        workers=lambda wc, threads: train_workers(threads),
+        torch_threads=lambda wc, threads: train_threads(threads),
         device=training_device(C.get("training", "resources")),
     log:
         **job_logs(f"{LOGS}/train", layout.TRAIN_JOB),
@@ -40,5 +42,6 @@ rule train:
         "grasprepro --job-clock {log.clock} train --record {input.record} --splits {input.splits} --fold {wildcards.fold}"
         " --model-key {wildcards.model} --model-spec {params.spec} --recipe-json {params.recipe}"
         " --input-size {params.input_size} --peak-distance {params.peak_distance} --metric-json {params.metric}"
-        " --device {params.device} --seed {wildcards.seed} --threads {threads} --cache-mb {params.cache_mb}"
+        " --device {params.device} --seed {wildcards.seed} --threads {params.torch_threads} --workers {params.workers}"
+        " --cache-mb {params.cache_mb}"
         " --out {params.out} > {log.job} 2>&1"

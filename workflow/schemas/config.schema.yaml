@@ -102,6 +102,11 @@ properties:
       channels_last: {type: boolean}
       width_target: {enum: [public, scale150]}
       peak_distance: {enum: [public, scaled]}
+      # worker processes making the batches (grasprepro.job_resources.loader_workers); auto (the default): threads - 1
+      loader_workers:
+        oneOf:
+          - {enum: [auto]}
+          - {type: integer, minimum: 0}
       resources:
         type: object
         additionalProperties: false

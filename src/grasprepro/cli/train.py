@@ -26,7 +26,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="where to train (the train rule: cuda when the preset's training.resources.gpu asks for a GPU); "
                         "cuda on a machine without one is an error")
     p.add_argument("--seed", type=int, required=True)
-    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--threads", type=int, default=1, help="torch's threads in the main process")
+    p.add_argument("--workers", type=int, default=0,
+                   help="worker processes that make the batches while the steps run (default 0: the main process "
+                        "makes them); the results are the same for any number. The train rule passes "
+                        "training.loader_workers (auto: the job's threads - 1, grasprepro.job_resources.loader_workers)")
     p.add_argument("--cache-mb", type=float, default=None,
                    help="MB of images and validation examples kept in memory (the validation examples first); the rest "
                         "is loaded again when used. Default: no limit (all kept). The train rule passes half of its "
@@ -56,7 +60,9 @@ def run(args: argparse.Namespace) -> int:
     split, manifest_path, manifest = load_fold(args.splits, args.fold)
     recipe = json_block(args.recipe_json, "--recipe-json")
     precision = choose_bf16(recipe.get("bf16"), device, "--recipe-json bf16")
-    settings = TrainSettings.from_recipe({**recipe, "bf16": precision.bf16}, args.seed, args.threads)
+    if args.workers < 0:
+        raise GraspReproError(f"--workers must be at least 0, got {args.workers}")
+    settings = TrainSettings.from_recipe({**recipe, "bf16": precision.bf16}, args.seed, args.threads, workers=args.workers)
     print(f"precision: {precision.describe()}", flush=True)
     trained = CheckpointHeader(
         spec=model_spec_from_args(args),
@@ -78,5 +84,6 @@ def run(args: argparse.Namespace) -> int:
     val_samples = SampleStore(index, ids_of(manifest, "val"), ByteBudget(0))
     train(trained, train_samples, val_samples, settings, args.out, metric, budget=budget)
     print(f"cache: {budget.used / 1e6:.0f} MB of {'no limit' if budget.limit is None else f'{budget.limit / 1e6:.0f} MB'}; "
-          f"{train_samples.kept}/{len(train_samples)} training images kept, {train_samples.loads} loads", flush=True)
+          f"{train_samples.kept}/{len(train_samples)} training images kept (kept before the first epoch, shared by the "
+          "workers)", flush=True)
     return 0

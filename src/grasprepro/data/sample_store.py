@@ -17,6 +17,12 @@ every item of a sequential pass before its next use.
 One budget can be shared by several stores (:class:`CachedSequence` of prepared validation examples
 and the training images); whoever fills first takes what it needs. ``grasprepro train --cache-mb``
 sets it; the train rule passes :func:`cache_mb` of the job's ``mem_mb``.
+
+Worker processes (``grasprepro train --workers``) share one store, read-only: the training fills its stores in the
+main process (:meth:`CachedSequence.fill`) and freezes them (:meth:`CachedSequence.freeze`: nothing more is kept)
+before the workers start, forked (:mod:`grasprepro.train.batches`). Each worker sees the kept items in the memory
+it shares with the main process, which nothing writes to, and loads every other item through; so the budget is
+spent once, whatever the number of workers, and the hit rate is that of one store.
 """
 
 from __future__ import annotations
@@ -100,6 +106,7 @@ class CachedSequence(Sequence[T], Generic[T]):
         self.budget = budget if budget is not None else ByteBudget(None)
         self._kept: dict[int, T] = {}
         self.kept_bytes = 0
+        self.frozen = False  # once frozen (freeze), no item is kept any more
         self.loads = 0  # how many times an item was made (a kept item once; one loaded through at every access)
 
     def __len__(self) -> int:
@@ -129,6 +136,8 @@ class CachedSequence(Sequence[T], Generic[T]):
             return self._kept[k]
         item = self._load(k)
         self.loads += 1
+        if self.frozen:
+            return item
         size = self._size_of(item)
         if self.budget.take(size):
             self._kept[k] = item
@@ -139,6 +148,11 @@ class CachedSequence(Sequence[T], Generic[T]):
     def kept(self) -> int:
         """How many items are held."""
         return len(self._kept)
+
+    def freeze(self) -> None:
+        """Keep no more items: those kept stay, every other one is loaded at every access (read-only from now on,
+        so that forked worker processes share what is kept)."""
+        self.frozen = True
 
     def fill(self) -> int:
         """Make and keep items in order until the budget has no room for the next one; how many are kept."""

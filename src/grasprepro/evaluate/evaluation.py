@@ -184,12 +184,20 @@ def score_examples(predictor, examples: Sequence[Example], metric: MetricSetting
     `predictor` is a :class:`grasprepro.evaluate.predictor.GraspPredictor`; one forward per batch gives
     both the decoded grasps and the loss.
     """
-    rows, total = [], 0.0
-    for start in range(0, len(examples), batch_size):
-        batch_rows, batch_loss = score_batch(predictor, list(examples[start : start + batch_size]), metric, with_loss)
+    batches = (examples[start : start + batch_size] for start in range(0, len(examples), batch_size))
+    return score_batches(predictor, batches, metric, with_loss)
+
+
+def score_batches(predictor, batches: Iterable[Sequence[Example]], metric: MetricSettings,
+                  with_loss: bool = False) -> tuple[pd.DataFrame, float | None]:
+    """:func:`score_examples` over examples that come in `batches` (one forward pass each), e.g. from a loader."""
+    rows, total, n = [], 0.0, 0
+    for batch in batches:
+        batch_rows, batch_loss = score_batch(predictor, list(batch), metric, with_loss)
         rows += batch_rows
         total += batch_loss
-    loss = total / max(len(examples), 1) if with_loss else None
+        n += len(batch_rows)
+    loss = total / max(n, 1) if with_loss else None
     return pd.DataFrame(rows), loss
 
 

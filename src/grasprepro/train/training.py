@@ -18,9 +18,14 @@ later evaluation (the public code augments its validation set at random; we do n
 an unfinished run keeps them) and ``best.pt`` (the epoch with the
 best validation accuracy, earliest on ties — the paper's selection) are state dicts.
 
-Determinism: sampling and augmentation are drawn from generators seeded by
-(seed, epoch), and torch's RNG state is saved in ``last.pt``, so the same config and
-seed on CPU give identical metrics whether or not the run was interrupted.
+Batches are made through ``torch.utils.data`` (:mod:`grasprepro.train.batches`): in the main process, or in
+``workers`` worker processes that make the next batches while the steps run; the validation examples are read the
+same way.
+
+Determinism: the epoch's order and each sample's augmentation are drawn in the main process from a generator seeded
+by (seed, epoch) before its batches are made (:func:`grasprepro.train.batches.epoch_plan`), and torch's RNG state is
+saved in ``last.pt``, so the same config and seed on CPU give identical metrics and weights whether or not the run
+was interrupted, and whatever the number of workers.
 """
 
 from __future__ import annotations
@@ -30,8 +35,9 @@ import os
 import shutil
 import sys
 from dataclasses import asdict, dataclass
+from itertools import islice
 from pathlib import Path
-from typing import Sequence
+from typing import Iterable, Sequence
 
 import numpy as np
 import pandas as pd
@@ -41,14 +47,23 @@ from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path
 from grasprepro.data.formats.sample import GraspSample
 from grasprepro.data.sample_store import ByteBudget, CachedSequence, prepared
-from grasprepro.evaluate.evaluation import MAP_NAMES, MetricSettings, grasp_loss, protocol_preparer, score_examples
+from grasprepro.evaluate.evaluation import MetricSettings, grasp_loss, protocol_preparer, score_batches
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.grasp import WIDTH_TARGETS
 from grasprepro.layout import BEST_FILE, LAST_FILE, METRICS_COLUMNS, METRICS_FILE, RUN_FILES
 from grasprepro.models.checkpoints import CheckpointHeader, load_checkpoint, save_checkpoint
 from grasprepro.timing import jobclock
+from grasprepro.train.batches import (
+    Requests,
+    TrainingData,
+    batch_loader,
+    epoch_plan,
+    make_batch,
+    opencv_on_one_thread,
+    reading,
+)
 from grasprepro.train.recipe import RECIPE_KEYS
-from grasprepro.transforms import Example, prepare_example, random_augmentation
+from grasprepro.transforms import Example
 
 PROGRESS = "progress"
 #: Values of the recipe's ``lr_schedule``.
@@ -70,6 +85,7 @@ class TrainSettings:
     width_target: str = "scale150"
     seed: int = 0
     threads: int = 1
+    workers: int = 0  # processes making the batches (0: the main process); the results do not depend on it
 
     def __post_init__(self) -> None:
         if self.width_target not in WIDTH_TARGETS:
@@ -81,7 +97,7 @@ class TrainSettings:
                                   "grasprepro.models.precision.choose_bf16 resolves 'auto')")
 
     @classmethod
-    def from_recipe(cls, recipe: dict, seed: int, threads: int, where: str = "--recipe") -> "TrainSettings":
+    def from_recipe(cls, recipe: dict, seed: int, threads: int, where: str = "--recipe", workers: int = 0) -> "TrainSettings":
         """Settings from the recipe keys of the config's training block (each must be given; bf16 resolved)."""
         unknown = sorted(set(recipe) - set(RECIPE_KEYS))
         missing = [k for k in RECIPE_KEYS if k not in recipe]
@@ -89,7 +105,7 @@ class TrainSettings:
             raise GraspReproError(f"{where}: expected keys {list(RECIPE_KEYS)} (unknown {unknown}, missing {missing})")
         return cls(int(recipe["epochs"]), int(recipe["batches_per_epoch"]), int(recipe["batch_size"]), float(recipe["lr"]),
                    str(recipe["lr_schedule"]), bool(recipe["augment"]), recipe["bf16"], bool(recipe["channels_last"]),
-                   str(recipe["width_target"]), seed, threads)
+                   str(recipe["width_target"]), seed, threads, workers)
 
     @property
     def total_steps(self) -> int:
@@ -113,44 +129,48 @@ def pick_device() -> str:
     return "cuda" if torch.cuda.is_available() else "cpu"
 
 
-def make_batch(samples: Sequence[GraspSample], picks: np.ndarray, trained: CheckpointHeader, rng: np.random.Generator,
-               augment: bool) -> tuple[torch.Tensor, torch.Tensor]:
-    """Inputs (B, C, H, W) and targets (B, 4, H, W) of one training batch."""
-    xs, ys = [], []
-    for i in picks:
-        k, zoom = random_augmentation(rng) if augment else (0, 1.0)
-        ex = prepare_example(samples[i], trained.view, trained.spec.channels, k, zoom, trained.width_target)
-        xs.append(ex.x)
-        ys.append(np.stack([ex.targets[name] for name in MAP_NAMES]))
-    return torch.from_numpy(np.stack(xs)), torch.from_numpy(np.stack(ys))
-
-
 def validation_example_store(samples: Sequence[GraspSample], trained: CheckpointHeader, protocol: str = "exact",
                              budget: ByteBudget | None = None) -> CachedSequence[Example]:
     """Un-augmented crops of `samples` at the training view, prepared under the evaluation `protocol`
-    (:func:`grasprepro.evaluate.evaluation.protocol_preparer`) with targets encoded as in training, in their order, each
-    prepared when first used and kept within `budget` (None: all kept), the first ones kept at once (:meth:`CachedSequence.fill`)."""
+    (:func:`grasprepro.evaluate.evaluation.protocol_preparer`) with targets encoded as in training, in their order, the
+    first ones kept at once within `budget` (None: all kept), the rest prepared again at every use (:func:`shared`)."""
     prepare = protocol_preparer(protocol)
     store = prepared(samples, lambda s: prepare(s, trained.view, trained.spec.channels, width_encoding=trained.width_target),
                      budget)
-    store.fill()
+    shared(store)
     return store
 
 
-def validate(model: torch.nn.Module, trained: CheckpointHeader, examples: Sequence[Example], metric: MetricSettings,
+def shared(store: Sequence) -> None:
+    """Fill a store within its budget, in order (:meth:`CachedSequence.fill`), and freeze it, before the loader's
+    workers start: they share what it keeps and keep nothing more (:mod:`grasprepro.data.sample_store`); a list is
+    left as it is."""
+    if isinstance(store, CachedSequence):
+        store.fill()
+        store.freeze()
+
+
+def _makers(workers: int) -> str:
+    """Who makes the batches, in words."""
+    return "the main process" if workers == 0 else f"{workers} worker process{'es' if workers > 1 else ''}"
+
+
+def validate(model: torch.nn.Module, trained: CheckpointHeader, batches: Iterable[Sequence[Example]], metric: MetricSettings,
              settings: TrainSettings, device: str) -> tuple[pd.DataFrame, float]:
-    """Per-image validation results and the mean validation loss, through the evaluation predictor."""
+    """Per-image validation results and the mean validation loss over the examples in `batches` (the loader's
+    validation batches of the epoch), through the evaluation predictor."""
     predictor = GraspPredictor(model, trained.spec, trained.view, trained.post, device=device,
                                dtype="bfloat16" if settings.bf16 else "float32", copy=False)
-    per_image, loss = score_examples(predictor, examples, metric, settings.batch_size, with_loss=True)
+    per_image, loss = score_batches(predictor, batches, metric, with_loss=True)
     return per_image, float(loss)
 
 
 def train_step(model: torch.nn.Module, optimizer: torch.optim.Optimizer, x: torch.Tensor, y: torch.Tensor,
                settings: TrainSettings, device: str, scheduler: torch.optim.lr_scheduler.LRScheduler | None = None) -> float:
-    """One optimisation step on a batch (bf16 autocast and channels-last as the settings say); returns the loss."""
-    x = x.to(device).contiguous(memory_format=settings.memory_format)
-    y = y.to(device)
+    """One optimisation step on a batch (bf16 autocast and channels-last as the settings say); returns the loss. The
+    copies to the device do not block (the loader pins the batches on CUDA; on the CPU they are no copies)."""
+    x = x.to(device, non_blocking=True).contiguous(memory_format=settings.memory_format)
+    y = y.to(device, non_blocking=True)
     with torch.autocast(device, dtype=torch.bfloat16, enabled=settings.bf16):
         loss = grasp_loss(model(x), y)
     optimizer.zero_grad()
@@ -207,12 +227,13 @@ def _resume(out: Path, model: torch.nn.Module, optimizer: torch.optim.Optimizer,
 
 
 def _resumable_settings(settings: TrainSettings) -> dict:
-    """The settings a resumed run must share with the checkpoint: all but the threads, and the number of epochs
-    unless the schedule spans them (a finished constant-rate run can be extended; a one-cycle run cannot)."""
+    """The settings a resumed run must share with the checkpoint: all but the threads and the workers, and the number
+    of epochs unless the schedule spans them (a finished constant-rate run can be extended; a one-cycle run cannot)."""
     values = asdict(settings)
     if settings.lr_schedule == "constant":
         values.pop("epochs")
     values.pop("threads")
+    values.pop("workers")
     return values
 
 
@@ -231,13 +252,23 @@ def train(trained: CheckpointHeader, train_samples: Sequence[GraspSample], val_s
 
     The validation examples are kept within `budget` (None: all of them), taken before any training image
     is drawn, so that a budget shared with a :class:`~grasprepro.data.sample_store.SampleStore` of `train_samples`
-    goes to them first (each is used at every epoch); the results do not depend on the budget.
+    goes to them first (each is used at every epoch), then the training images, in order, before the first epoch (so
+    that ``settings.workers`` worker processes share them); the results do not depend on the budget.
 
     While it runs, each epoch's state goes to ``out/progress/`` (which a workflow
     manager does not know about, so it survives a crash and the job's restart); a
     restarted run resumes from there, and a finished run asked for more epochs resumes
     from its own ``last.pt``. The files appear in `out` only when training is done.
+    OpenCV runs on one thread meanwhile (:func:`grasprepro.train.batches.opencv_on_one_thread`).
     """
+    with opencv_on_one_thread():
+        return _train(trained, train_samples, val_samples, settings, out, metric, progress, budget)
+
+
+def _train(trained: CheckpointHeader, train_samples: Sequence[GraspSample], val_samples: Sequence[GraspSample],
+           settings: TrainSettings, out: str | Path, metric: MetricSettings, progress: bool | None,
+           budget: ByteBudget | None) -> pd.DataFrame:
+    """:func:`train`'s work."""
     if len(train_samples) == 0 or len(val_samples) == 0:
         raise GraspReproError("training needs at least one training and one validation image")
     out = Path(out)
@@ -255,38 +286,51 @@ def train(trained: CheckpointHeader, train_samples: Sequence[GraspSample], val_s
     work.mkdir(exist_ok=True)
     val_examples = validation_example_store(val_samples, trained, metric.protocol, budget)
     show = sys.stderr.isatty() if progress is None else progress
-    jobclock.mark(jobclock.SET_UP)
-    for epoch in range(start, settings.epochs + 1):
-        rng = np.random.default_rng([settings.seed, epoch])
-        n_needed = settings.batches_per_epoch * settings.batch_size
-        order = np.concatenate([rng.permutation(len(train_samples)) for _ in range(-(-n_needed // len(train_samples)))])
-        model.train()
-        losses = []
-        batches = range(settings.batches_per_epoch)
-        if show:
-            from tqdm import tqdm
+    epochs = range(start, settings.epochs + 1)
+    if epochs:
+        shared(train_samples)
+    requests = Requests(len(train_samples), len(val_examples), epochs, settings.batches_per_epoch, settings.batch_size,
+                        settings.augment, settings.seed)
+    loader = batch_loader(TrainingData(train_samples, trained, val_examples), requests, settings.workers if epochs else 0,
+                          device)
+    reads = 0
+    with reading(loader) as made:  # the workers start here
+        jobclock.mark(jobclock.SET_UP)
+        for epoch in epochs:
+            model.train()
+            losses = []
+            batches = range(settings.batches_per_epoch)
+            if show:
+                from tqdm import tqdm
 
-            batches = tqdm(batches, desc=f"epoch {epoch}/{settings.epochs}", leave=False)
-        for b in batches:
-            x, y = make_batch(train_samples, order[b * settings.batch_size : (b + 1) * settings.batch_size], trained, rng, settings.augment)
-            losses.append(train_step(model, optimizer, x, y, settings, device, scheduler))
-        per_image, val_loss = validate(model, trained, val_examples, metric, settings, device)
-        accuracy = float(per_image["correct"].mean())
-        rows.append({
-            "epoch": epoch, "train_loss": float(np.mean(losses)), "val_loss": val_loss,
-            "val_accuracy": accuracy, "val_correct": int(per_image["correct"].sum()), "val_n": len(per_image),
-        })
-        if accuracy > best:
-            best = accuracy
-            save_checkpoint(work / BEST_FILE, trained, model, epoch=epoch)
-        save_checkpoint(work / LAST_FILE, trained, model, epoch=epoch, optimizer=optimizer.state_dict(),
-                        scheduler=scheduler.state_dict() if scheduler is not None else None,
-                        torch_rng=torch.get_rng_state(), settings=_resumable_settings(settings),
-                        cuda_rng=torch.cuda.get_rng_state_all() if device == "cuda" else None)
-        _write_metrics(rows, work / METRICS_FILE)
-        print(f"epoch {epoch}/{settings.epochs}: train_loss {rows[-1]['train_loss']:.4f} val_loss {rows[-1]['val_loss']:.4f} "
-              f"val_acc {accuracy:.3f} ({rows[-1]['val_correct']}/{len(per_image)})", flush=True)
+                batches = tqdm(batches, desc=f"epoch {epoch}/{settings.epochs}", leave=False)
+            for _ in batches:
+                batch = next(made)
+                reads += batch.reads
+                losses.append(train_step(model, optimizer, batch.x, batch.y, settings, device, scheduler))
+            validation = islice(made, requests.validation_batches)
+            per_image, val_loss = validate(model, trained, validation, metric, settings, device)
+            if next(validation, None) is not None:
+                raise GraspReproError(f"epoch {epoch}: the validation left some of its batches unread")
+            accuracy = float(per_image["correct"].mean())
+            rows.append({
+                "epoch": epoch, "train_loss": float(np.mean(losses)), "val_loss": val_loss,
+                "val_accuracy": accuracy, "val_correct": int(per_image["correct"].sum()), "val_n": len(per_image),
+            })
+            if accuracy > best:
+                best = accuracy
+                save_checkpoint(work / BEST_FILE, trained, model, epoch=epoch)
+            save_checkpoint(work / LAST_FILE, trained, model, epoch=epoch, optimizer=optimizer.state_dict(),
+                            scheduler=scheduler.state_dict() if scheduler is not None else None,
+                            torch_rng=torch.get_rng_state(), settings=_resumable_settings(settings),
+                            cuda_rng=torch.cuda.get_rng_state_all() if device == "cuda" else None)
+            _write_metrics(rows, work / METRICS_FILE)
+            print(f"epoch {epoch}/{settings.epochs}: train_loss {rows[-1]['train_loss']:.4f} val_loss {rows[-1]['val_loss']:.4f} "
+                  f"val_acc {accuracy:.3f} ({rows[-1]['val_correct']}/{len(per_image)})", flush=True)
     jobclock.mark("epochs", settings.epochs + 1 - start, "epoch")
+    if epochs:
+        print(f"batches: made by {_makers(settings.workers)}; {reads} training images read from disk for them "
+              f"({len(epochs)} epochs)", flush=True)
     if all((work / name).exists() for name in RUN_FILES):
         _publish(out)
     return pd.DataFrame(rows, columns=list(METRICS_COLUMNS))
@@ -297,17 +341,18 @@ def training_throughput(trained: CheckpointHeader, samples: list[GraspSample], s
     """Samples per second of the training loop under each of `settings`, timed round-robin (a benchmark, never a test
     assertion): step 1 of every setting, then step 2 of every setting, ..., so that load drift hits all alike.
 
-    Per setting: ``step_samples_per_s``, the optimisation steps alone on batches made beforehand;
-    ``batch_s_per_step``, the time to make one batch (crop, augment, targets, as in :func:`train`);
-    ``samples_per_s``, the whole loop (a batch made, then a step).
+    Per setting: ``step_samples_per_s``, the optimisation steps alone on batches made beforehand (median step;
+    ``step_s_mean`` beside it); ``batch_s_per_step``, the time to make one batch on one core (crop, augment, targets, as
+    in :func:`train`); ``samples_per_s``, a loop that makes each batch between two steps (their sum: the loop of
+    :func:`train` without workers; :func:`loop_throughput` measures the loop itself).
     """
     import time
 
     device = pick_device()
     torch.set_num_threads(settings[0].threads)
-    rng = np.random.default_rng(settings[0].seed)
-    picks = [rng.integers(len(samples), size=settings[0].batch_size) for _ in range(warmup + steps)]
-    batches = [make_batch(samples, p, trained, rng, settings[0].augment) for p in picks]
+    plans = epoch_plan(len(samples), warmup + steps, settings[0].batch_size, settings[0].augment, settings[0].seed, 1)
+    with opencv_on_one_thread():  # as in train()
+        batches = [make_batch(samples, plan, trained) for plan in plans]
     runs = []
     for one in settings:
         torch.manual_seed(one.seed)
@@ -320,10 +365,11 @@ def training_throughput(trained: CheckpointHeader, samples: list[GraspSample], s
             if i >= warmup:
                 times.append(time.perf_counter() - began)
     batch_seconds = []
-    for p in picks[warmup:]:
-        began = time.perf_counter()
-        make_batch(samples, p, trained, rng, settings[0].augment)
-        batch_seconds.append(time.perf_counter() - began)
+    with opencv_on_one_thread():
+        for plan in plans[warmup:]:
+            began = time.perf_counter()
+            make_batch(samples, plan, trained)
+            batch_seconds.append(time.perf_counter() - began)
     batch_s = float(np.median(batch_seconds))
     out = []
     for one, _, _, times in runs:
@@ -331,6 +377,35 @@ def training_throughput(trained: CheckpointHeader, samples: list[GraspSample], s
         out.append({"steps": steps, "batch_size": one.batch_size, "bf16": one.bf16, "channels_last": one.channels_last,
                     "threads": one.threads, "device": device, "step_s_median": step_s,
                     "step_s_p10": float(np.percentile(times, 10)), "step_s_p90": float(np.percentile(times, 90)),
-                    "batch_s_per_step": batch_s, "step_samples_per_s": one.batch_size / step_s,
-                    "samples_per_s": one.batch_size / (step_s + batch_s)})
+                    "step_s_mean": float(np.mean(times)), "batch_s_per_step": batch_s,
+                    "step_samples_per_s": one.batch_size / step_s, "samples_per_s": one.batch_size / (step_s + batch_s)})
     return out
+
+
+def loop_throughput(trained: CheckpointHeader, samples: Sequence[GraspSample], settings: TrainSettings, steps: int = 20,
+                    warmup: int = 3) -> dict:
+    """Samples per second of the whole training loop as :func:`train` runs it (a benchmark, never a test assertion):
+    each batch read through the loader, made by ``settings.workers`` processes (0: the main process), then its
+    optimisation step; `warmup` steps (the workers' start among them), then `steps` timed back to back.
+
+    The loader starts the timed steps with up to ``workers`` x PREFETCH batches made ahead, which flatters a loop whose
+    workers are slower than its steps by at most that many batches over `steps` (give many steps)."""
+    import time
+
+    device = pick_device()
+    torch.set_num_threads(settings.threads)
+    torch.manual_seed(settings.seed)
+    model = trained.spec.build().to(device).to(memory_format=settings.memory_format).train()
+    optimizer = torch.optim.Adam(model.parameters(), lr=settings.lr)
+    requests = Requests(len(samples), 0, range(1, 2), warmup + steps, settings.batch_size, settings.augment, settings.seed)
+    loader = batch_loader(TrainingData(samples, trained), requests, settings.workers, device)
+    with opencv_on_one_thread(), reading(loader) as made:
+        for i in range(warmup + steps):
+            if i == warmup:
+                began = time.perf_counter()
+            batch = next(made)
+            train_step(model, optimizer, batch.x, batch.y, settings, device)
+        seconds = time.perf_counter() - began
+    return {"workers": settings.workers, "steps": steps, "warmup": warmup, "batch_size": settings.batch_size,
+            "bf16": settings.bf16, "channels_last": settings.channels_last, "threads": settings.threads, "device": device,
+            "seconds": seconds, "samples_per_s": steps * settings.batch_size / seconds}
