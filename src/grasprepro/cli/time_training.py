@@ -4,7 +4,10 @@ One run on this machine, printed (and written as JSON): the figures that choose 
 ``training.bf16`` / ``training.channels_last``, set beside a measured float32 matrix-product
 ceiling at the same thread count. bf16 rows run only where :func:`grasprepro.models.precision.bf16_support`
 finds bf16 native (elsewhere they are listed as skipped, with the reason) unless
-``--include-emulated`` asks for them. A benchmark, never a test assertion.
+``--include-emulated`` asks for them. ``--workers 0,1`` adds, for each timed setting and each number of worker
+processes, the whole training loop as ``grasprepro train`` runs it (batches through the loader, then the steps:
+:func:`grasprepro.train.training.loop_throughput`), set beside the optimisation steps alone, with the goal
+:data:`LOOP_GOAL`. A benchmark, never a test assertion.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+from dataclasses import replace
 
 from grasprepro.cli._options import add_model_options
 
@@ -26,10 +30,27 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--steps", type=int, default=20, help="timed optimisation steps per setting")
     p.add_argument("--warmup", type=int, default=3)
     p.add_argument("--images", type=int, default=40, help="images loaded to draw batches from")
-    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--threads", type=int, default=2, help="torch's threads (in the main process)")
+    p.add_argument("--workers", default=None, type=worker_counts,
+                   help="also time the whole loop with each of these numbers of loader workers, e.g. 0,1")
     p.add_argument("--include-emulated", action="store_true", help="time bf16 rows even where bf16 is emulated (slow)")
     p.add_argument("--out", default=None, help="also write the figures as JSON")
     p.set_defaults(func=run)
+
+
+#: The whole loop's goal with workers: this share of the optimisation steps' rate alone (the batches made beside them).
+LOOP_GOAL = 0.9
+
+
+def worker_counts(text: str) -> list[int]:
+    """``--workers``: comma-separated counts of worker processes, each 0 or more."""
+    try:
+        counts = [int(word) for word in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected counts like 0,1, got {text!r}") from None
+    if not counts or any(n < 0 for n in counts):
+        raise argparse.ArgumentTypeError(f"expected counts of 0 or more, got {text!r}")
+    return counts
 
 
 #: (label, bf16, channels_last) of each row.
@@ -48,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.models.precision import bf16_support, choose_bf16
     from grasprepro.provenance import Provenance, cpu_capability, cpu_name
     from grasprepro.timing.timers import count_gflop, matmul_ceiling_gflops
-    from grasprepro.train.training import TrainSettings, pick_device, training_throughput
+    from grasprepro.train.training import TrainSettings, loop_throughput, pick_device, training_throughput
     from grasprepro.transforms import ViewSettings
 
     record = load_record(args.record)
@@ -96,6 +117,18 @@ def run(args: argparse.Namespace) -> int:
     if others:
         print("relative to float32 (steps timed round-robin): " +
               ", ".join(f"{r['setting']} {r['samples_per_s'] / base:.2f}x" for r in others))
+    loops = []
+    for workers in args.workers or []:
+        for label, one in timed:
+            loop = {"setting": label, **loop_throughput(trained, samples, replace(one, workers=workers), args.steps,
+                                                        args.warmup)}
+            loop["goal"] = LOOP_GOAL
+            loop["goal_met"] = loop["fraction_of_steps_alone"] >= LOOP_GOAL
+            loops.append(loop)
+            print(f"{label:24s} {loop['samples_per_s']:7.1f} samples/s, the whole loop with {workers} loader worker"
+                  f"{'' if workers == 1 else 's'} = {loop['fraction_of_steps_alone']:.2f} x the optimisation steps alone "
+                  f"({loop['steps_alone_samples_per_s']:.1f} samples/s, timed just before); goal >= {LOOP_GOAL:g}: "
+                  f"{'met' if loop['goal_met'] else 'not met'}", flush=True)
     print(f"load average {os.getloadavg()[0]:.1f} at the end", flush=True)
     if args.out:
         write_text_atomic(args.out, json.dumps({
@@ -104,6 +137,6 @@ def run(args: argparse.Namespace) -> int:
             "cpu": cpu_name(), "cpu_capability": cpu_capability(), "bf16_support": support.as_dict(),
             "auto_precision": auto.describe(), "forward_gflop_per_sample": forward_gflop,
             "train_gflop_per_sample": train_gflop, "matmul_ceiling_gflops_float32": ceiling,
-            "load_average_after": os.getloadavg()[0], "rows": rows,
+            "load_average_after": os.getloadavg()[0], "rows": rows, "loops": loops,
         }, indent=2) + "\n")
     return 0

@@ -341,8 +341,8 @@ def training_throughput(trained: CheckpointHeader, samples: list[GraspSample], s
     """Samples per second of the training loop under each of `settings`, timed round-robin (a benchmark, never a test
     assertion): step 1 of every setting, then step 2 of every setting, ..., so that load drift hits all alike.
 
-    Per setting: ``step_samples_per_s``, the optimisation steps alone on batches made beforehand (median step;
-    ``step_s_mean`` beside it); ``batch_s_per_step``, the time to make one batch on one core (crop, augment, targets, as
+    Per setting: ``step_samples_per_s``, the optimisation steps alone on batches made beforehand (median step);
+    ``batch_s_per_step``, the time to make one batch on one core (crop, augment, targets, as
     in :func:`train`); ``samples_per_s``, a loop that makes each batch between two steps (their sum: the loop of
     :func:`train` without workers; :func:`loop_throughput` measures the loop itself).
     """
@@ -377,16 +377,18 @@ def training_throughput(trained: CheckpointHeader, samples: list[GraspSample], s
         out.append({"steps": steps, "batch_size": one.batch_size, "bf16": one.bf16, "channels_last": one.channels_last,
                     "threads": one.threads, "device": device, "step_s_median": step_s,
                     "step_s_p10": float(np.percentile(times, 10)), "step_s_p90": float(np.percentile(times, 90)),
-                    "step_s_mean": float(np.mean(times)), "batch_s_per_step": batch_s,
-                    "step_samples_per_s": one.batch_size / step_s, "samples_per_s": one.batch_size / (step_s + batch_s)})
+                    "batch_s_per_step": batch_s, "step_samples_per_s": one.batch_size / step_s,
+                    "samples_per_s": one.batch_size / (step_s + batch_s)})
     return out
 
 
 def loop_throughput(trained: CheckpointHeader, samples: Sequence[GraspSample], settings: TrainSettings, steps: int = 20,
                     warmup: int = 3) -> dict:
-    """Samples per second of the whole training loop as :func:`train` runs it (a benchmark, never a test assertion):
-    each batch read through the loader, made by ``settings.workers`` processes (0: the main process), then its
-    optimisation step; `warmup` steps (the workers' start among them), then `steps` timed back to back.
+    """The whole training loop as :func:`train` runs it against its optimisation steps alone, in samples per second
+    (a benchmark, never a test assertion), timed back to back on one model: first `warmup` + `steps` steps on batches
+    made beforehand (``steps_alone_samples_per_s``), then `warmup` + `steps` iterations of the loop, each batch read
+    through the loader, made by ``settings.workers`` processes (0: the main process), then its step
+    (``samples_per_s``); in both only the last `steps` are timed (the workers start within the loop's warm-up).
 
     The loader starts the timed steps with up to ``workers`` x PREFETCH batches made ahead, which flatters a loop whose
     workers are slower than its steps by at most that many batches over `steps` (give many steps)."""
@@ -398,14 +400,24 @@ def loop_throughput(trained: CheckpointHeader, samples: Sequence[GraspSample], s
     model = trained.spec.build().to(device).to(memory_format=settings.memory_format).train()
     optimizer = torch.optim.Adam(model.parameters(), lr=settings.lr)
     requests = Requests(len(samples), 0, range(1, 2), warmup + steps, settings.batch_size, settings.augment, settings.seed)
+    with opencv_on_one_thread():
+        made = [make_batch(samples, plan, trained) for plan in requests]
+    seconds = {}
+    for i, (x, y) in enumerate(made):
+        if i == warmup:
+            began = time.perf_counter()
+        train_step(model, optimizer, x, y, settings, device)
+    seconds["steps"] = time.perf_counter() - began
     loader = batch_loader(TrainingData(samples, trained), requests, settings.workers, device)
-    with opencv_on_one_thread(), reading(loader) as made:
+    with opencv_on_one_thread(), reading(loader) as batches:
         for i in range(warmup + steps):
             if i == warmup:
                 began = time.perf_counter()
-            batch = next(made)
+            batch = next(batches)
             train_step(model, optimizer, batch.x, batch.y, settings, device)
-        seconds = time.perf_counter() - began
+        seconds["loop"] = time.perf_counter() - began
+    loop, alone = (steps * settings.batch_size / seconds[k] for k in ("loop", "steps"))
     return {"workers": settings.workers, "steps": steps, "warmup": warmup, "batch_size": settings.batch_size,
             "bf16": settings.bf16, "channels_last": settings.channels_last, "threads": settings.threads, "device": device,
-            "seconds": seconds, "samples_per_s": steps * settings.batch_size / seconds}
+            "loop_seconds": seconds["loop"], "steps_alone_seconds": seconds["steps"], "samples_per_s": loop,
+            "steps_alone_samples_per_s": alone, "fraction_of_steps_alone": loop / alone}
