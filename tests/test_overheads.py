@@ -12,7 +12,7 @@ import pytest
 
 from grasprepro.cli import main
 from grasprepro.preset_jobs import evaluation_jobs, simulation_jobs
-from grasprepro.timing.cost import CHECKPOINTS_REASON, PresetCost, cost_terms
+from grasprepro.timing.cost import CHECKPOINTS_REASON, PresetCost, cost_terms, loading_wait
 from grasprepro.timing.overheads import ESTIMATE, MEASURED, START_KINDS, Figure, derive_overheads, read_overheads
 from grasprepro.yamlfile import read_yaml
 
@@ -113,21 +113,24 @@ def test_job_times_of_another_preset_are_refused():
         derive_overheads(pd.read_csv(io.StringIO(JOBS_CSV)), other)
 
 
-#: The hand-made preset whose cost is counted: c of 100 images (5 folds of 20), m of 8, 4 trainings of 24 samples.
+#: The hand-made preset whose cost is counted: c of 100 images (5 folds of 20), m of 8, 4 trainings of 6 steps of 4
+#: samples on one thread (so no loader workers).
 PRESET = {
     **RUN,
     "datasets": {"c": {"format": "cornell", "expected_images": 100}, "m": {"format": "multi", "expected_images": 8}},
     "experiments": [{"dataset": "c", "splits": ["k5"], "models": ["g"], "folds": [0, 1], "seeds": [0, 1]}],
     "simulation": {"policies": ["heuristic", "h2"], "objects": [1, 5, 10], "trials": 10, "chunk": 5},
-    "training": {"epochs": 2, "batches_per_epoch": 3, "batch_size": 4},
+    "training": {"epochs": 2, "batches_per_epoch": 3, "batch_size": 4, "resources": {"threads": 1}},
 }
+#: Its FLOP estimate, by hand: 2 GPU-hours for the 4 trainings of g (1,800 s a training, 300 s a step).
+COST = PresetCost("p", 4, 1.0, 2.0, {"g": 4}, {"g": 2.0})
 
 
 def test_cost_terms_of_a_preset_with_hand_derived_hours():
     from dataclasses import replace
 
     o = replace(hand_made_overheads(), loading_sample=Figure(0.01, 1, 0.01, 0.01, ESTIMATE, "by hand"))
-    terms = {t.term: t for t in cost_terms(PRESET, PresetCost("p", 4, 1.0, 2.0, {"g": 4}), o, "o.json", tflops=1.0)}
+    terms = {t.term: t for t in cost_terms(PRESET, COST, o, "o.json", tflops=1.0)}
     assert list(terms) == ["training steps", "process start (training)", "process start (evaluation)",
                            "process start (centre baseline)", "process start (heuristic chunk)",
                            "process start (network chunk)", "process start (timing)", "data loading", "evaluation",
@@ -143,8 +146,9 @@ def test_cost_terms_of_a_preset_with_hand_derived_hours():
                       "network chunk": (6, pytest.approx(30)), "timing": (1, pytest.approx(6))}
     assert terms["process start (training)"].source == f"{MEASURED} (o.json)"
     assert terms["process start (timing)"].source == f"{ESTIMATE} (timing jobs' start as an evaluation's, o.json)"
-    assert (terms["data loading"].count, terms["data loading"].hours * 3600) == (96, pytest.approx(0.96))
-    assert terms["data loading"].source.startswith(f"{ESTIMATE} (")
+    # no loader workers: each step waits for its whole batch, 4 samples x 0.01 s, 24 steps
+    assert (terms["data loading"].count, terms["data loading"].hours * 3600) == (24, pytest.approx(0.96))
+    assert terms["data loading"].source.startswith(f"{ESTIMATE} (a batch's 0.04 s a step, made between two steps")
     # (4 x 20 cornell images x 3 s + 8 multi images x 2 s) x 2 checkpoints; baselines 2 x 20 x 0.75 + 8 x 0
     assert (terms["evaluation"].count, terms["evaluation"].hours * 3600) == (88, pytest.approx(2 * 256))
     assert terms["evaluation"].source == f"{ESTIMATE} ({CHECKPOINTS_REASON}, o.json)"
@@ -157,9 +161,28 @@ def test_cost_terms_of_a_preset_with_hand_derived_hours():
     assert terms["simulation (h2, network)"].source == f"{ESTIMATE} (h2 as g, 10 objects as 5, o.json)"
 
 
+def test_with_loader_workers_a_step_waits_only_for_what_its_workers_cannot_make_meanwhile():
+    from dataclasses import replace
+
+    assert loading_wait(0.06, 0, 0.05) == 0.06  # no workers: the whole batch, between two steps
+    assert loading_wait(0.06, 3, 0.05) == 0.0 and loading_wait(0.06, 1, 0.05) == pytest.approx(0.01)
+    assert loading_wait(0.06, 2, 0.01) == pytest.approx(0.02)
+    # 4 threads: auto gives 3 workers; batches of 4 x 0.01 s; g's steps 0.01 s (4 trainings x 6 steps), h's 0.001 s
+    preset = {**PRESET, "experiments": [{**PRESET["experiments"][0], "models": ["g", "h"]}],
+              "training": {**PRESET["training"], "resources": {"threads": 4}}}
+    cost = PresetCost("p", 8, 1.0, 0.0, {"g": 4, "h": 4}, {"g": 4 * 6 * 0.01 / 3600, "h": 4 * 6 * 0.001 / 3600})
+    o = replace(hand_made_overheads(), loading_sample=Figure(0.01, 1, 0.01, 0.01, ESTIMATE, "by hand"))
+    loading = next(t for t in cost_terms(preset, cost, o, "o.json") if t.term == "data loading")
+    assert loading.count == 48 and loading.hours * 3600 == pytest.approx(24 * (0.04 / 3 - 0.01) + 24 * (0.04 / 3 - 0.001))
+    assert loading.source.startswith(f"{ESTIMATE} (max(0, a batch's 0.04 s / 3 loader workers - a step's 0.001-0.01 s")
+    explicit = {**preset, "training": {**preset["training"], "loader_workers": 0}}
+    loading = next(t for t in cost_terms(explicit, cost, o, "o.json") if t.term == "data loading")
+    assert loading.hours * 3600 == pytest.approx(48 * 0.04)
+
+
 def test_a_format_never_measured_takes_the_largest_figure_as_an_estimate():
     preset = {**PRESET, "datasets": {**PRESET["datasets"], "m": {"format": "jacquard", "expected_images": 8}}}
-    terms = {t.term: t for t in cost_terms(preset, PresetCost("p", 4, 1.0, 2.0, {"g": 4}), hand_made_overheads(), "o.json")}
+    terms = {t.term: t for t in cost_terms(preset, COST, hand_made_overheads(), "o.json")}
     assert terms["evaluation"].hours * 3600 == pytest.approx(2 * (4 * 20 * 3 + 8 * 3))
     assert terms["evaluation"].source == f"{ESTIMATE} ({CHECKPOINTS_REASON}, no jacquard-format job measured: as cornell, o.json)"
     assert "data loading" not in terms  # no time-training figure in these overheads
@@ -169,7 +192,8 @@ def test_an_evaluated_model_never_measured_makes_the_evaluation_an_estimate():
     preset = {**PRESET, "experiments": [{**PRESET["experiments"][0], "models": ["g", "h"]}]}
     o = hand_made_overheads()
     assert o.evaluated_models == ("g",)
-    terms = {t.term: t for t in cost_terms(preset, PresetCost("p", 8, 1.0, 2.0, {"g": 4, "h": 4}), o, "o.json")}
+    terms = {t.term: t for t in cost_terms(preset, PresetCost("p", 8, 1.0, 2.0, {"g": 4, "h": 4}, {"g": 1.0, "h": 1.0}), o,
+                                           "o.json")}
     assert terms["evaluation"].hours * 3600 == pytest.approx(2 * (8 * 20 * 3 + 8 * 2))  # h at g's figures
     assert terms["evaluation"].source == f"{ESTIMATE} ({CHECKPOINTS_REASON}, models other than g as those, o.json)"
     assert terms["centre baseline"].source == f"{MEASURED} (o.json)"

@@ -4,9 +4,8 @@ The estimate counts the training steps only (forward and backward ≈ 3 × the f
 the network at the preset's input size and width, per sample, for epochs × batches × batch
 size samples) and divides by an assumed sustained throughput. It is an estimate, stated as
 one. :func:`cost_terms` sets beside it what comes on top, from per-unit figures measured on a
-CPU (:mod:`grasprepro.timing.overheads`): a process start per job (by its kind), the data loading of every training
-sample (the training loop makes each batch on the CPU between two steps, so the GPU waits), each
-evaluated image and each simulation trial. Each term says where its figure comes from.
+CPU (:mod:`grasprepro.timing.overheads`): a process start per job (by its kind), the data loading the GPU waits for
+(:func:`loading_wait`), each evaluated image and each simulation trial. Each term says where its figure comes from.
 """
 
 from __future__ import annotations
@@ -18,6 +17,7 @@ from typing import Any, Mapping
 import torch
 
 from grasprepro import GraspReproError
+from grasprepro.job_resources import AUTO_WORKERS, loader_workers
 from grasprepro.models.spec import ModelSpec
 from grasprepro.preset_jobs import (
     NETWORK,
@@ -63,19 +63,23 @@ class PresetCost:
     training_pflop: float
     gpu_hours: float
     per_model: dict[str, int]
+    model_hours: dict[str, float]  # the GPU-hours of each model's trainings, summed
 
 
 def preset_cost(config: Mapping[str, Any], tflops: float = ASSUMED_TFLOPS) -> PresetCost:
     training = config["training"]
     samples = training_samples(config)
     runs = training_runs(config)
-    total, per_model = 0.0, {}
+    total, per_model, model_flops = 0.0, {}, {}
     for _, _, model, _, _ in runs:
         spec = ModelSpec.from_config(config["models"][model], training["width_mult"], f"models.{model}")
         input_size = config["models"][model].get("input_size", training["input_size"])  # a model entry may set its own
-        total += BACKWARD_FACTOR * forward_gflop(spec, input_size) * 1e9 * samples
+        flops = BACKWARD_FACTOR * forward_gflop(spec, input_size) * 1e9 * samples
+        total += flops
         per_model[model] = per_model.get(model, 0) + 1
-    return PresetCost(config["preset"], len(runs), total / 1e15, total / (tflops * 1e12) / 3600, per_model)
+        model_flops[model] = model_flops.get(model, 0.0) + flops
+    hours = {model: flops / (tflops * 1e12) / 3600 for model, flops in model_flops.items()}
+    return PresetCost(config["preset"], len(runs), total / 1e15, total / (tflops * 1e12) / 3600, per_model, hours)
 
 
 # --------------------------------------------------------------------------- beside the FLOP estimate
@@ -189,6 +193,40 @@ def start_parts(config: Mapping[str, Any], trainings: int, evaluations: list, ch
         parts.append(("timing", timing, (_start_figure(starts, EVALUATION), TIMING_START_REASON)))
     return parts
 
+def loading_wait(batch_s: float, workers: int, step_s: float) -> float:
+    """Seconds a step waits for its batch: with `workers` processes making batches of `batch_s` seconds each beside
+    steps of `step_s`, max(0, batch_s / workers - step_s); without workers the batch is made between two steps, all of
+    it waited for."""
+    if workers < 0 or batch_s < 0 or step_s < 0:
+        raise GraspReproError(f"loading_wait: expected counts and seconds of 0 or more, got {batch_s}, {workers}, {step_s}")
+    return batch_s if workers == 0 else max(0.0, batch_s / workers - step_s)
+
+
+def preset_workers(config: Mapping[str, Any]) -> int:
+    """The loader workers each training of the preset gets (training.loader_workers, auto from its resources' threads)."""
+    training = config["training"]
+    return loader_workers(training.get("loader_workers", AUTO_WORKERS), training["resources"]["threads"])
+
+
+def loading_term(config: Mapping[str, Any], cost: PresetCost, sample: Figure, where: str) -> CostTerm:
+    """The data loading the GPU waits for, a step at a time (:func:`loading_wait`): the batch time is `sample`'s
+    seconds x the batch size on one core, the workers the preset's (:func:`preset_workers`), the step time that of
+    the FLOP estimate for each model's trainings."""
+    training = config["training"]
+    steps = int(training["epochs"]) * int(training["batches_per_epoch"])
+    batch_s, workers = sample.seconds * int(training["batch_size"]), preset_workers(config)
+    step_s = {model: cost.model_hours[model] * 3600 / (n * steps) for model, n in cost.per_model.items()}
+    if workers == 0:
+        how = f"a batch's {batch_s:.4g} s a step, made between two steps (no loader workers)"
+    else:
+        low, high = min(step_s.values()), max(step_s.values())
+        shown = f"{low:.4g}" if f"{low:.4g}" == f"{high:.4g}" else f"{low:.4g}-{high:.4g}"
+        how = (f"max(0, a batch's {batch_s:.4g} s / {workers} loader workers - a step's {shown} s of the FLOP estimate) "
+               "a step")
+    parts = [(n * steps, replace(sample, seconds=loading_wait(batch_s, workers, step_s[model])), f"{how}; {LOADING_REASON}")
+             for model, n in cost.per_model.items()]
+    return _term("data loading", "step", CPU_GPU_WAITS, parts, where)
+
 
 def cost_terms(config: Mapping[str, Any], cost: PresetCost, overheads: Overheads, where: str,
                tflops: float = ASSUMED_TFLOPS) -> list[CostTerm]:
@@ -200,8 +238,7 @@ def cost_terms(config: Mapping[str, Any], cost: PresetCost, overheads: Overheads
     for kind, count, (figure, reason) in start_parts(config, trainings, evaluations, chunks, overheads.process_start):
         terms.append(_term(f"process start ({kind})", "job", CPU, [(count, figure, reason)], where))
     if overheads.loading_sample is not None:
-        terms.append(_term("data loading", "sample", CPU_GPU_WAITS,
-                           [(trainings * training_samples(config), overheads.loading_sample, LOADING_REASON)], where))
+        terms.append(loading_term(config, cost, overheads.loading_sample, where))
     for kind, figures in (("model", overheads.evaluation_image), ("baseline", overheads.baseline_image)):
         parts = [(job.images, *_image_figure(figures, job.format, _model_reason(job.model, overheads.evaluated_models)))
                  for job in evaluations if job.kind == kind]

@@ -12,9 +12,9 @@ which says what each job is (:mod:`grasprepro.preset_jobs`):
 * **simulation per trial**, per policy (the heuristic, a trained network) and number of objects: the median over
   chunks of their trials phase's seconds / its trials (each trial builds its scene and starts PyBullet);
 * **data loading per training sample** (from ``grasprepro time-training``'s JSON, when given): its time to make
-  one batch (crop, augmentation, target maps, on the CPU) over the batch size. The training loop makes each
-  batch between two steps, so on a GPU the device waits that long. Labelled an estimate: measured at the
-  bench's input size and applied at every other.
+  one batch (crop, augmentation, target maps, on one CPU core) over the batch size. ``grasprepro cost`` sets a
+  batch's time beside each step, shared among the training's loader workers (:func:`grasprepro.timing.cost.loading_wait`).
+  Labelled an estimate: measured at the bench's input size and applied at every other.
 
 CPU seconds (``cpu_s``) by default: where the run shared its cores, its wall seconds are far above them and CPU
 seconds much less so. Every figure keeps its spread (lowest and highest job) and how many jobs it rests on.
