@@ -3,8 +3,9 @@
 #   scripts/gpu-check.sh [OUT_DIR] [more grasprepro gpu-check options, e.g. --cores 8]
 # Runs, on CUDA: the rehearsal of config/paper-core.yaml, the timing bench of GR-CNN and GR-AttNet at full
 # size (kernel time with CUDA events, the whole pipeline, the re-implemented public loop) and one timed epoch
-# of full-size training. Writes OUT_DIR/gpu-check.md (default: gpu-check/ in the repository), which names the
-# GPU. Without CUDA it says so and skips those parts. The work is `grasprepro gpu-check`
+# of full-size training with 0 and with 3 loader workers, the GPU's utilisation sampled by nvidia-smi every 500 ms
+# during each (needs nvidia-smi on the PATH). Writes OUT_DIR/gpu-check.md (default: gpu-check/ in the repository),
+# which names the GPU. Without CUDA it says so and skips those parts. The work is `grasprepro gpu-check`
 # (src/grasprepro/timing/gpu_check.py); call this from anywhere, with the project's environment active.
 set -euo pipefail
 out=""

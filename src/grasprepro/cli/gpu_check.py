@@ -1,4 +1,5 @@
-"""`grasprepro gpu-check`: the first step on one CUDA GPU (scripts/gpu-check.sh): rehearsal, timing bench, one epoch."""
+"""`grasprepro gpu-check`: the first step on one CUDA GPU (scripts/gpu-check.sh): rehearsal, timing bench, one epoch
+with 0 and 3 loader workers (the GPU's utilisation sampled)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,8 @@ from pathlib import Path
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("gpu-check", help="on one CUDA GPU: the preset's rehearsal, the timing bench and one "
-                              "timed epoch, in one report (skipped, and said so, without CUDA)",
+                              "timed epoch with 0 and 3 loader workers (the GPU's utilisation sampled), in one report "
+                              "(skipped, and said so, without CUDA)",
                               description=__doc__.splitlines()[0])
     p.add_argument("--preset", type=Path, default=Path("config/paper-core.yaml"), help="default config/paper-core.yaml")
     p.add_argument("--out-dir", type=Path, default=Path("gpu-check"), help="the report and its files (default gpu-check/)")

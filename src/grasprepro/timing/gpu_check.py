@@ -8,9 +8,12 @@ Three parts, each made of this package's own commands and the workflow, run one 
 2. **timing bench on CUDA**, for every (dataset, model) timing case of the preset at its full width and input size:
    ``grasprepro time-inference --device cuda`` times the kernel with CUDA events, the whole pipeline and the
    re-implemented public evaluation loop, at the preset's repeats;
-3. **one timed epoch of full-size training**: the CUDA rehearsal's first training of one model, with the preset's
-   batches per epoch (its own preset, ``<preset>-epoch-cuda``; Snakemake's benchmark file gives its time), set
-   beside the FLOP estimate of one epoch (:mod:`grasprepro.timing.cost`).
+3. **one timed epoch of full-size training, with 0 and with 3 loader workers**: the CUDA rehearsal's first training
+   of one model, with the preset's batches per epoch (its own preset per number of workers,
+   ``<preset>-epoch-cuda-w<N>``; Snakemake's benchmark file gives its time, the job's clock its epoch), set beside
+   the FLOP estimate of one epoch (:mod:`grasprepro.timing.cost`). While each runs, the GPU's utilisation is sampled
+   every :data:`SAMPLE_MS` ms (:func:`utilisation_command`: ``nvidia-smi`` in its loop), and the report gives it
+   over the epoch (:func:`epoch_window`, from the job's clock).
 
 :func:`run_check` writes one Markdown report that names the GPU. A part counts as run only when every command of
 it exited 0 and every file it should write is there; otherwise it failed, and says why. Without CUDA the report
@@ -22,14 +25,17 @@ from __future__ import annotations
 
 import copy
 import datetime as dt
+import io
 import json
+import math
 import shlex
 import subprocess
 import sys
 import time
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any, Callable, Mapping, Sequence
+from typing import IO, Any, Callable, ContextManager, Iterator, Mapping, Sequence
 
 import pandas as pd
 import yaml
@@ -39,15 +45,23 @@ from grasprepro.atomic import write_text_atomic
 from grasprepro.models.spec import ModelSpec
 from grasprepro.preset_jobs import first_run, timing_jobs
 from grasprepro.rehearsal import rehearsal_config
+from grasprepro.timing.jobclock import phase, read_clock
+from grasprepro.timing.jobtimes import CLOCK_SUFFIX
 from grasprepro.yamlfile import read_yaml
 
 RAN, FAILED, SKIPPED = "ran", "failed", "skipped"
 REPORT = "gpu-check.md"
 CLAIMS = "paper_tables/claims.yaml"
 EPOCH_SUFFIX = "-epoch-cuda"
+#: The numbers of loader workers the timed epoch runs with (training.loader_workers of each epoch preset).
+EPOCH_WORKERS = (0, 3)
+#: Milliseconds between two samples of the GPU's utilisation.
+SAMPLE_MS = 500
 
 #: Runs one command (argv) with its output going to a log; returns the exit status.
 Runner = Callable[[list[str], IO[str]], int]
+#: Samples the GPU's utilisation into a file while the commands inside it run.
+Sampler = Callable[[Path], ContextManager[None]]
 
 
 @dataclass(frozen=True)
@@ -82,6 +96,7 @@ class Part:
     outputs: list[Path]
     prepare: Callable[[], None] | None = None
     needs_cuda: bool = True
+    sampled: dict[int, Path] = field(default_factory=dict)  # command index -> file of the GPU's utilisation meanwhile
 
 
 @dataclass(frozen=True)
@@ -160,12 +175,14 @@ def bench_part(settings: CheckSettings, config: Mapping[str, Any]) -> Part:
                 commands, outputs)
 
 
-def epoch_config(config: Mapping[str, Any], source: str) -> dict:
-    """The CUDA rehearsal with one epoch of the preset's own batches per epoch, threads and training runtime."""
+def epoch_config(config: Mapping[str, Any], source: str, workers: int) -> dict:
+    """The CUDA rehearsal with one epoch of the preset's own batches per epoch, threads and training runtime, its
+    batches made by `workers` loader workers."""
     out = copy.deepcopy(rehearsal_config(config, source, "cuda").config)
-    out["preset"] = f"{config['preset']}{EPOCH_SUFFIX}"
+    out["preset"] = f"{config['preset']}{EPOCH_SUFFIX}-w{workers}"
     out["training"]["epochs"] = 1
     out["training"]["batches_per_epoch"] = config["training"]["batches_per_epoch"]
+    out["training"]["loader_workers"] = workers
     for key in ("threads", "runtime"):
         out["training"]["resources"][key] = config["training"]["resources"][key]
     return out
@@ -181,27 +198,131 @@ def epoch_model(config: Mapping[str, Any], wanted: str | None) -> str:
     return next((key for key, entry in models.items() if entry["name"] == "grattnet"), next(iter(models)))
 
 
-def epoch_part(settings: CheckSettings, config: Mapping[str, Any]) -> Part:
-    """Part 3: one full-size epoch of one training on CUDA, timed by Snakemake's benchmark file."""
-    epoch = epoch_config(config, str(settings.preset))
+@dataclass(frozen=True)
+class EpochFiles:
+    """What one timed epoch writes and reads: its preset, job times, stages, utilisation samples and training's clock."""
+
+    workers: int
+    preset: Path
+    jobs: Path
+    stages: Path
+    samples: Path
+    clock: Path
+
+
+def epoch_files(settings: CheckSettings, config: Mapping[str, Any], workers: int) -> EpochFiles:
+    """The files of the timed epoch with `workers` loader workers (the clock where the train rule's log puts it:
+    ``logs/<preset>/<stage>/<job><CLOCK_SUFFIX>``)."""
+    name = f"{config['preset']}{EPOCH_SUFFIX}-w{workers}"
     model = epoch_model(config, settings.epoch_model)
     dataset, split, _, fold, seed = first_run(config, model)
-    name, out = epoch["preset"], settings.out_dir
-    preset_file, jobs, stages = out / f"{name}.yaml", out / "epoch_jobs.csv", out / "epoch_stages.csv"
-    target = f"results/{name}/{layout.BEST.format(dataset=dataset, split=split, model=model, fold=fold, seed=seed)}"
+    job = layout.TRAIN_JOB.format(dataset=dataset, split=split, model=model, fold=fold, seed=seed)
+    out = settings.out_dir
+    return EpochFiles(workers, out / f"{name}.yaml", out / f"epoch-w{workers}_jobs.csv", out / f"epoch-w{workers}_stages.csv",
+                      out / f"epoch-w{workers}_gpu-utilisation.csv", Path("logs") / name / "train" / f"{job}{CLOCK_SUFFIX}")
+
+
+def epoch_part(settings: CheckSettings, config: Mapping[str, Any]) -> Part:
+    """Part 3: one full-size epoch of one training on CUDA with each of :data:`EPOCH_WORKERS` loader workers, timed by
+    Snakemake's benchmark file and the job's clock, the GPU's utilisation sampled meanwhile."""
+    model = epoch_model(config, settings.epoch_model)
+    dataset, split, _, fold, seed = first_run(config, model)
+    presets = {w: epoch_config(config, str(settings.preset), w) for w in EPOCH_WORKERS}
+    commands, outputs, sampled = [], [], {}
+    for workers, epoch in presets.items():
+        files, name = epoch_files(settings, config, workers), epoch["preset"]
+        target = f"results/{name}/{layout.BEST.format(dataset=dataset, split=split, model=model, fold=fold, seed=seed)}"
+        sampled[len(commands)] = files.samples
+        commands += [_snakemake(settings, files.preset, "--forcerun", "train", targets=[target]),
+                     _grasprepro(settings, "job-times", f"benchmarks/{name}", "--jobs-out", str(files.jobs),
+                                 "--stages-out", str(files.stages))]
+        outputs += [files.jobs, files.stages, files.samples]
 
     def prepare() -> None:
-        note = (f"# One timed epoch of {model} for grasprepro gpu-check: the CUDA rehearsal of {settings.preset} with "
-                f"{epoch['training']['batches_per_epoch']} batches of {epoch['training']['batch_size']} (written by "
-                "grasprepro gpu-check; regenerate, do not edit)\n")
-        write_text_atomic(preset_file, note + yaml.safe_dump(epoch, sort_keys=False, default_flow_style=None, width=120))
+        for workers, epoch in presets.items():
+            note = (f"# One timed epoch of {model} for grasprepro gpu-check: the CUDA rehearsal of {settings.preset} with "
+                    f"{epoch['training']['batches_per_epoch']} batches of {epoch['training']['batch_size']}, made by "
+                    f"{workers} loader workers (written by grasprepro gpu-check; regenerate, do not edit)\n")
+            write_text_atomic(epoch_files(settings, config, workers).preset,
+                              note + yaml.safe_dump(epoch, sort_keys=False, default_flow_style=None, width=120))
 
-    tr = epoch["training"]
+    tr = presets[EPOCH_WORKERS[0]]["training"]
     return Part("epoch", f"one timed epoch of full-size training ({model}, {tr['batches_per_epoch']} batches of "
-                         f"{tr['batch_size']} at input {config['models'][model].get('input_size', tr['input_size'])})",
-                [_snakemake(settings, preset_file, "--forcerun", "train", targets=[target]),
-                 _grasprepro(settings, "job-times", f"benchmarks/{name}", "--jobs-out", str(jobs), "--stages-out", str(stages))],
-                [jobs, stages], prepare)
+                         f"{tr['batch_size']} at input {config['models'][model].get('input_size', tr['input_size'])}) "
+                         f"with {' and '.join(map(str, EPOCH_WORKERS))} loader workers, the GPU's utilisation sampled",
+                commands, outputs, prepare, sampled=sampled)
+
+
+# --------------------------------------------------------------------------- the GPU's utilisation
+
+
+#: The columns nvidia-smi is asked for, in its order, and what :func:`parse_utilisation` names them.
+UTILISATION_QUERY = ("timestamp", "utilization.gpu", "memory.used")
+UTILISATION_COLUMNS = ("time_s", "utilisation_percent", "memory_mib")
+#: nvidia-smi's time stamps (local time).
+TIMESTAMP_FORMAT = "%Y/%m/%d %H:%M:%S.%f"
+
+
+def utilisation_command(interval_ms: int = SAMPLE_MS, gpu: int = 0) -> list[str]:
+    """``nvidia-smi`` printing GPU `gpu`'s time stamp, utilisation (%) and memory used (MiB) every `interval_ms`, one
+    CSV line each, until it is stopped."""
+    return ["nvidia-smi", f"--id={gpu}", f"--query-gpu={','.join(UTILISATION_QUERY)}", "--format=csv,noheader,nounits",
+            f"--loop-ms={interval_ms}"]
+
+
+def parse_utilisation(text: str, source: str) -> pd.DataFrame:
+    """:func:`utilisation_command`'s output as :data:`UTILISATION_COLUMNS` (time in POSIX seconds; a value nvidia-smi
+    gives as ``[N/A]`` or ``[Not Supported]`` is NaN); a line of another shape is an error naming `source` and its line."""
+    rows = []
+    for number, line in enumerate(io.StringIO(text), 1):
+        if not line.strip():
+            continue
+        cells = [cell.strip() for cell in line.split(",")]
+        try:
+            if len(cells) != len(UTILISATION_QUERY):
+                raise ValueError(f"{len(cells)} fields, expected {len(UTILISATION_QUERY)}")
+            when = dt.datetime.strptime(cells[0], TIMESTAMP_FORMAT).timestamp()
+            rows.append((when, *(math.nan if cell.startswith("[") else float(cell) for cell in cells[1:])))
+        except ValueError as error:
+            raise GraspReproError(f"{source}, line {number}: not a line of {shown(utilisation_command())} ({error}): "
+                                  f"{line.strip()!r}") from None
+    return pd.DataFrame(rows, columns=list(UTILISATION_COLUMNS))
+
+
+@contextmanager
+def nvidia_smi_sampling(path: Path) -> Iterator[None]:
+    """:func:`utilisation_command` writing into `path` while the block runs, then stopped."""
+    with open(path, "w", encoding="utf-8") as out:
+        try:
+            sampler = subprocess.Popen(utilisation_command(), stdout=out, stderr=subprocess.STDOUT)
+        except FileNotFoundError:
+            raise GraspReproError("nvidia-smi not found: the GPU's utilisation cannot be sampled") from None
+        try:
+            yield
+        finally:
+            sampler.terminate()
+            sampler.wait(timeout=30)
+
+
+def epoch_window(clock_path: Path) -> tuple[float, float]:
+    """The POSIX seconds a training's epochs began and ended, from its job clock: the file is written as the process
+    ends (its time), and says the seconds after the epochs (``rest``) and those of the epochs (the ``epochs`` phase)."""
+    record = read_clock(clock_path)
+    epochs = phase(record, "epochs")
+    if epochs is None:
+        raise GraspReproError(f"{clock_path}: the clock has no epochs phase")
+    end = clock_path.stat().st_mtime - float(record["rest"]["wall_s"])
+    return end - float(epochs["wall_s"]), end
+
+
+def utilisation_in(samples: pd.DataFrame, window: tuple[float, float]) -> dict[str, float]:
+    """The GPU's utilisation in the samples within `window`: how many, their median and mean, and the share of samples
+    at under 50%."""
+    inside = samples[(samples["time_s"] >= window[0]) & (samples["time_s"] <= window[1])]["utilisation_percent"].dropna()
+    if inside.empty:
+        return {"samples": 0, "median": math.nan, "mean": math.nan, "under_50": math.nan}
+    return {"samples": int(len(inside)), "median": float(inside.median()), "mean": float(inside.mean()),
+            "under_50": float((inside < 50).mean())}
 
 
 def plan(settings: CheckSettings) -> list[Part]:
@@ -218,8 +339,9 @@ def subprocess_runner(argv: list[str], log: IO[str]) -> int:
     return subprocess.run(argv, stdout=log, stderr=subprocess.STDOUT, check=False).returncode
 
 
-def run_part(part: Part, cuda: Cuda, log_dir: Path, runner: Runner) -> Outcome:
-    """Run one part's commands in order (the first failure stops it); skipped where it needs CUDA and there is none."""
+def run_part(part: Part, cuda: Cuda, log_dir: Path, runner: Runner, sampler: Sampler | None = None) -> Outcome:
+    """Run one part's commands in order (the first failure stops it), the GPU's utilisation sampled (`sampler`, by
+    default :func:`nvidia_smi_sampling`) during those the part names; skipped where it needs CUDA and there is none."""
     if part.needs_cuda and not cuda.available:
         return Outcome(part, SKIPPED, detail=f"CUDA absent: {cuda.reason}")
     log_dir.mkdir(parents=True, exist_ok=True)
@@ -228,10 +350,17 @@ def run_part(part: Part, cuda: Cuda, log_dir: Path, runner: Runner) -> Outcome:
     with open(log_path, "w", encoding="utf-8") as log:
         if part.prepare is not None:
             part.prepare()
-        for argv in part.commands:
+        for i, argv in enumerate(part.commands):
             log.write(f"$ {shown(argv)}\n")
+            samples = part.sampled.get(i)
+            if samples is not None:
+                log.write(f"  (meanwhile: {shown(utilisation_command())} > {samples})\n")
             log.flush()
-            status = runner(argv, log)
+            try:
+                with (sampler or nvidia_smi_sampling)(samples) if samples is not None else nullcontext():
+                    status = runner(argv, log)
+            except GraspReproError as error:
+                return Outcome(part, FAILED, time.perf_counter() - began, f"{error} (log: {log_path})")
             if status != 0:
                 return Outcome(part, FAILED, time.perf_counter() - began, f"exit {status}: {shown(argv)} (log: {log_path})")
     missing = [str(path) for path in part.outputs if not path.exists()]
@@ -246,15 +375,18 @@ def shown(argv: Sequence[str]) -> str:
     return shlex.join(["python" if word == sys.executable else word for word in argv])
 
 
-def run_check(settings: CheckSettings, cuda: Cuda | None = None, runner: Runner | None = None) -> tuple[list[Outcome], Path]:
+def run_check(settings: CheckSettings, cuda: Cuda | None = None, runner: Runner | None = None,
+              sampler: Sampler | None = None) -> tuple[list[Outcome], Path]:
     """Run (or skip) every part and write the report; returns the outcomes and the report's path.
 
-    `cuda` defaults to :func:`probe_cuda`'s answer, `runner` to :func:`subprocess_runner` (tests pass stand-ins)."""
+    `cuda` defaults to :func:`probe_cuda`'s answer, `runner` to :func:`subprocess_runner`, `sampler` to
+    :func:`nvidia_smi_sampling` (tests pass stand-ins)."""
     cuda = probe_cuda() if cuda is None else cuda
     runner = subprocess_runner if runner is None else runner
+    sampler = nvidia_smi_sampling if sampler is None else sampler
     parts = plan(settings)
     settings.out_dir.mkdir(parents=True, exist_ok=True)
-    outcomes = [run_part(part, cuda, settings.out_dir / "logs", runner) for part in parts]
+    outcomes = [run_part(part, cuda, settings.out_dir / "logs", runner, sampler) for part in parts]
     path = settings.out_dir / REPORT
     write_text_atomic(path, report(settings, cuda, outcomes))
     return outcomes, path
@@ -279,7 +411,11 @@ def report(settings: CheckSettings, cuda: Cuda, outcomes: Sequence[Outcome]) -> 
         if o.status == RAN:
             lines += summary(o.part, settings) + [""]
         lines += ["Commands" + (" (not run)" if o.status == SKIPPED else "") + ":", "", "```"]
-        lines += [shown(argv) for argv in o.part.commands] + ["```"]
+        for i, argv in enumerate(o.part.commands):
+            lines.append(shown(argv))
+            if i in o.part.sampled:
+                lines.append(f"# meanwhile: {shown(utilisation_command())} > {o.part.sampled[i]}")
+        lines += ["```"]
     return "\n".join(lines) + "\n"
 
 
@@ -327,25 +463,41 @@ def _ms(value: float | None) -> str:
 
 
 def epoch_summary(part: Part, settings: CheckSettings) -> list[str]:
-    """The timed epoch's wall seconds beside the FLOP estimate of one epoch."""
+    """Each timed epoch's wall seconds beside the FLOP estimate of one epoch, and the GPU's utilisation during it."""
     from grasprepro.timing.cost import ASSUMED_TFLOPS, BACKWARD_FACTOR, forward_gflop
 
     config = read_yaml(settings.preset, "preset")
     model = epoch_model(config, settings.epoch_model)
-    jobs = pd.read_csv(part.outputs[0])
-    train = jobs[jobs["stage"] == "train"]
-    if train.empty:
-        return [f"no training job in {part.outputs[0]}"]
-    seconds = float(train["s"].iloc[0])
     tr, entry = config["training"], config["models"][model]
     spec = ModelSpec.from_config(entry, tr["width_mult"], f"models.{model}")
     samples = int(tr["batches_per_epoch"]) * int(tr["batch_size"])
     flops = BACKWARD_FACTOR * forward_gflop(spec, int(entry.get("input_size", tr["input_size"]))) * 1e9 * samples
-    estimate = flops / (ASSUMED_TFLOPS * 1e12)
-    return [f"One epoch ({samples} samples) took {seconds:.1f} s wall, the process start, data loading and the "
-            f"epoch's validation included (`{part.outputs[0]}`). The FLOP estimate of `grasprepro cost` gives "
-            f"{estimate:.1f} s for its training steps at {ASSUMED_TFLOPS:g} TFLOP/s; "
-            f"{int(tr['epochs'])} epochs at this pace: {seconds * int(tr['epochs']) / 3600:.2f} h per training."]
+    lines = [f"One epoch: {samples} samples. The FLOP estimate of `grasprepro cost` gives {flops / (ASSUMED_TFLOPS * 1e12):.1f} s "
+             f"for its training steps at {ASSUMED_TFLOPS:g} TFLOP/s. The job's seconds include the process start and the "
+             "epoch's validation; the epoch's are its clock's (`epochs` phase, its validation included), over which the GPU's "
+             f"utilisation (nvidia-smi every {SAMPLE_MS} ms) is given.", "",
+             "| loader workers | job s (benchmark) | epoch s (job clock) | GPU utilisation in the epoch: median % | mean % | "
+             "samples under 50% | samples | epochs of the preset at this pace, h per training |",
+             "|---|---|---|---|---|---|---|---|"]
+    for workers in EPOCH_WORKERS:
+        files = epoch_files(settings, config, workers)
+        jobs = pd.read_csv(files.jobs)
+        train = jobs[jobs["stage"] == "train"]
+        if train.empty:
+            lines.append(f"| {workers} | no training job in {files.jobs} | | | | | | |")
+            continue
+        seconds = float(train["s"].iloc[0])
+        measured = parse_utilisation(files.samples.read_text(encoding="utf-8"), str(files.samples))
+        try:
+            window = epoch_window(files.clock)
+        except (GraspReproError, OSError) as error:
+            lines.append(f"| {workers} | {seconds:.1f} | no clock ({error}) | | | | {len(measured)} in all | |")
+            continue
+        busy = utilisation_in(measured, window)
+        epoch_s = window[1] - window[0]
+        lines.append(f"| {workers} | {seconds:.1f} | {epoch_s:.1f} | {busy['median']:.0f} | {busy['mean']:.0f} | "
+                     f"{100 * busy['under_50']:.0f}% | {busy['samples']} | {epoch_s * int(tr['epochs']) / 3600:.2f} |")
+    return lines
 
 
 SUMMARIES: dict[str, Callable[[Part, CheckSettings], list[str]]] = {
