@@ -233,3 +233,51 @@ def test_the_schema_checks_loader_workers(value, ok):
 def test_a_negative_worker_count_is_an_error():
     with pytest.raises(GraspReproError, match="--workers must be a count"):
         batch_loader(TrainingData([], tiny_header()), [], -1, "cpu")
+
+
+def test_pss_summed_over_a_tree_counts_the_pages_a_forked_child_shares_once():
+    """The measure scripts/loader_memory.py compares: a forked child maps its parent's pages (RSS counts them again)
+    but holds none of them (PSS does not)."""
+    import multiprocessing
+    import time
+
+    import numpy as np
+
+    from grasprepro.timing.process_memory import find_process, tree_memory
+
+    held = np.ones(40_000_000 // 8)  # 40 MB, resident
+    before = tree_memory(os.getpid())
+    child = multiprocessing.get_context("fork").Process(target=time.sleep, args=(60,))
+    child.start()
+    try:
+        time.sleep(0.5)
+        after = tree_memory(os.getpid())
+        assert find_process(os.getpid(), ("--no-such-word",)) is None
+    finally:
+        child.terminate()
+        child.join()
+    assert after["processes"] == before["processes"] + 1
+    assert after["rss_mb"] - before["rss_mb"] > held.nbytes / 1e6  # the child's RSS: the parent's pages again
+    assert after["pss_mb"] - before["pss_mb"] < 0.25 * (after["rss_mb"] - before["rss_mb"])
+
+
+def test_the_memory_presets_differ_only_in_their_workers_and_threads():
+    import importlib.util
+
+    from grasprepro.workflow import validate_preset
+
+    spec = importlib.util.spec_from_file_location("loader_memory", ROOT / "scripts" / "loader_memory.py")
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    config = read_yaml(ROOT / "config" / "paper-core.yaml", "preset")
+    presets = {w: script.memory_preset(config, w, 20, 120) for w in (0, 3)}
+    for w, preset in presets.items():
+        validate_preset(preset, f"loader-memory-w{w}")
+        assert preset["training"]["loader_workers"] == w and preset["training"]["resources"]["threads"] == w + 1
+        assert preset["datasets"]["jacquard"]["synthetic"]["n_images"] == 120
+        assert preset["datasets"]["jacquard"]["folder"] == "loader-memory-jacquard-120"
+    target, log = script.training_target(presets[3])
+    assert target.startswith("results/loader-memory-w3/train/jacquard/") and target.endswith("/best.pt")
+    assert log.parts[:3] == ("logs", "loader-memory-w3", "train")
+    strip = lambda p: {**p, "preset": None, "training": {**p["training"], "loader_workers": None, "resources": None}}
+    assert strip(presets[0]) == strip(presets[3])

@@ -21,7 +21,9 @@ The loader draws its workers' base seed from a generator of its own, never from 
 model's initialisation and dropout use): torch's random state is the same for any number of workers.
 
 **Memory.** The workers are forked after the training's stores are filled and frozen in the main process
-(:mod:`grasprepro.data.sample_store`): they share one read-only store, and its budget is spent once.
+(:mod:`grasprepro.data.sample_store`): they share one read-only store, and its budget is spent once. A worker's own
+memory is the batch it makes and the images it loads through (:func:`reading` keeps its garbage collector off the
+main process's objects).
 
 **Bad input.** An error in a worker stops the training: the loader raises it in the main process with the worker's
 message and traceback (a file that cannot be read or decoded names itself); a worker that dies ends the training with
@@ -30,6 +32,7 @@ torch's error naming it. Nothing is skipped, and nothing waits for a worker that
 
 from __future__ import annotations
 
+import gc
 import math
 import multiprocessing
 from contextlib import contextmanager
@@ -202,11 +205,22 @@ def batch_loader(data: TrainingData, requests: Requests, workers: int, device: s
 @contextmanager
 def reading(loader: DataLoader) -> Iterator[Iterator]:
     """One pass over `loader`'s batches (its workers start here); the workers are stopped when the pass ends, or
-    fails, rather than when the iterator is collected."""
-    made = iter(loader)
+    fails, rather than when the iterator is collected.
+
+    Before the workers fork, the garbage collector's objects are frozen (``gc.freeze``) until the pass ends: a
+    collection in a worker then leaves the pages of the main process's objects shared instead of writing to every
+    one of them (some 50 MB a worker once torch is imported)."""
+    forks = loader.num_workers > 0
+    if forks:
+        gc.freeze()
     try:
-        yield made
+        made = iter(loader)
+        try:
+            yield made
+        finally:
+            stop = getattr(made, "_shutdown_workers", None)  # torch's multi-process iterator
+            if stop is not None:
+                stop()
     finally:
-        stop = getattr(made, "_shutdown_workers", None)  # torch's multi-process iterator
-        if stop is not None:
-            stop()
+        if forks:
+            gc.unfreeze()
