@@ -281,3 +281,24 @@ def test_the_memory_presets_differ_only_in_their_workers_and_threads():
     assert log.parts[:3] == ("logs", "loader-memory-w3", "train")
     strip = lambda p: {**p, "preset": None, "training": {**p["training"], "loader_workers": None, "resources": None}}
     assert strip(presets[0]) == strip(presets[3])
+
+
+class _Stuck(TrainingData):
+    """Stands in for a reader that hangs in a worker (alive, making nothing)."""
+
+    def __getitem__(self, k: int) -> int:
+        if k == 1:
+            import time
+
+            time.sleep(600)
+        return k
+
+
+def test_workers_that_make_nothing_end_the_pass_with_a_timeout_not_a_hang():
+    import time
+
+    began = time.perf_counter()
+    with pytest.raises(RuntimeError, match="DataLoader timed out after 2 seconds"):
+        with reading(batch_loader(_Stuck([], tiny_header()), [0, 1, 2], 1, "cpu", timeout_s=2)) as made:
+            list(made)
+    assert time.perf_counter() - began < 60

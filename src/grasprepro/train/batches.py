@@ -27,7 +27,8 @@ main process's objects).
 
 **Bad input.** An error in a worker stops the training: the loader raises it in the main process with the worker's
 message and traceback (a file that cannot be read or decoded names itself); a worker that dies ends the training with
-torch's error naming it. Nothing is skipped, and nothing waits for a worker that is gone.
+torch's error naming it, and workers that make no batch for :data:`WORKER_TIMEOUT_S` end it with torch's timeout
+error. Nothing is skipped, and nothing waits for ever.
 """
 
 from __future__ import annotations
@@ -53,6 +54,9 @@ from grasprepro.transforms import Example, prepare_example, random_augmentation
 PREFETCH = 2
 #: How the workers start: forked, so that they share the main process's stores (kept items are never copied).
 START_METHOD = "fork"
+#: Seconds the main process waits for its next batch before it takes the workers as hung (alive but making nothing,
+#: e.g. a reader stuck on a lock) and stops the training with torch's timeout error; a batch takes well under a second.
+WORKER_TIMEOUT_S = 600
 
 
 @dataclass(frozen=True)
@@ -186,9 +190,11 @@ def opencv_on_one_thread() -> Iterator[None]:
         cv2.setNumThreads(before)
 
 
-def batch_loader(data: TrainingData, requests: Requests, workers: int, device: str) -> DataLoader:
+def batch_loader(data: TrainingData, requests: Requests, workers: int, device: str,
+                 timeout_s: float = WORKER_TIMEOUT_S) -> DataLoader:
     """The loader of `data`'s batches in `requests`' order, made by `workers` forked processes (0: the main process),
-    each :data:`PREFETCH` batches ahead; pinned memory on CUDA. Read it within :func:`opencv_on_one_thread`."""
+    each :data:`PREFETCH` batches ahead, none awaited longer than `timeout_s`; pinned memory on CUDA. Read it within
+    :func:`opencv_on_one_thread`."""
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
         raise GraspReproError(f"--workers must be a count of processes (0 or more), got {workers!r}")
     options = {}
@@ -197,7 +203,7 @@ def batch_loader(data: TrainingData, requests: Requests, workers: int, device: s
             raise GraspReproError(f"--workers {workers}: the loader's workers share the sample store by forking, which this "
                                   f"platform cannot do (start methods: {', '.join(multiprocessing.get_all_start_methods())}); "
                                   "give --workers 0")
-        options = {"multiprocessing_context": START_METHOD, "prefetch_factor": PREFETCH}
+        options = {"multiprocessing_context": START_METHOD, "prefetch_factor": PREFETCH, "timeout": timeout_s}
     return DataLoader(data, batch_size=None, sampler=requests, num_workers=workers, collate_fn=_as_made,
                       pin_memory=device == "cuda", generator=torch.Generator(), **options)
 
