@@ -11,6 +11,8 @@ rule precision:
         batch_size=C.get("training", "batch_size"),
         channels_last=str(C.get("training", "channels_last")).lower(),
         device=training_device(C.get("training", "resources")),
+        # torch's threads in a training's main process: the steps are timed as the trainings will run them
+        torch_threads=lambda wc, threads: train_threads(threads),
     log:
         f"{LOGS}/precision.log",
     benchmark:
@@ -25,7 +27,8 @@ rule precision:
         gpu=precision_job()["gpu"],
     shell:
         "grasprepro decide-precision --bf16 {params.bf16} --models-json {params.models} --batch-size {params.batch_size}"
-        " --channels-last {params.channels_last} --device {params.device} --threads {threads} --out {output} > {log} 2>&1"
+        " --channels-last {params.channels_last} --device {params.device} --threads {params.torch_threads} --out {output}"
+        " > {log} 2>&1"
 
 
 # A forced training.bf16 is written without timing: on a cluster it runs where Snakemake runs, never queued as a job.
@@ -58,6 +61,8 @@ rule train:
         metric=metric_json(),
         out=lambda wc, output: os.path.dirname(output.best),
         cache_mb=lambda wc, resources: train_cache_mb(resources),
+        workers=lambda wc, threads: train_workers(threads),
+        torch_threads=lambda wc, threads: train_threads(threads),
         device=training_device(C.get("training", "resources")),
     log:
         **job_logs(f"{LOGS}/train", layout.TRAIN_JOB),
@@ -75,5 +80,6 @@ rule train:
         "grasprepro --job-clock {log.clock} train --record {input.record} --splits {input.splits} --fold {wildcards.fold}"
         " --model-key {wildcards.model} --model-spec {params.spec} --recipe-json {params.recipe}"
         " --input-size {params.input_size} --peak-distance {params.peak_distance} --metric-json {params.metric}"
-        " --device {params.device} --precision {input.precision} --seed {wildcards.seed} --threads {threads} --cache-mb {params.cache_mb}"
+        " --device {params.device} --precision {input.precision} --seed {wildcards.seed} --threads {params.torch_threads} --workers {params.workers}"
+        " --cache-mb {params.cache_mb}"
         " --out {params.out} > {log.job} 2>&1"
