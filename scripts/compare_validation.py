@@ -7,11 +7,12 @@ preset trained in bf16 and in float32. Only the validation part is read (the hel
 each run's best-on-validation and last-epoch checkpoints on its validation fold, under the headline protocol, from
 ``evaluate/accuracy.csv``, with each folder's training precision (``prov_train_dtype``, ``prov_train_precision``).
 
-Per model: the runs' mean accuracy and the pooled accuracy with its Wilson 95% interval in each folder (the unit is an
-image, each run's validation images counted once per run), the difference A - B in percentage points, and the paired
-exact test on the same validation images: per run pair (the same fold and seed) b = images only A's best checkpoint
-gets right, c = images only B's, pooled over the runs by the stratified exact test (sum b ~ Binomial(sum (b + c), 1/2)
-under no difference; grasprepro.report.seeds). Per run: both accuracies and epochs. The centre baseline, which no
+Per model: the runs' mean accuracy and the pooled accuracy with its Wilson 95% interval in each folder (image sampling
+only), the difference A - B in percentage points, and the paired test with the image as its unit: each validation
+image's share of correct scorings over A's runs minus its share over B's runs, tested by the paired sign-flip test
+(grasprepro.uncertainty.sign_flip_test; an image recurs in every seed, so it is one unit however many runs scored it).
+Beside it, descriptive only: b = scorings only A gets right, c = only B, summed over the run pairs (same fold and
+seed). Per run: both accuracies and epochs. The centre baseline, which no
 training precision touches, is listed as a check (its rows must agree). Runs present in one folder only, or
 validation image sets that differ between the folders, are an error naming them.
 """
@@ -28,12 +29,14 @@ import pandas as pd
 from grasprepro import GraspReproError
 from grasprepro.evaluate.summary import BASELINE
 from grasprepro.report.results import discover_inputs, load_results, pooled_accuracy
-from grasprepro.report.seeds import stratified_exact_test
+from grasprepro.report.paired_images import image_outcomes, share_differences
+from grasprepro.uncertainty import sign_flip_test
 
 RUN_KEYS = ["train_dataset", "split", "model", "fold", "seed"]
 CHECKPOINTS = {"best": "best-on-val", "last": "last epoch", "none": "centre baseline"}
 COLUMNS = ("model", "checkpoint", "runs", "a_mean_pct", "b_mean_pct", "a_pooled_pct", "a_ci95_lo_pct", "a_ci95_hi_pct",
-           "b_pooled_pct", "b_ci95_lo_pct", "b_ci95_hi_pct", "diff_pp", "b_only_a", "c_only_b", "paired_p", "images",
+           "b_pooled_pct", "b_ci95_lo_pct", "b_ci95_hi_pct", "diff_pp", "b_only_a", "c_only_b", "paired_p", "paired_test",
+           "images", "nonzero_images",
            "a_train_dtypes", "b_train_dtypes")
 
 
@@ -81,24 +84,29 @@ def compare(results_a: Path, results_b: Path) -> tuple[pd.DataFrame, pd.DataFram
     for (model, checkpoint), group in per_run.groupby(["model", "checkpoint"], sort=True):
         pooled = {side: pooled_accuracy(acc[(acc["model"] == model) & (acc["checkpoint"] == checkpoint)])
                   for side, acc in (("a", acc_a), ("b", acc_b))}
-        strata, images = [], 0
+        strata, paired = [], [[], []]
         for run, _ in group.groupby(RUN_KEYS, sort=True):
             selected = [img[(img[RUN_KEYS] == pd.Series(dict(zip(RUN_KEYS, run)))).all(axis=1)
                             & (img["checkpoint"] == checkpoint)] for img in (img_a, img_b)]
             if selected[0].empty or selected[1].empty:
                 continue  # no per-image file for this run in one folder: no paired count
-            b, c, n = paired_counts(*selected, f"{dict(zip(RUN_KEYS, run))} {checkpoint}")
-            strata.append((b, c))
-            images += n
-        test = stratified_exact_test(strata) if strata else None
+            strata.append(paired_counts(*selected, f"{dict(zip(RUN_KEYS, run))} {checkpoint}"))
+            for side, scored in zip(paired, selected):
+                side.append(scored)
+        test, images = None, 0
+        if strata:
+            outcomes = image_outcomes(*(pd.concat(side, ignore_index=True) for side in paired))
+            test, images = sign_flip_test(share_differences(outcomes)[0]), len(outcomes.images)
         rows.append({
             "model": model, "checkpoint": checkpoint, "runs": len(group),
             "a_mean_pct": pooled["a"].mean_pct, "b_mean_pct": pooled["b"].mean_pct,
             **{f"{side}_{name}": getattr(pooled[side], name) for side in "ab"
                for name in ("pooled_pct", "ci95_lo_pct", "ci95_hi_pct")},
             "diff_pp": pooled["a"].pooled_pct - pooled["b"].pooled_pct,
-            "b_only_a": test.b if test else math.nan, "c_only_b": test.c if test else math.nan,
-            "paired_p": test.p if test else math.nan, "images": images,
+            "b_only_a": sum(b for b, _, _ in strata) if strata else math.nan,
+            "c_only_b": sum(c for _, c, _ in strata) if strata else math.nan,
+            "paired_p": test.p if test else math.nan, "paired_test": test.describe() if test else "",
+            "images": images, "nonzero_images": test.nonzero if test else 0,
             "a_train_dtypes": _distinct(group["prov_train_dtype_a"]), "b_train_dtypes": _distinct(group["prov_train_dtype_b"]),
         })
     summary = pd.DataFrame(rows, columns=list(COLUMNS))
@@ -111,10 +119,12 @@ def report(summary: pd.DataFrame, per_run: pd.DataFrame, label_a: str, label_b: 
     lines = [f"A = {label_a}: trained in {precisions[0] or 'no network'}",
              f"B = {label_b}: trained in {precisions[1] or 'no network'}",
              "Validation only: each run's checkpoint on its own validation fold (headline protocol); accuracy in %, "
-             "pooled over the runs' images with its Wilson 95% interval; paired: b = images only A gets right, c = only B, "
-             "stratified exact test over the runs.", ""]
+             "pooled over the runs' images with its Wilson 95% interval (image sampling only); paired, the image as the "
+             "unit: each image's share of correct scorings over A's runs minus over B's, sign-flip test; b = scorings "
+             "only A gets right, c = only B, summed over the run pairs (descriptive).", ""]
     for r in summary.to_dict("records"):
-        paired = (f"b {int(r['b_only_a'])}, c {int(r['c_only_b'])} of {r['images']} images, p = {r['paired_p']:.3g}"
+        paired = (f"b {int(r['b_only_a'])}, c {int(r['c_only_b'])}; {r['nonzero_images']} of {r['images']} images "
+                  f"differ, sign-flip p = {r['paired_p']:.3g}"
                   if not math.isnan(r["paired_p"]) else "no per-image files")
         lines.append(f"{r['model']:16s} {CHECKPOINTS[r['checkpoint']]:15s} {r['runs']} run(s): "
                      f"A {r['a_pooled_pct']:.1f} [{r['a_ci95_lo_pct']:.1f}, {r['a_ci95_hi_pct']:.1f}], "

@@ -41,8 +41,10 @@ def test_two_runs_are_compared_on_validation_with_the_paired_count(tmp_path, cap
     summary, per_run = compare_validation.compare(a, b)
     best = summary[(summary["model"] == "grcnn") & (summary["checkpoint"] == "best")].iloc[0]
     assert (best["a_pooled_pct"], best["b_pooled_pct"], best["diff_pp"]) == pytest.approx((87.5, 80.0, 7.5))
-    # fold 0: images 4, 5 only A gets right; fold 1: image 3; none only B: b = 3, c = 0, p = 2 / 2^3
-    assert (best["b_only_a"], best["c_only_b"], best["images"]) == (3, 0, 40) and best["paired_p"] == pytest.approx(0.25)
+    # fold 0: images 4, 5 only A gets right; fold 1: image 3 (each fold its own images); none only B: three images
+    # differ, all one way: the exact sign-flip p is 2 / 2^3 (the assignments all + and all -, of 8)
+    assert (best["b_only_a"], best["c_only_b"], best["images"], best["nonzero_images"]) == (3, 0, 40, 3)
+    assert best["paired_p"] == pytest.approx(0.25) and "exact" in best["paired_test"]
     assert (best["a_train_dtypes"], best["b_train_dtypes"]) == ("bfloat16", "float32")
     last = summary[(summary["model"] == "grcnn") & (summary["checkpoint"] == "last")].iloc[0]
     assert last["diff_pp"] == 0.0 and last["paired_p"] == 1.0
@@ -52,7 +54,7 @@ def test_two_runs_are_compared_on_validation_with_the_paired_count(tmp_path, cap
     out = tmp_path / "comparison.csv"
     assert compare_validation.main([str(a), str(b), "--label-a", "bf16", "--label-b", "float32", "--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "A = bf16: trained in auto: bfloat16" in text and "A - B +7.5 pp" in text and "b 3, c 0 of 40 images" in text
+    assert "A = bf16: trained in auto: bfloat16" in text and "A - B +7.5 pp" in text and "b 3, c 0; 3 of 40 images differ, sign-flip p = 0.25" in text
     assert list(pd.read_csv(out).columns) == list(compare_validation.COLUMNS)
 
 

@@ -55,7 +55,7 @@ def test_the_schema_checks_the_evaluation_resources_keys():
 
 
 def test_claims_use_the_owners_vocabularies():
-    assert claims.MODELS == frozenset(ARCHITECTURES)
+    assert claims.MODELS == frozenset(ARCHITECTURES) | {claims.NO_MODEL}  # "-": a claim about a dataset or protocol
     assert claims.VARIANTS == frozenset(VARIANTS)
     assert set(claims.CLAIM_FORMATS.values()) <= set(FORMATS)
 

@@ -6,16 +6,8 @@ import os
 
 from grasprepro import GraspReproError, layout, preset_jobs
 from grasprepro.data.download import load_manifest
-from grasprepro.job_resources import (
-    AUTO_WORKERS,
-    RESOURCES_KEY,
-    job_resources,
-    loader_workers,
-    main_threads,
-    metric_keys,
-    precision_resources,
-    training_device,
-)
+from grasprepro.job_resources import AUTO_WORKERS, RESOURCES_KEY, job_resources, loader_workers, main_threads, metric_keys
+from grasprepro.job_resources import precision_resources, training_device
 from grasprepro.models.spec import ModelSpec
 from grasprepro.train.recipe import RECIPE_KEYS
 from grasprepro.train.recipe import BF16_AUTO

@@ -39,7 +39,8 @@ RELEASED_CHECKS = frozenset(RELEASED_FACTS)
 CHECKS = frozenset({"params", "wilson", "halfwidth", "bound", "paired", "accuracy", "timing", "simulation"}) | RELEASED_CHECKS
 DATA_FREE_CHECKS = frozenset({"params", "wilson", "halfwidth", "bound", "paired"})
 #: Claims name models by the architecture names of grasprepro.models.spec ("-" for none: a fact of a dataset or protocol).
-MODELS = frozenset(ARCHITECTURES) | {"-"}
+NO_MODEL = "-"
+MODELS = frozenset(ARCHITECTURES) | {NO_MODEL}
 DATASETS = frozenset({"cornell", "jacquard", "multi-cornell", "simulation", "-"})
 #: What a timing claim measures: the whole Python pipeline, or the network's kernel (forward) time.
 MEASURES = frozenset({"pipeline", "kernel"})

@@ -83,14 +83,15 @@ def image_outcomes(first: pd.DataFrame, second: pd.DataFrame) -> ImageOutcomes:
     rows = pd.concat(frames, ignore_index=True)
     rows = rows[rows["image_id"].isin(both)]
     runs = rows[["_model", *RUN_KEYS]].drop_duplicates().sort_values(["_model", *RUN_KEYS])
-    run_index = {tuple(r[1:]): i for i, r in enumerate(runs.itertuples(index=False, name=None))}
+    # a run is keyed by its side too: the two sides may hold the same model (one architecture in two runs of a preset)
+    run_index = {r: i for i, r in enumerate(runs.itertuples(index=False, name=None))}
     image_index = {image: i for i, image in enumerate(both)}
     correct = np.zeros((len(both), len(run_index)))
     scored = np.zeros((len(both), len(run_index)), dtype=bool)
-    for image, correct_value, *key in rows[["image_id", "correct", *RUN_KEYS]].itertuples(index=False, name=None):
+    for image, correct_value, *key in rows[["image_id", "correct", "_model", *RUN_KEYS]].itertuples(index=False, name=None):
         i, r = image_index[image], run_index[tuple(key)]
         correct[i, r], scored[i, r] = float(bool(correct_value)), True
-    return ImageOutcomes(tuple(both), tuple(run_index), correct, scored, runs["_model"].to_numpy())
+    return ImageOutcomes(tuple(both), tuple(run[1:] for run in run_index), correct, scored, runs["_model"].to_numpy())
 
 
 def share_differences(outcomes: ImageOutcomes) -> tuple[np.ndarray, int]:
