@@ -81,7 +81,7 @@ evaluation:
   num_grasps: 1
   iou_threshold: 0.25
   max_angle_deg: 30.0
-  protocol: exact           # float geometry, exact polygon IoU (public: the public loaders; see README)
+  protocol: exact           # float geometry, exact polygon IoU (public: the public loaders; docs/reference/conventions.md)
   also_protocols: [foreground]  # the same, cropped where the depth shows objects: a crop that knows no labels
 
 # Each case times the best-on-validation checkpoint of the model's first run on that dataset, on the

@@ -35,7 +35,7 @@ training:
   width_mult: 0.5
   # input 64 (crop 224 -> 64), 30 x 30 batches of 8 = 7,200 samples, one-cycle rate: chosen on validation (GR-CNN
   # seed 2, fold 0; docs/cpu-preset-avx2/README.md). At input 128, 3,840 samples reached 64.6% and the 7 trainings
-  # did not fit 90 minutes on a 2 GHz AVX2-only EPYC in float32 (input 128 at 7,200 samples was never run). With
+  # did not fit the preset's 90-minute target on a 2 GHz AVX2-only EPYC in float32 (input 128 at 7,200 samples was never run). With
   # 7,200 samples, input 64 reached 94.8% at its last epoch (best 95.8%) and input 96 91.7% (best 93.8%) in about
   # 2x the time: validation cannot tell them apart, so the cheaper one. Cut: the input size, from 128 to 64.
   input_size: 64
@@ -77,7 +77,7 @@ evaluation:
   num_grasps: 1
   iou_threshold: 0.25
   max_angle_deg: 30.0
-  protocol: exact           # float geometry, exact polygon IoU (public: the public loaders; see README)
+  protocol: exact           # float geometry, exact polygon IoU (public: the public loaders; docs/reference/conventions.md)
   also_protocols: [foreground]  # the same, cropped where the depth shows objects: a crop that knows no labels
 
 timing:

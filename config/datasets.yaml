@@ -171,15 +171,15 @@ datasets:
         count: 885
 
   jacquard:
-    description: Jacquard Dataset (about 54k simulated RGB-D images of 11k objects, 1024x1024)
+    description: Jacquard Dataset (simulated RGB-D images of about 11k objects, 1024x1024; the GR-AttNet paper says 54,000 images)
     source: >-
       https://jacquard.liris.cnrs.fr/ (registration needed). Archive names
       Jacquard_Dataset_0..11.zip from skumra/robotic-grasping utils/get_jacquard.sh.
       File naming <obj>/<i>_<obj>_RGB.png etc. from the public GR-ConvNet loader
       (utils/data/jacquard_data.py) and the project's reference notes.
       Image count: not established exactly. The dataset's site and paper say "54k images"
-      (as cited in the project's issue; not re-read offline); the GR-AttNet paper (text
-      before its Table 1) says 54,000 RGB-D images. Read as rounded to the nearest thousand,
+      (not re-read offline); the GR-AttNet paper (text before its Table 1) says 54,000
+      RGB-D images. Read as rounded to the nearest thousand,
       either means at least 53,500: the lower bound used below.
     format: jacquard
     target: datasets/jacquard
@@ -265,8 +265,8 @@ datasets:
         extract_to: .
     layout:
       - glob: "*/*_RGB.png"   # what the reader indexes
-        count: null       # not established (see source: "54k", "54,000")
-        min_count: 53500  # documented lower bound: "54k images" rounded to the nearest thousand
+        count: null       # not established (see source: the paper's "54,000")
+        min_count: 53500  # documented lower bound: the paper's "54,000" rounded to the nearest thousand
         companions:
           regex: '^(?P<obj>[^/]+)/(?P<i>[0-9]+)_(?P=obj)_RGB\.png$'
           paths:

@@ -20,7 +20,7 @@ datasets:
     manifest_name: jacquard
     crop_size: 1024         # the whole 1024x1024 image, resized to the input size (public loader)
     jacquard_depth: perfect # the public loader reads *_perfect_depth.tiff
-    min_images: 53500       # documented lower bound: "54k images" read as rounded to the nearest thousand (config/datasets.yaml)
+    min_images: 53500       # documented lower bound: the paper's "54,000 RGB-D images" read as rounded to the nearest thousand (config/datasets.yaml)
   multi-cornell:
     format: multi
     source: download

@@ -43,7 +43,7 @@ evaluation:
   num_grasps: 1
   iou_threshold: 0.25
   max_angle_deg: 30.0
-  protocol: exact           # float geometry, exact polygon IoU (public: the public loaders; see README)
+  protocol: exact           # float geometry, exact polygon IoU (public: the public loaders; docs/reference/conventions.md)
 
 timing:
   cases:

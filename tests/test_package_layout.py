@@ -1,4 +1,5 @@
-"""The library's layout: one package per stage of the workflow, and the README maps every module."""
+"""The library's layout: one package per stage of the workflow, and the layout page (docs/reference/layout.md) maps
+every module."""
 
 from __future__ import annotations
 
@@ -20,10 +21,12 @@ def _modules() -> list[str]:
     return sorted(str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py") if p.name not in ("__init__.py", "__main__.py"))
 
 
+#: The reference page that maps the repository and the library.
+LAYOUT_PAGE = ROOT / "docs" / "reference" / "layout.md"
+
+
 def _readme_layout() -> str:
-    text = (ROOT / "README.md").read_text()
-    section = text[text.index("## Layout"):]
-    return section[: section.index("\n## ", 3)]
+    return LAYOUT_PAGE.read_text()
 
 
 def test_every_stage_has_its_package_and_its_rule_file():
@@ -43,7 +46,7 @@ def test_the_readme_maps_every_module_in_one_line():
     # the commands' modules (cli/) are named by their commands; every other module is named in its package's line
     named = [m for m in _modules() if not m.startswith("cli/")]
     missing = [m for m in named if not re.search(r"(?<![\w.])" + re.escape(Path(m).stem) + r"(?![\w])", layout)]
-    assert not missing, f"modules the README's layout section does not name: {missing}"
+    assert not missing, f"modules {LAYOUT_PAGE.relative_to(ROOT)} does not name: {missing}"
     for package, rules in STAGES.items():
         line = next((l for l in layout.splitlines() if l.lstrip().startswith(f"{package}/")), "")
         assert rules in line, f"the layout line of {package}/ should name {rules}: {line!r}"
