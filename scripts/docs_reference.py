@@ -204,6 +204,7 @@ def config_keys(schema: dict) -> Iterator[tuple[str, dict, tuple[str, ...], bool
             yield from walk(child, child_path, name)
         extra = node.get("additionalProperties")
         if isinstance(extra, dict):
+            yield f"{prefix}.<name>", extra, path + ("additionalProperties",), False
             yield from walk(extra, path + ("additionalProperties",), f"{prefix}.<name>")
 
     yield from walk(schema, (), "")

@@ -14,7 +14,7 @@ import os
 import pytest
 
 #: Each optional extra of pyproject.toml and a module only it installs.
-EXTRAS = {"slurm": "snakemake_executor_plugin_slurm"}
+EXTRAS = {"slurm": "snakemake_executor_plugin_slurm", "docs": "mkdocs"}
 REQUIRE_EXTRAS = os.environ.get("GRASPREPRO_REQUIRE_EXTRAS") == "1"
 
 
