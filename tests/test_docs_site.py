@@ -69,3 +69,36 @@ def test_the_site_builds_strict_with_no_warning(tmp_path):
     assert not warnings, warnings
     for page in ("index.html", "guides/audit/index.html", "reference/cli/index.html", "cpu-preset/index.html"):
         assert (site / page).is_file(), page
+
+
+#: The pages that describe today's code (the measurement pages describe the code of their commits).
+CURRENT_PAGES = [ROOT / "README.md", DOCS / "index.md", *sorted((DOCS / "guides").glob("*.md")),
+                 *sorted((DOCS / "reference").glob("*.md"))]
+
+
+def _resolves(dotted: str) -> bool:
+    """Whether `dotted` names a module of the library, or an attribute of one."""
+    import importlib
+
+    parts = dotted.split(".")
+    for cut in range(len(parts), 0, -1):
+        try:
+            target = importlib.import_module(".".join(parts[:cut]))
+        except ImportError:
+            continue
+        for name in parts[cut:]:
+            if not hasattr(target, name):
+                return False
+            target = getattr(target, name)
+        return True
+    return False
+
+
+def test_every_module_the_pages_name_exists():
+    """A page that names `grasprepro.x.y` names a module or attribute that exists (a moved module fails here)."""
+    stale = []
+    for page in CURRENT_PAGES:
+        for dotted in sorted(set(re.findall(r"`(grasprepro(?:\.\w+)+)`", page.read_text(encoding="utf-8")))):
+            if not _resolves(dotted):
+                stale.append(f"{page.relative_to(ROOT)}: {dotted}")
+    assert not stale, stale
