@@ -25,9 +25,14 @@ markdown_extensions:
   - pymdownx.highlight
   - pymdownx.superfences
 
+# Copies of a run's own audit, kept as data beside the page that quotes them: pages reached by links, not the nav.
+not_in_nav: |
+  audit.md
+  *_audit.md
+
 validation:
   nav:
-    omitted_files: info   # the copied audit.md files of the measurement folders are data, reached by links
+    omitted_files: warn   # any other page missing from the nav fails the strict build
     not_found: warn
     absolute_links: warn
   links:
