@@ -40,5 +40,5 @@ include: "workflow/rules/tables.smk"
 
 rule all:
     input:
-        all_targets(),
+        PLAN.targets,
     default_target: True

@@ -77,7 +77,7 @@ evaluation:
   max_angle_deg: 30.0
   protocol: public          # the public loaders (skimage resize, int-cast ground truth, raster IoU): the paper's numbers come from that code
   also_protocols: [exact, foreground]  # reported beside it (protocol_sensitivity; foreground: a label-free crop)
-  # What each evaluate and baseline job asks the scheduler for (grasprepro.job_resources): runtime + ceil(images read
+  # What each evaluate and baseline job asks the scheduler for (grasprepro.plan.resources): runtime + ceil(images read
   # x s_per_image / 60) minutes. evaluate: docs/rehearsal/overheads.json measured up to 3.3 CPU s per 1024 px Jacquard
   # image (both checkpoints, three protocols), 5.0 leaves room: Jacquard's 5,350 validation images -> 476 min.
   # baseline: it reads the fold's training images too (about 0.03 s each measured, 0.1 for the evaluated ones,

@@ -28,11 +28,10 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from grasprepro import layout
 from grasprepro.atomic import write_text_atomic
-from grasprepro.preset_jobs import first_run
+from grasprepro.plan.plan import Plan
+from grasprepro.plan.rehearsal import rehearsal_config
 from grasprepro.provenance import cpu_capability, cpu_name
-from grasprepro.rehearsal import rehearsal_config
 from grasprepro.timing.process_memory import FIELDS, find_process, peak, watch
 from grasprepro.yamlfile import read_yaml
 
@@ -57,13 +56,11 @@ def memory_preset(config: dict, workers: int, batches: int, images: int | None) 
 
 
 def training_target(preset: dict) -> tuple[str, Path]:
-    """The best.pt of the preset's first Jacquard training and that job's log."""
-    model = next(m for exp in preset["experiments"] if exp["dataset"] == DATASET for m in exp["models"])
-    dataset, split, model, fold, seed = first_run(preset, model, DATASET)
-    fields = {"dataset": dataset, "split": split, "model": model, "fold": fold, "seed": seed}
-    name = preset["preset"]
-    log = Path("logs") / name / "train" / f"{layout.TRAIN_JOB.format(**fields)}.log"
-    return f"results/{name}/{layout.BEST.format(**fields)}", log
+    """The best.pt of the preset's first Jacquard training and that job's log (the plan's train job)."""
+    plan = Plan.from_config(preset)
+    model = next(m for exp in plan.preset.experiments if exp["dataset"] == DATASET for m in exp["models"])
+    job = plan.job("train", plan.preset.first_run(model, DATASET)._asdict())
+    return job.outputs["best"], Path(job.log["job"])
 
 
 def cache_line(log: Path) -> str | None:

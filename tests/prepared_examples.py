@@ -7,7 +7,8 @@ from typing import Sequence
 import pandas as pd
 
 from grasprepro.data.formats.sample import GraspSample
-from grasprepro.evaluate.evaluation import MetricSettings, centre_grasp, protocol_preparer
+from grasprepro.evaluate.evaluation import centre_grasp, protocol_preparer
+from grasprepro.evaluate.metric import MetricSettings
 from grasprepro.models.checkpoints import CheckpointHeader
 from grasprepro.transforms import Example, ViewSettings
 

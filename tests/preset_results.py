@@ -1,8 +1,8 @@
 """Result files with the shape a preset's workflow run writes: every run, baseline, transfer, timing case and policy.
 
 :func:`write_preset_results` walks a preset (``config/paper.yaml``, or its rehearsal) the way the
-rules list their jobs (``workflow/rules/common.smk``; :func:`grasprepro.timing.cost.training_runs` for the
-trainings) and writes, through tests/resultfiles.py, the files each job would leave under
+rules list their jobs (the plan of the preset: :class:`grasprepro.plan.plan.Plan`, its trainings
+:attr:`~grasprepro.plan.preset.Preset.runs`) and writes, through tests/resultfiles.py, the files each job would leave under
 ``results/<preset>/``: an evaluation summary and per-image CSV per run and scored dataset, the centre
 baseline per dataset x split x fold, a metrics.csv per training, a timing JSON per case, the
 simulation summary of every policy and number of objects, and the paired trials of its CNN policies.
@@ -22,7 +22,7 @@ import resultfiles as rf
 from grasprepro.data.splits import SplitSettings
 from grasprepro.evaluate.summary import BASELINE
 from grasprepro.models.spec import ModelSpec
-from grasprepro.timing.cost import training_runs
+from grasprepro.plan.plan import Plan
 
 VAL_N, TEST_N = 4, 4
 EPOCHS, BEST_EPOCH = 2, 1
@@ -89,7 +89,7 @@ def write_evaluations(results: Path, config: Mapping[str, Any]) -> list[dict]:
     summaries, baselines = [], set()
     in_dataset = {(e["dataset"], s, m, f, sd) for e in config["experiments"]
                   for s, m, f, sd in itertools.product(e["splits"], e["models"], e["folds"], e["seeds"])}
-    for dataset, split, model, fold, seed in training_runs(config):
+    for dataset, split, model, fold, seed in Plan.from_config(config).preset.runs:
         train = _on_split(datasets[dataset], config, split)
         rf.write_metrics(results, train, model, fold, seed, n=VAL_N, curve=CURVE)
         if (dataset, split, model, fold, seed) in in_dataset:

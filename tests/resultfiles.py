@@ -267,7 +267,7 @@ def write_timing(results: Path, model: str, forward: float, pipeline: float, ref
     network (default: the model's); `validity`: the ``valid`` and ``invalid_reasons`` keys;
     `parameters`: its count at full width (default: the MODELS entry's; a model not in MODELS needs `spec` and it).
     """
-    from grasprepro.timing.cost import forward_gflop
+    from grasprepro.models.flops import forward_gflop
 
     default, full = MODELS.get(model, (spec, parameters))
     spec, full = spec or default, parameters or full

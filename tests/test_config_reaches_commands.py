@@ -1,6 +1,6 @@
 """Every key of every preset reaches a rule that hands it to a command (no silently ignored setting).
 
-The rules read the config only through grasprepro.workflow.ConfigReader; a dry run of each preset
+The rules read the config only through grasprepro.plan.trace.ConfigReader; a dry run of each preset
 (every job built, every shell command formatted) records what was read, and every leaf of the
 preset must be among it.
 """
@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from grasprepro.workflow import TRACE_ENV, ConfigReader, leaf_paths
+from grasprepro.plan.trace import TRACE_ENV, ConfigReader, leaf_paths
 
 ROOT = Path(__file__).resolve().parents[1]
 PRESETS = sorted(p.name for p in (ROOT / "config").glob("*.yaml") if p.name != "datasets.yaml")

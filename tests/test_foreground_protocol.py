@@ -17,7 +17,8 @@ from prepared_examples import centre_baseline, prepare_examples
 from grasprepro import GraspReproError
 from grasprepro.cli import main
 from grasprepro.data.formats.sample import GraspSample
-from grasprepro.evaluate.evaluation import PREPARERS, MetricSettings, accuracy_summary, judge_example, protocol_preparer
+from grasprepro.evaluate.evaluation import PREPARERS, accuracy_summary, judge_example, protocol_preparer
+from grasprepro.evaluate.metric import MetricSettings
 from grasprepro.evaluate.protocol import PROTOCOL_IOU, PROTOCOLS
 from grasprepro.grasp import GraspRectangle
 from grasprepro.report.claims import load_claims

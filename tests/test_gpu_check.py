@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 import torch
 
-from grasprepro.rehearsal import CPU_BATCH_SIZE, rehearsal_config, write_rehearsal
-from grasprepro.timing.gpu_check import (
+from grasprepro.plan.rehearsal import CPU_BATCH_SIZE, rehearsal_config, write_rehearsal
+from grasprepro.plan.gpu_check import (
     EPOCH_WORKERS,
     FAILED,
     RAN,
@@ -150,7 +150,7 @@ def test_a_failed_command_or_a_missing_file_is_a_failure_never_a_run(tmp_path):
 
 def test_the_cli_exits_1_when_a_part_failed(tmp_path, monkeypatch):
     from grasprepro.cli import main
-    from grasprepro.timing import gpu_check as gpucheck
+    from grasprepro.plan import gpu_check as gpucheck
 
     monkeypatch.setattr(gpucheck, "probe_cuda", lambda: FAKE_GPU)
     monkeypatch.setattr(gpucheck, "subprocess_runner", FakeMachine(fail_word="job-times"))
@@ -184,11 +184,11 @@ def test_the_committed_rehearsal_preset_is_what_grasprepro_rehearsal_writes(tmp_
 def test_every_grasprepro_command_of_the_check_is_one_the_cli_accepts(tmp_path, monkeypatch):
     from grasprepro.cli import build_parser
     from grasprepro.cli.time_inference import settings_from_args
-    from grasprepro.timing.gpu_check import plan
+    from grasprepro.plan.gpu_check import parts
 
     monkeypatch.chdir(ROOT)
     parser = build_parser()
-    commands = [argv[3:] for part in plan(_settings(tmp_path)) for argv in part.commands if argv[1:3] == ["-m", "grasprepro"]]
+    commands = [argv[3:] for part in parts(_settings(tmp_path)) for argv in part.commands if argv[1:3] == ["-m", "grasprepro"]]
     assert [words[0] for words in commands] == ["rehearsal", "job-times", *["time-inference"] * 4, "job-times", "job-times"]
     for words in commands:
         args = parser.parse_args(words)

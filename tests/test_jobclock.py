@@ -14,7 +14,7 @@ import pytest
 from grasprepro import GraspReproError
 from grasprepro.cli import command_of, main
 from grasprepro.timing import jobclock
-from grasprepro.timing.jobtimes import CLOCK_COLUMNS, clock_row, clock_times, with_clocks
+from grasprepro.plan.jobtimes import CLOCK_COLUMNS, clock_row, clock_times, with_clocks
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import pandas as pd
 import pytest
+import yaml
 
 from grasprepro import GraspReproError
 from grasprepro.cli import main
-from grasprepro.timing.jobtimes import job_times, rule_times, stage_times
+from grasprepro.plan.jobtimes import job_times, rule_times, stage_times, write_job_times
+
+from hand_made import complete, plan_of
 
 HEADER = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
 
@@ -33,6 +36,12 @@ def test_jobs_are_summed_per_stage(tmp_path, capsys):
     assert pd.read_csv(tmp_path / "r.csv")["job_s_sum"].tolist() == [7.25, 3.0, 140.5]
 
 
+#: The preset whose jobs the benchmark files below are: its job table tells each file's rule.
+PRESET = {"preset": "p", "datasets": {"cornell": {"synthetic": {"n_images": 8}, "folder": "x"}},
+          "experiments": [{"dataset": "cornell", "splits": ["image"], "models": ["grcnn"], "folds": [0, 1], "seeds": [0]}],
+          "simulation": {"policies": ["heuristic"], "objects": [5], "trials": 1, "chunk": 1}}
+
+
 def test_jobs_are_summed_per_rule_and_an_unknown_benchmark_file_is_named(tmp_path):
     write(tmp_path / "p" / "evaluate" / "baseline_cornell_image_fold0_cornell.tsv", 4.0, 300.0, cpu=3.0)
     write(tmp_path / "p" / "evaluate" / "cornell_image_grcnn_fold0_seed0_cornell.tsv", 9.0, 600.0, cpu=8.0)
@@ -42,17 +51,21 @@ def test_jobs_are_summed_per_rule_and_an_unknown_benchmark_file_is_named(tmp_pat
     write(tmp_path / "p" / "simulation" / "summary.tsv", 2.0, 100.0, cpu=1.5)
     write(tmp_path / "p" / "paper_tables.tsv", 3.0, 400.0, cpu=2.5)
     write(tmp_path / "data" / "synth_x.tsv", 3.0, 100.0)
-    rules = rule_times(job_times([tmp_path / "p", tmp_path / "data"])).set_index("rule")
+    plan = plan_of(PRESET)
+    rules = rule_times(job_times([tmp_path / "p", tmp_path / "data"]), plan).set_index("rule")
     assert list(rules.index) == ["baseline", "collect_accuracy", "evaluate", "paper_tables", "simulate_chunk",
                                  "simulate_summary", "synth_dataset"]
     assert rules.loc["evaluate", "jobs"] == 2 and rules.loc["evaluate", "cpu_s_sum"] == pytest.approx(14.0)
     assert rules.loc["evaluate", "cpu_s_mean"] == pytest.approx(7.0) and rules.loc["evaluate", "longest_job_s"] == 9.0
+    (tmp_path / "p.yaml").write_text(yaml.safe_dump(complete(PRESET)))
     assert main(["job-times", str(tmp_path / "p"), "--jobs-out", str(tmp_path / "j.csv"), "--stages-out",
-                 str(tmp_path / "s.csv"), "--rules-out", str(tmp_path / "r.csv")]) == 0
+                 str(tmp_path / "s.csv"), "--rules-out", str(tmp_path / "r.csv"), "--preset", str(tmp_path / "p.yaml")]) == 0
     assert pd.read_csv(tmp_path / "r.csv")["rule"].tolist()[:2] == ["baseline", "collect_accuracy"]
     write(tmp_path / "p" / "mystery" / "x.tsv", 1.0, 1.0)
-    with pytest.raises(GraspReproError, match="mystery/x.tsv: no workflow rule"):
-        rule_times(job_times([tmp_path / "p"]))
+    with pytest.raises(GraspReproError, match="mystery/x.tsv: no job of preset 'p' writes this benchmark file"):
+        rule_times(job_times([tmp_path / "p"]), plan)
+    with pytest.raises(GraspReproError, match="--rules-out needs --preset"):
+        write_job_times([tmp_path / "p"], None, tmp_path / "j.csv", tmp_path / "s.csv", tmp_path / "r.csv")
 
 
 def test_a_folder_without_benchmarks_is_a_clear_error(tmp_path):

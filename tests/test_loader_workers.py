@@ -22,9 +22,9 @@ from grasprepro.data.formats.convert import convert_all
 from grasprepro.data.sample_store import ByteBudget, SampleStore, nbytes
 from grasprepro.data.splits import SplitSettings, ids_of, make_folds
 from grasprepro.data.synthetic import SynthSettings, generate
-from grasprepro.evaluate.evaluation import MetricSettings
+from grasprepro.evaluate.metric import MetricSettings
 from grasprepro.evaluate.postprocess import PostSettings
-from grasprepro.job_resources import loader_workers, main_threads
+from grasprepro.plan.resources import loader_workers, main_threads
 from grasprepro.models.checkpoints import CheckpointHeader
 from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import Provenance
@@ -220,7 +220,7 @@ def test_loader_workers_auto_is_the_jobs_threads_less_one_and_torch_gets_what_th
 
 @pytest.mark.parametrize("value, ok", [("auto", True), (0, True), (3, True), (-1, False), ("all", False), (1.5, False)])
 def test_the_schema_checks_loader_workers(value, ok):
-    from grasprepro.workflow import validate_preset
+    from grasprepro.plan.trace import validate_preset
 
     config = {**TINY, "training": {**TINY["training"], "loader_workers": value}}
     if ok:
@@ -264,7 +264,7 @@ def test_pss_summed_over_a_tree_counts_the_pages_a_forked_child_shares_once():
 def test_the_memory_presets_differ_only_in_their_workers_and_threads():
     import importlib.util
 
-    from grasprepro.workflow import validate_preset
+    from grasprepro.plan.trace import validate_preset
 
     spec = importlib.util.spec_from_file_location("loader_memory", ROOT / "scripts" / "loader_memory.py")
     script = importlib.util.module_from_spec(spec)

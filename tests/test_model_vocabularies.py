@@ -12,7 +12,7 @@ import yaml
 
 from grasprepro.data.formats import FORMATS
 from grasprepro.grasp import WIDTH_SCALE
-from grasprepro.job_resources import KEYS, RULES
+from grasprepro.plan.resources import KEYS, RULES
 from grasprepro.models.spec import ARCHITECTURES, GATES, GRATTNET_VARIANTS, MODEL_SETTINGS, SPEC_KEYS, VARIANTS
 from grasprepro.report import claims
 
@@ -47,7 +47,7 @@ def test_the_schema_lists_the_split_modes_and_the_sources_of_their_owners():
 
 
 def test_the_schema_checks_the_evaluation_resources_keys():
-    """The schema is the one check of evaluation.resources (grasprepro.job_resources owns its rules and keys)."""
+    """The schema is the one check of evaluation.resources (grasprepro.plan.resources owns its rules and keys)."""
     block = SCHEMA["properties"]["evaluation"]["properties"]["resources"]
     assert block["additionalProperties"] is False and tuple(block["properties"]) == RULES
     entry = SCHEMA["definitions"]["evaluation_resources"]

@@ -346,13 +346,15 @@ def test_flops_at_224_match_reference(name: str, kernels: tuple[int, ...] | None
 
 
 def test_preset_cost_counts_trainings_and_their_flops():
-    from grasprepro.timing.cost import preset_cost
+    from grasprepro.plan.cost import preset_cost
+
+    from hand_made import plan_of
 
     config = {"preset": "p", "models": {"g": {"name": "grcnn"}},
               "training": {"epochs": 2, "batches_per_epoch": 3, "batch_size": 4, "width_mult": 1.0, "input_size": 224},
               "experiments": [{"dataset": "d", "splits": ["s"], "models": ["g"], "folds": [0, 1], "seeds": [0]}],
               "transfer": [{"train_dataset": "d", "split": "s", "evaluate_dataset": "m", "models": ["g"], "folds": [0], "seeds": [0]}]}
-    cost = preset_cost(config, tflops=1.0)
+    cost = preset_cost(plan_of(config), tflops=1.0)
     assert cost.trainings == 2 and cost.per_model == {"g": 2}  # the transfer reuses fold 0's training
     flop = 2 * 3 * 22.04e9 * 24  # two runs, backward = 2 x forward, 24 samples each
     assert cost.training_pflop == pytest.approx(flop / 1e15, rel=1e-3)

@@ -15,7 +15,8 @@ import torch
 
 from grasprepro import GraspReproError
 from grasprepro.data.formats.sample import GraspSample
-from grasprepro.evaluate.evaluation import MetricSettings, score_examples
+from grasprepro.evaluate.evaluation import score_examples
+from grasprepro.evaluate.metric import MetricSettings
 from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.grasp import GraspRectangle, transform_corners

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from grasprepro import layout, preset_jobs
-from grasprepro.evaluate import evaluation, protocol
+from grasprepro import layout
+from grasprepro.evaluate import metric, protocol
 from grasprepro.evaluate.summary import BASELINE
 from grasprepro.report import claims, results, tables
 from grasprepro.simulation import paired
@@ -74,15 +74,15 @@ def test_a_shared_name_is_assigned_once(name):
 
 
 def test_the_users_hold_the_owners_objects():
-    assert claims.PROTOCOLS is evaluation.PROTOCOLS is results.PROTOCOLS is protocol.PROTOCOLS
+    assert claims.PROTOCOLS is metric.PROTOCOLS is results.PROTOCOLS is protocol.PROTOCOLS
     assert training.METRICS_COLUMNS is results.METRICS_COLUMNS is layout.METRICS_COLUMNS
     assert training.RECIPE_KEYS is recipe.RECIPE_KEYS
     assert tables.TABLE_NAMES is layout.TABLE_NAMES and tables.RUN is paired.RUN is layout.RUN
 
 
-def test_the_workflow_imports_the_shared_lists_and_retypes_no_path():
+def test_the_workflow_reads_the_plan_and_retypes_no_path():
     common = (ROOT / "workflow" / "rules" / "common.smk").read_text()
-    for imported in ("from grasprepro import GraspReproError, layout, preset_jobs", "from grasprepro.train.recipe import RECIPE_KEYS"):
+    for imported in ("from grasprepro.plan.plan import Plan", "PLAN = Plan.from_config(config, MANIFEST_FILE)"):
         assert imported in common
     rules = "".join(p.read_text() for p in (ROOT / "workflow" / "rules").glob("*.smk"))
     for spelled in ("/train/", "fold{fold}", "eval-", "/baseline/", "chunk{chunk}", "}/paper_tables/", "}/figures/",
@@ -91,12 +91,16 @@ def test_the_workflow_imports_the_shared_lists_and_retypes_no_path():
 
 
 def test_the_rules_and_the_cost_list_the_same_runs():
-    """common.smk's runs come from preset_jobs, which cost.py counts: one list of the experiment runs."""
-    common = (ROOT / "workflow" / "rules" / "common.smk").read_text()
-    assert "preset_jobs.training_runs(" in common and "preset_jobs.model_evaluations(" in common
-    cost = (ROOT / "src" / "grasprepro" / "timing" / "cost.py").read_text()
-    assert "training_runs" in cost and "itertools" not in cost
-    assert preset_jobs.training_runs.__module__ == "grasprepro.preset_jobs"
+    """The train rule's jobs are the plan's runs, which cost.py counts: one list of the experiment runs."""
+    import yaml
+
+    from grasprepro.plan.plan import Plan
+
+    plan = Plan.from_config(yaml.safe_load((ROOT / "config" / "paper.yaml").read_text()))
+    assert [tuple(int(v) if k in ("fold", "seed") else v for k, v in job.wildcards.items())
+            for job in plan.rule("train").jobs] == [tuple(run) for run in plan.preset.runs]
+    cost = (ROOT / "src" / "grasprepro" / "plan" / "cost.py").read_text()
+    assert "preset.runs" in cost and "itertools" not in cost
 
 
 def test_the_snakefile_constrains_wildcards_as_the_layout_parses_them():
@@ -108,7 +112,8 @@ def test_the_snakefile_constrains_wildcards_as_the_layout_parses_them():
         assert regex == layout.FIELD_PATTERNS[kind], name
 
 
-@pytest.mark.parametrize("module", ["layout", "evaluate.protocol", "train.recipe", "evaluate.summary", "preset_jobs", "report.results"])
+@pytest.mark.parametrize("module", ["layout", "evaluate.protocol", "evaluate.metric", "train.recipe", "models.bf16",
+                                    "simulation.policy_kinds", "evaluate.summary", "plan.plan", "report.results"])
 def test_the_shared_owners_import_no_torch(module):
     code = f"import sys, grasprepro.{module}; sys.exit('torch' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0, f"grasprepro.{module} imports torch"

@@ -11,9 +11,11 @@ import pandas as pd
 import pytest
 
 from grasprepro.cli import main
-from grasprepro.preset_jobs import evaluation_jobs, simulation_jobs
-from grasprepro.timing.cost import CHECKPOINTS_REASON, PresetCost, cost_terms, loading_wait
-from grasprepro.timing.overheads import ESTIMATE, MEASURED, START_KINDS, Figure, derive_overheads, read_overheads
+from hand_made import plan_of
+
+from grasprepro.plan.cost import CHECKPOINTS_REASON, PresetCost, cost_terms, loading_wait
+from grasprepro.plan.overheads import ESTIMATE, MEASURED, START_KINDS, Figure, derive_overheads, read_overheads
+from grasprepro.plan.plan import Plan
 from grasprepro.yamlfile import read_yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -58,17 +60,18 @@ simulation,summary,99,99,1,,,,,,
 
 
 def hand_made_overheads(column: str = "cpu_s"):
-    return derive_overheads(pd.read_csv(io.StringIO(JOBS_CSV)), RUN, column)
+    return derive_overheads(pd.read_csv(io.StringIO(JOBS_CSV)), plan_of(RUN), column)
 
 
 def test_jobs_of_the_hand_made_run_and_their_sizes():
-    by_name = {job.name: job for job in evaluation_jobs(RUN)}
+    plan = plan_of(RUN)
+    by_name = {job.name: job for job in plan.evaluation_jobs()}
     assert {name: (job.kind, job.images) for name, job in by_name.items()} == {
         "c_k5_g_fold0_seed0_c": ("model", 2), "c_k5_g_fold1_seed0_c": ("model", 2), "c_k5_g_fold0_seed0_m": ("model", 4),
         "baseline_c_k5_fold0_c": ("baseline", 2), "baseline_c_k5_fold1_c": ("baseline", 2),
         "baseline_c_k5_fold0_m": ("baseline", 4)}
-    assert [(job.name, job.trials) for job in simulation_jobs(RUN)][:2] == [("heuristic_n1_chunk0", 1), ("heuristic_n1_chunk1", 1)]
-    assert len(simulation_jobs(RUN)) == 8
+    assert [(job.name, job.trials) for job in plan.simulation_jobs()][:2] == [("heuristic_n1_chunk0", 1), ("heuristic_n1_chunk1", 1)]
+    assert len(plan.simulation_jobs()) == 8
 
 
 def test_overheads_from_hand_made_job_clocks():
@@ -98,19 +101,21 @@ def test_wall_seconds_on_request():
 def test_a_clock_that_counts_other_images_than_the_preset_is_refused():
     jobs = pd.read_csv(io.StringIO(JOBS_CSV.replace("14,7,16,8,2,image", "14,7,16,8,3,image")))
     with pytest.raises(Exception, match="c_k5_g_fold1_seed0_c: its clock counts 3 images, the preset 2"):
-        derive_overheads(jobs, RUN)
+        derive_overheads(jobs, plan_of(RUN))
 
 
 def test_job_times_without_clocks_are_refused_with_the_command_that_adds_them():
     jobs = pd.read_csv(io.StringIO(JOBS_CSV)).drop(columns=["set_up_cpu_s"])
     with pytest.raises(Exception, match="no set_up_cpu_s column: .*--clocks"):
-        derive_overheads(jobs, RUN)
+        derive_overheads(jobs, plan_of(RUN))
 
 
 def test_job_times_of_another_preset_are_refused():
-    other = {**RUN, "experiments": [{**RUN["experiments"][0], "models": ["h"]}], "transfer": []}
+    other = {**RUN, "experiments": [{**RUN["experiments"][0], "models": ["h"]}], "transfer": [],
+             "timing": {"cases": [{"dataset": "c", "models": ["h"]}]},
+             "simulation": {**RUN["simulation"], "policies": ["heuristic", "h"]}}
     with pytest.raises(Exception, match="none of its evaluation jobs"):
-        derive_overheads(pd.read_csv(io.StringIO(JOBS_CSV)), other)
+        derive_overheads(pd.read_csv(io.StringIO(JOBS_CSV)), plan_of(other))
 
 
 #: The hand-made preset whose cost is counted: c of 100 images (5 folds of 20), m of 8, 4 trainings of 6 steps of 4
@@ -119,7 +124,7 @@ PRESET = {
     **RUN,
     "datasets": {"c": {"format": "cornell", "expected_images": 100}, "m": {"format": "multi", "expected_images": 8}},
     "experiments": [{"dataset": "c", "splits": ["k5"], "models": ["g"], "folds": [0, 1], "seeds": [0, 1]}],
-    "simulation": {"policies": ["heuristic", "h2"], "objects": [1, 5, 10], "trials": 10, "chunk": 5},
+    "simulation": {"policies": ["heuristic", "g"], "objects": [1, 5, 10], "trials": 10, "chunk": 5},
     "training": {"epochs": 2, "batches_per_epoch": 3, "batch_size": 4, "resources": {"threads": 1}},
 }
 #: Its FLOP estimate, by hand: 2 GPU-hours for the 4 trainings of g (1,800 s a training, 300 s a step).
@@ -130,14 +135,14 @@ def test_cost_terms_of_a_preset_with_hand_derived_hours():
     from dataclasses import replace
 
     o = replace(hand_made_overheads(), loading_sample=Figure(0.01, 1, 0.01, 0.01, ESTIMATE, "by hand"))
-    terms = {t.term: t for t in cost_terms(PRESET, COST, o, "o.json", tflops=1.0)}
+    terms = {t.term: t for t in cost_terms(plan_of(PRESET), COST, o, "o.json", tflops=1.0)}
     assert list(terms) == ["training steps", "process start (training)", "process start (evaluation)",
                            "process start (centre baseline)", "process start (heuristic chunk)",
                            "process start (network chunk)", "process start (timing)", "data loading", "evaluation",
-                           "centre baseline", "simulation (heuristic)", "simulation (h2, network)"]
+                           "centre baseline", "simulation (heuristic)", "simulation (g, network)"]
     assert (terms["training steps"].hours, terms["training steps"].seconds_each) == (2.0, 1800.0)
     assert terms["training steps"].source == "estimate (FLOPs at 1 TFLOP/s)"
-    # 4 trainings x 5 s, 5 model evaluations x 6 s, 3 baselines x 2 s, 6 chunks each x 2.5 and 5 s (h2 a network
+    # 4 trainings x 5 s, 5 model evaluations x 6 s, 3 baselines x 2 s, 6 chunks each x 2.5 and 5 s (g a network
     # policy, as g), 1 timing job x 6 s (an evaluation's start: an estimate)
     starts = {kind: (terms[f"process start ({kind})"].count, terms[f"process start ({kind})"].hours * 3600)
               for kind in ("training", "evaluation", "centre baseline", "heuristic chunk", "network chunk", "timing")}
@@ -156,9 +161,9 @@ def test_cost_terms_of_a_preset_with_hand_derived_hours():
     # heuristic: 10 trials each at 1, 5 and 10 objects (10 as 5, measured only up to 5): 10 x (2 + 4 + 4)
     assert terms["simulation (heuristic)"].hours * 3600 == pytest.approx(100)
     assert terms["simulation (heuristic)"].source == f"{ESTIMATE} (10 objects as 5, o.json)"
-    # h2 was never measured: as g, the network policy that was: 10 x (15 + 40 + 40)
-    assert terms["simulation (h2, network)"].hours * 3600 == pytest.approx(950)
-    assert terms["simulation (h2, network)"].source == f"{ESTIMATE} (h2 as g, 10 objects as 5, o.json)"
+    # g's trials: 10 x (15 + 40 + 40), 10 objects as 5
+    assert terms["simulation (g, network)"].hours * 3600 == pytest.approx(950)
+    assert terms["simulation (g, network)"].source == f"{ESTIMATE} (10 objects as 5, o.json)"
 
 
 def test_with_loader_workers_a_step_waits_only_for_what_its_workers_cannot_make_meanwhile():
@@ -172,31 +177,35 @@ def test_with_loader_workers_a_step_waits_only_for_what_its_workers_cannot_make_
               "training": {**PRESET["training"], "resources": {"threads": 4}}}
     cost = PresetCost("p", 8, 1.0, 0.0, {"g": 4, "h": 4}, {"g": 4 * 6 * 0.01 / 3600, "h": 4 * 6 * 0.001 / 3600})
     o = replace(hand_made_overheads(), loading_sample=Figure(0.01, 1, 0.01, 0.01, ESTIMATE, "by hand"))
-    loading = next(t for t in cost_terms(preset, cost, o, "o.json") if t.term == "data loading")
+    loading = next(t for t in cost_terms(plan_of(preset), cost, o, "o.json") if t.term == "data loading")
     assert loading.count == 48 and loading.hours * 3600 == pytest.approx(24 * (0.04 / 3 - 0.01) + 24 * (0.04 / 3 - 0.001))
     assert loading.source.startswith(f"{ESTIMATE} (max(0, a batch's 0.04 s / 3 loader workers - a step's 0.001-0.01 s")
     explicit = {**preset, "training": {**preset["training"], "loader_workers": 0}}
-    loading = next(t for t in cost_terms(explicit, cost, o, "o.json") if t.term == "data loading")
+    loading = next(t for t in cost_terms(plan_of(explicit), cost, o, "o.json") if t.term == "data loading")
     assert loading.hours * 3600 == pytest.approx(48 * 0.04)
 
 
 def test_a_format_never_measured_takes_the_largest_figure_as_an_estimate():
     preset = {**PRESET, "datasets": {**PRESET["datasets"], "m": {"format": "jacquard", "expected_images": 8}}}
-    terms = {t.term: t for t in cost_terms(preset, COST, hand_made_overheads(), "o.json")}
+    terms = {t.term: t for t in cost_terms(plan_of(preset), COST, hand_made_overheads(), "o.json")}
     assert terms["evaluation"].hours * 3600 == pytest.approx(2 * (4 * 20 * 3 + 8 * 3))
     assert terms["evaluation"].source == f"{ESTIMATE} ({CHECKPOINTS_REASON}, no jacquard-format job measured: as cornell, o.json)"
     assert "data loading" not in terms  # no time-training figure in these overheads
 
 
 def test_an_evaluated_model_never_measured_makes_the_evaluation_an_estimate():
-    preset = {**PRESET, "experiments": [{**PRESET["experiments"][0], "models": ["g", "h"]}]}
+    preset = {**PRESET, "experiments": [{**PRESET["experiments"][0], "models": ["g", "h"]}],
+              "simulation": {**PRESET["simulation"], "policies": ["heuristic", "h"]}}
     o = hand_made_overheads()
     assert o.evaluated_models == ("g",)
-    terms = {t.term: t for t in cost_terms(preset, PresetCost("p", 8, 1.0, 2.0, {"g": 4, "h": 4}, {"g": 1.0, "h": 1.0}), o,
+    terms = {t.term: t for t in cost_terms(plan_of(preset), PresetCost("p", 8, 1.0, 2.0, {"g": 4, "h": 4}, {"g": 1.0, "h": 1.0}), o,
                                            "o.json")}
     assert terms["evaluation"].hours * 3600 == pytest.approx(2 * (8 * 20 * 3 + 8 * 2))  # h at g's figures
     assert terms["evaluation"].source == f"{ESTIMATE} ({CHECKPOINTS_REASON}, models other than g as those, o.json)"
     assert terms["centre baseline"].source == f"{MEASURED} (o.json)"
+    # h's trials were never measured: as g's, the network policy that was: 10 x (15 + 40 + 40)
+    assert terms["simulation (h, network)"].hours * 3600 == pytest.approx(950)
+    assert terms["simulation (h, network)"].source == f"{ESTIMATE} (h as g, 10 objects as 5, o.json)"
 
 
 # --------------------------------------------------------------------------- the committed files
@@ -205,7 +214,8 @@ def test_an_evaluated_model_never_measured_makes_the_evaluation_an_estimate():
 def test_every_evaluation_and_simulation_job_of_the_rehearsal_run_is_named_by_its_preset():
     config = read_yaml(REHEARSAL_DIR / "paper-core-rehearsal.yaml", "preset")
     jobs = pd.read_csv(REHEARSAL_DIR / "paper-core-rehearsal_jobs.csv")
-    names = {job.name for job in evaluation_jobs(config)} | {job.name for job in simulation_jobs(config)}
+    plan = Plan.from_config(config)
+    names = {job.name for job in plan.evaluation_jobs()} | {job.name for job in plan.simulation_jobs()}
     ran = set(jobs.loc[jobs["stage"].isin(["evaluate", "simulation"]), "job"])
     assert ran - names == {"collect", "summary", "paired"}
     assert names <= ran

@@ -25,7 +25,7 @@ from grasprepro import GraspReproError, layout
 from grasprepro.cli import main
 from grasprepro.evaluate.summary import BASELINE
 from grasprepro.layout import FIGURE_NAMES
-from grasprepro.rehearsal import rehearsal_config
+from grasprepro.plan.rehearsal import rehearsal_config
 from grasprepro.report.audit.data_backed import as_rehearsal, audit_data_backed
 from grasprepro.report.audit.data_free import audit_data_free
 from grasprepro.report.audit.report import merge_audit_rows
@@ -209,11 +209,18 @@ def test_the_figures_and_the_audit_render(rendered, claims):
 
 
 def test_the_html_report_shows_every_paper_table(structure):
-    """`snakemake --report` shows the files the rule marks report(...): each table's CSV and each figure's PNG (the
-    rule makes them from layout.TABLE_NAMES and FIGURE_NAMES), each with its caption."""
-    rule = (ROOT / "workflow" / "rules" / "tables.smk").read_text()
-    assert 'outputs[name] = report(result(layout.TABLE_CSV, name=name), caption=f"../report/{name}.rst"' in rule
-    assert 'report(path, caption=f"../report/fig_{name}.rst"' in rule and "shown = fmt == layout.FIGURE_FORMATS[0]" in rule
+    """`snakemake --report` shows the files the plan marks shown (common.smk wraps them in report(...)): each table's
+    CSV and each figure's PNG (made from layout.TABLE_NAMES and FIGURE_NAMES), each with its caption."""
+    import yaml
+
+    from grasprepro.plan.plan import Plan
+
+    outputs = Plan.from_config(yaml.safe_load((ROOT / "config" / "tiny.yaml").read_text())).rule("paper_tables").outputs
+    for name in layout.TABLE_NAMES:
+        assert outputs[name].shown.caption == f"workflow/report/{name}.rst", name
+        assert outputs[f"{name}_tex"].shown is None and outputs[f"{name}_notes"].shown is None
+    for name in layout.FIGURE_NAMES:
+        assert outputs[f"{name}_png"].shown.caption == f"workflow/report/fig_{name}.rst" and outputs[f"{name}_pdf"].shown is None
     assert layout.FIGURE_FORMATS[0] == "png"
     for table in structure:
         assert table.harness in layout.TABLE_NAMES, table.harness

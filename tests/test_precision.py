@@ -11,7 +11,8 @@ import torch
 
 from grasprepro import GraspReproError
 from grasprepro.models import precision
-from grasprepro.models.precision import Bf16Support, bf16_support, choose_bf16, parse_bf16_setting
+from grasprepro.models.precision import Bf16Support, bf16_support, choose_bf16
+from grasprepro.models.bf16 import parse_bf16_setting
 from grasprepro.train.precision_decision import (
     BF16_MAX_STEP_RATIO,
     PrecisionDecision,

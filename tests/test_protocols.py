@@ -22,12 +22,12 @@ from grasprepro import GraspReproError
 from grasprepro.cli import main
 from grasprepro.data.formats.sample import GraspSample
 from grasprepro.data.record import describe, write_record
-from grasprepro.evaluate.evaluation import MetricSettings
+from grasprepro.evaluate.metric import MetricSettings
 from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.evaluate.protocol import PROTOCOLS
 from grasprepro.evaluate.summary import EvaluationSummary
 from grasprepro.grasp import GraspRectangle
-from grasprepro.job_resources import metric_keys
+from grasprepro.plan.resources import metric_keys
 from grasprepro.metrics import wilson_interval
 from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
 from grasprepro.models.spec import ModelSpec

@@ -16,7 +16,7 @@ from grasprepro import GraspReproError
 from grasprepro.cli import main
 from grasprepro.data.record import check_block
 from grasprepro.data.splits import SplitSettings, make_folds
-from grasprepro.rehearsal import (
+from grasprepro.plan.rehearsal import (
     CPU_BATCH_SIZE,
     MIN_PER_PART,
     REAL_ONLY_KEYS,
@@ -28,7 +28,7 @@ from grasprepro.report.audit.data_backed import NOT_RUN, as_rehearsal
 from grasprepro.report.audit.rows import CONSISTENT, NOT_CHECKABLE, NOT_COMPARABLE, AuditRow
 from grasprepro.report.tables import RUN, Column, PaperTable
 from grasprepro.report.tables import as_rehearsal as table_as_rehearsal
-from grasprepro.timing.cost import training_runs
+from grasprepro.plan.plan import Plan
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_PRESETS = ["paper-core.yaml", "paper.yaml"]
@@ -67,7 +67,7 @@ def test_every_experiment_transfer_timing_and_simulation_entry_is_kept(pair):
     for key in ("objects", "seed", "policies", "policy_scale"):
         assert rehearsal["simulation"][key] == paper["simulation"][key], key
     assert list(rehearsal["datasets"]) == list(paper["datasets"])  # the same names: every wildcard matches
-    assert training_runs(rehearsal) == training_runs(paper)
+    assert Plan.from_config(rehearsal).preset.runs == Plan.from_config(paper).preset.runs
 
 
 def test_the_same_number_of_simulation_chunks_one_trial_each(pair):
@@ -163,7 +163,7 @@ def test_a_rehearsal_of_a_rehearsal_and_a_missing_key_are_errors_naming_file_and
     with pytest.raises(GraspReproError, match=r"x\.yaml: rehearsal"):
         rehearsal_config(twice, "x.yaml")
     broken = {**paper, "training": {k: v for k, v in paper["training"].items() if k != "epochs"}}
-    with pytest.raises(GraspReproError, match=r"x\.yaml: training\.epochs missing"):
+    with pytest.raises(GraspReproError, match=r"x\.yaml: config: key training\.epochs missing"):
         rehearsal_config(broken, "x.yaml")
     with pytest.raises(GraspReproError, match="nope.yaml"):
         write_rehearsal(tmp_path / "nope.yaml", tmp_path / "out.yaml")

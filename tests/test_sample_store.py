@@ -15,7 +15,8 @@ from grasprepro.data.formats import open_dataset
 from grasprepro.data.formats.convert import convert_all
 from grasprepro.data.sample_store import ByteBudget, CachedSequence, SampleStore, cache_mb, chunks, nbytes
 from grasprepro.data.synthetic import SynthSettings, generate
-from grasprepro.evaluate.evaluation import MetricSettings, accuracy_summary, score_examples
+from grasprepro.evaluate.evaluation import accuracy_summary, score_examples
+from grasprepro.evaluate.metric import MetricSettings
 from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.evaluate.scoring import score_checkpoints, scoring_twins

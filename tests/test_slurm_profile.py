@@ -55,10 +55,6 @@ def directives(block: list[str]) -> dict[str, list[str]]:
     return found
 
 
-def declared_resources(lines: list[str]) -> set[str]:
-    return set(re.findall(r"(\w+)\s*=", " ".join(lines)))
-
-
 def all_rules() -> dict[str, dict[str, list[str]]]:
     rules = {}
     for path in RULE_FILES:
@@ -120,14 +116,21 @@ def test_rule_parser_sees_every_rule_snakemake_sees(tmp_path):
 
 @pytest.mark.parametrize("name", sorted(all_rules()))
 def test_every_rule_declares_threads_and_resources(name):
+    """Each rule that runs something takes its threads and resources from the plan, which gives every job of it
+    mem_mb and runtime (and gpu where it may use one)."""
+    from grasprepro.plan.plan import Plan
+
     rule = all_rules()[name]
     if not ACTIONS & rule.keys():
         return  # a target rule such as `all` runs nothing and is never submitted
-    assert "threads" in rule, f"rule {name} declares no threads"
-    assert "resources" in rule, f"rule {name} declares no resources"
+    assert "threads" in rule and f'threads("{name}")' in rule["threads"][0], f"rule {name} declares no threads"
+    assert "resources" in rule and f'**resources("{name}")' in " ".join(rule["resources"]), f"rule {name}: no resources"
     needed = {"mem_mb", "runtime"} | ({"gpu"} if name in GPU_RULES else set())
-    missing = needed - declared_resources(rule["resources"])
-    assert not missing, f"rule {name} lacks resources {sorted(missing)}"
+    for preset in ("tiny.yaml", "paper.yaml"):
+        planned = Plan.from_config(yaml.safe_load((ROOT / "config" / preset).read_text())).rule(name)
+        missing = needed - set(planned.resources)
+        assert not missing, f"rule {name} lacks resources {sorted(missing)}"
+        assert all(needed <= set(job.resources) for job in planned.jobs), name
 
 
 def test_gpu_rules_exist():
@@ -196,13 +199,12 @@ def test_jacquard_evaluation_of_the_paper_preset_asks_for_time_for_all_its_image
     """SLURM kills a job at its runtime: the paper preset's Jacquard evaluation scores 5,350 images at up to the measured
     CPU seconds per image (docs/rehearsal/overheads.json), its baseline reads all 53,500; both must be given that long."""
     from grasprepro.data.sample_store import cache_mb
-    from grasprepro.job_resources import job_resources
-    from grasprepro.preset_jobs import evaluated_images
+    from grasprepro.plan.plan import Plan
 
     config, jobs = scheduled(tmp_path, "paper.yaml")
+    plan = Plan.from_config(config)
     measured = json.loads((ROOT / "docs" / "rehearsal" / "overheads.json").read_text())
     rss = pd.read_csv(ROOT / "docs" / "rehearsal" / "paper-core-rehearsal_jobs.csv")
-    block = config["evaluation"]["resources"]
     seen = set()
     for job in jobs:
         wc, res = job["wildcards"], job["resources"]
@@ -211,8 +213,8 @@ def test_jacquard_evaluation_of_the_paper_preset_asks_for_time_for_all_its_image
         if job["rule"] not in ("evaluate", "baseline"):
             continue
         fmt = config["datasets"][wc["eval_dataset"]]["format"]
-        images = evaluated_images(config, wc["dataset"], wc["split"], int(wc["fold"]), wc["eval_dataset"])
-        expected = job_resources(config, block, job["rule"], wc["dataset"], wc["split"], int(wc["fold"]), wc["eval_dataset"])
+        images = plan.preset.evaluated_images(wc["dataset"], wc["split"], int(wc["fold"]), wc["eval_dataset"])
+        expected = plan.job(job["rule"], wc).resources  # what the plan's job table asks for, the scheduler is given
         assert (int(res["runtime"]), int(res["mem_mb"])) == (expected["runtime"], expected["mem_mb"]), job
         figure = measured["evaluation_image_s" if job["rule"] == "evaluate" else "baseline_image_s"][fmt]
         assert int(res["runtime"]) * 60 >= 1.2 * images * figure["high"], (job, figure)
@@ -236,16 +238,18 @@ def test_the_small_presets_keep_their_evaluation_resources(tmp_path):
 def test_evaluation_resources_name_a_bad_key_and_grow_with_the_images():
     import jsonschema
 
-    from grasprepro.job_resources import job_resources
+    from grasprepro.plan.plan import Plan
+    from grasprepro.plan.resources import job_resources
 
     config = yaml.safe_load((ROOT / "config" / "paper.yaml").read_text())
+    preset = Plan.from_config(config).preset
     schema = yaml.safe_load((ROOT / "workflow" / "schemas" / "config.schema.yaml").read_text())
     for bad, word in [({"evaluate": {"seconds": 3}}, "'seconds'"), ({"bench": {}}, "'bench'"),
                       ({"evaluate": {"mem_mb": 10}}, "100")]:  # the schema checks the block where the workflow starts
         with pytest.raises(jsonschema.ValidationError, match=word):
             jsonschema.validate({**config, "evaluation": {**config["evaluation"], "resources": bad}}, schema)
     block = {"evaluate": {"runtime": 30, "s_per_image": 6.0}}
-    cornell = job_resources(config, block, "evaluate", "cornell", "image-5fold", 0, "cornell")
-    jacquard = job_resources(config, block, "evaluate", "jacquard", "public-order", 0, "jacquard")
+    cornell = job_resources(block, "evaluate", preset.evaluated_images("cornell", "image-5fold", 0, "cornell"))
+    jacquard = job_resources(block, "evaluate", preset.evaluated_images("jacquard", "public-order", 0, "jacquard"))
     assert cornell == {"mem_mb": 2000, "runtime": 30 + 177 * 6 // 60 + 1}  # 177 images of 885 in fold 0: 17.7 min
     assert jacquard == {"mem_mb": 2000, "runtime": 30 + 5350 * 6 // 60}

@@ -9,7 +9,8 @@ from prepared_examples import centre_baseline, validation_examples
 
 from grasprepro import GraspReproError
 from grasprepro.data.formats import open_dataset
-from grasprepro.evaluate.evaluation import MetricSettings, score_examples
+from grasprepro.evaluate.evaluation import score_examples
+from grasprepro.evaluate.metric import MetricSettings
 from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.models.checkpoints import CheckpointHeader, load_checkpoint, load_model
@@ -202,7 +203,7 @@ def test_a_training_asked_for_cuda_where_there_is_none_is_an_error_not_a_cpu_run
 
 
 def test_the_training_device_is_the_presets_not_the_machines():
-    from grasprepro.job_resources import training_device
+    from grasprepro.plan.resources import training_device
 
     assert training_device({"gpu": 1}) == "cuda" and training_device({"gpu": 0}) == "cpu"
     with pytest.raises(GraspReproError, match=r"training.resources.gpu: expected a count of GPUs"):

@@ -14,7 +14,8 @@ import pytest
 import yaml
 
 from grasprepro import layout
-from grasprepro.timing.jobtimes import job_times, rule_times
+from grasprepro.plan.jobtimes import job_times, rule_times
+from grasprepro.plan.plan import Plan
 
 ROOT = Path(__file__).resolve().parents[1]
 PARTS = ["Snakefile", "workflow", "config", "profiles", "paper_tables", "envs"]
@@ -112,28 +113,28 @@ def test_every_benchmark_file_of_a_run_is_told_its_rule(finished_tiny):
     assert listed.returncode == 0, listed.stderr[-3000:]
     table = listed.stdout[listed.stdout.index("Job stats:"):].split("\n\n")[0].splitlines()[3:-1]
     expected = {row.split()[0]: int(row.split()[1]) for row in table if row.split()[0] != "all"}
-    rules = rule_times(job_times([finished_tiny / "benchmarks" / "tiny", finished_tiny / "benchmarks" / "data"]))
+    config = yaml.safe_load((finished_tiny / "config" / "tiny.yaml").read_text())
+    rules = rule_times(job_times([finished_tiny / "benchmarks" / "tiny", finished_tiny / "benchmarks" / "data"]),
+                       Plan.from_config(config))
     assert dict(zip(rules["rule"], rules["jobs"])) == expected
 
 
 @pytest.mark.slow
 def test_every_training_evaluation_and_simulation_job_kept_its_clock(finished_tiny):
-    """Each such job of the tiny run wrote its clock (grasprepro --job-clock): a set-up, then as many images or trials
-    as the preset gives it (grasprepro.preset_jobs), and `grasprepro overheads` derives every figure from them."""
-    from grasprepro.preset_jobs import evaluation_jobs, simulation_jobs, training_runs
-    from grasprepro.timing.jobtimes import clock_times, with_clocks
-    from grasprepro.timing.overheads import START_KINDS, derive_overheads
+    """Each such job of the tiny run wrote its clock (grasprepro --job-clock): a set-up, then as many images, trials or
+    epochs as the plan's job table gives it, and `grasprepro overheads` derives every figure from them."""
+    from grasprepro.plan.jobtimes import clock_times, with_clocks
+    from grasprepro.plan.overheads import START_KINDS, derive_overheads
 
-    config = yaml.safe_load((finished_tiny / "config" / "tiny.yaml").read_text())
+    plan = Plan.from_config(yaml.safe_load((finished_tiny / "config" / "tiny.yaml").read_text()))
     jobs = with_clocks(job_times([finished_tiny / "benchmarks" / "tiny"]), clock_times([finished_tiny / "logs" / "tiny"]))
     clocked = jobs.dropna(subset=["units"]).set_index(["stage", "job"])
-    expected = {("evaluate", job.name): (job.images, "image") for job in evaluation_jobs(config)}
-    expected |= {("simulation", job.name): (job.trials, "trial") for job in simulation_jobs(config)}
-    expected |= {("train", layout.TRAIN_JOB.format(dataset=d, split=s, model=m, fold=f, seed=e)): (config["training"]["epochs"], "epoch")
-                 for d, s, m, f, e in training_runs(config)}
+    expected = {(job.stage, job.name): (job.units, job.unit) for job in plan.jobs if job.units is not None}
+    assert {rule for rule in plan.rules if plan.rule(rule).jobs and plan.rule(rule).jobs[0].units is not None} == {
+        "train", "evaluate", "baseline", "simulate_chunk"}
     assert {key: (int(row.units), row.unit) for key, row in clocked.iterrows()} == expected
     assert (clocked["set_up_cpu_s"] > 0).all() and (clocked["set_up_s"] >= clocked["set_up_cpu_s"] * 0.4).all()
-    overheads = derive_overheads(jobs, config)
+    overheads = derive_overheads(jobs, plan)
     assert {"training", "evaluation", "centre baseline"} <= set(overheads.process_start) <= set(START_KINDS)
 
 

@@ -1,10 +1,10 @@
 """The results tree: where every artefact of a preset lives under ``results/<preset>/``, in one place.
 
 Each :class:`Pattern` is a path relative to the preset's results folder with ``{field}``
-placeholders, the same syntax as a Snakemake wildcard. ``workflow/rules/common.smk`` formats them
-(the rules' inputs and outputs), :mod:`grasprepro.report.results` parses and globs them (the tables'
-inputs), and the job patterns name each job's log and benchmark file (:mod:`grasprepro.preset_jobs`
-reads them back by name). The names of the tables and figures are the stems of their files.
+placeholders, the same syntax as a Snakemake wildcard. The plan of a preset (:mod:`grasprepro.plan.jobs`) formats
+them (the rules' inputs and outputs), :mod:`grasprepro.report.results` parses and globs them (the tables'
+inputs), and the job patterns name each job's log and benchmark file. The names of the tables and figures are the
+stems of their files.
 
 Importing this module imports nothing beyond the standard library: building the workflow's DAG
 reads it.
@@ -147,9 +147,31 @@ RELEASED_DIR = "paper_tables/released"
 RELEASED_LOGS_GLOB = f"{RELEASED_DIR}/logs/*.json"
 RELEASED_OBJECT_LIST = f"{RELEASED_DIR}/cgd_objects.json"
 
+#: The paper's claims (grasprepro.paper.claims reads them) and the datasets' manifest, from the repository's root.
+CLAIMS_FILE = "paper_tables/claims.yaml"
+MANIFEST_FILE = "config/datasets.yaml"
+
 # --------------------------------------------------------------------------- jobs: the stems of their logs and benchmarks
 
+#: Where a preset's workflow writes (``<folder>/<preset>/``): its results, its jobs' logs and their benchmark files.
+RESULTS_DIR, LOGS_DIR, BENCHMARKS_DIR = "results", "logs", "benchmarks"
+#: The stage folder of the data jobs' logs and benchmarks, beside the presets' folders (shared: a dataset folder
+#: serves every preset that names it).
+DATA_STAGE = "data"
+SYNTH_JOB = Pattern("synth_{folder}")
+FETCH_JOB = Pattern("fetch_{folder}")
+CONVERT_JOB = Pattern("convert_{folder}")
+RECORD_JOB = Pattern("{dataset}")
+SPLITS_JOB = Pattern("{dataset}_{split}")
+PRECISION_JOB = Pattern("precision")
 TRAIN_JOB = Pattern("{dataset}_{split}_{model}_fold{fold}_seed{seed}")
 EVALUATE_JOB = Pattern("{dataset}_{split}_{model}_fold{fold}_seed{seed}_{eval_dataset}")
 BASELINE_JOB = Pattern("baseline_{dataset}_{split}_fold{fold}_{eval_dataset}")
+COLLECT_JOB = Pattern("collect")
+TIMING_JOB = Pattern("{dataset}_{model}")
 SIMULATE_JOB = Pattern("{policy}_n{objects}_chunk{chunk}")
+SIMULATION_SUMMARY_JOB = Pattern("summary")
+SIMULATION_PAIRED_JOB = Pattern("paired")
+TABLES_JOB = Pattern("paper_tables")
+#: A job's log, its own clock (grasprepro --job-clock) beside it, and its benchmark file: ``<stage>/<job><suffix>``.
+LOG_SUFFIX, CLOCK_SUFFIX, BENCHMARK_SUFFIX = ".log", ".clock.json", ".tsv"

@@ -3,110 +3,103 @@
 
 rule synth_dataset:
     output:
-        "resources/datasets/{folder}/synthetic.yaml",
+        **outputs("synth_dataset"),
     params:
-        args=synth_args,
-        out=lambda wc: f"resources/datasets/{wc.folder}",
+        **params("synth_dataset"),
     log:
-        "logs/data/synth_{folder}.log",
+        **logs("synth_dataset"),
     benchmark:
-        "benchmarks/data/synth_{folder}.tsv"
+        benchmark("synth_dataset")
     conda:
-        "../../envs/grasprepro.yaml"
-    priority: CRITICAL_PATH
-    threads: 2
+        ENV
+    priority: priority("synth_dataset")
+    threads: threads("synth_dataset")
     resources:
-        mem_mb=3000,
-        runtime=60,
+        **resources("synth_dataset"),
     shell:
-        "grasprepro synth {params.args} --workers {threads} --out {params.out} > {log} 2>&1"
+        "grasprepro synth {params.args} --workers {threads} --out {params.out} > {log.job} 2>&1"
 
 
 rule fetch_dataset:
     output:
-        "resources/datasets/{folder}/layout.ok",
+        **outputs("fetch_dataset"),
     params:
-        subset=lambda wc: subset_flag(wc.folder),
+        **params("fetch_dataset"),
     log:
-        "logs/data/fetch_{folder}.log",
+        **logs("fetch_dataset"),
     benchmark:
-        "benchmarks/data/fetch_{folder}.tsv"
+        benchmark("fetch_dataset")
     conda:
-        "../../envs/grasprepro.yaml"
-    priority: CRITICAL_PATH
-    threads: 1
+        ENV
+    priority: priority("fetch_dataset")
+    threads: threads("fetch_dataset")
     resources:
-        mem_mb=1000,
-        runtime=240,
+        **resources("fetch_dataset"),
     shell:
         "grasprepro download --dataset {wildcards.folder} --resources resources {params.subset} --marker {output}"
-        " > {log} 2>&1"
+        " > {log.job} 2>&1"
 
 
 rule convert_cornell_depth:
     input:
-        lambda wc: source_marker(wc.folder),
+        unpack(inputs("convert_cornell_depth")),
     output:
-        "resources/datasets/{folder}/depth_manifest.csv",
+        **outputs("convert_cornell_depth"),
     params:
-        root=lambda wc: f"resources/datasets/{wc.folder}",
+        **params("convert_cornell_depth"),
     log:
-        "logs/data/convert_{folder}.log",
+        **logs("convert_cornell_depth"),
     benchmark:
-        "benchmarks/data/convert_{folder}.tsv"
+        benchmark("convert_cornell_depth")
     conda:
-        "../../envs/grasprepro.yaml"
-    priority: CRITICAL_PATH
-    threads: 2
+        ENV
+    priority: priority("convert_cornell_depth")
+    threads: threads("convert_cornell_depth")
     resources:
-        mem_mb=2000,
-        runtime=60,
+        **resources("convert_cornell_depth"),
     shell:
-        "grasprepro convert-depth --root {params.root} --workers {threads} --manifest {output} > {log} 2>&1"
+        "grasprepro convert-depth --root {params.root} --workers {threads} --manifest {output} > {log.job} 2>&1"
 
 
 rule dataset_record:
     input:
-        lambda wc: dataset_ready(wc.dataset),
+        unpack(inputs("dataset_record")),
     output:
-        wildcards(layout.RECORD),
+        **outputs("dataset_record"),
     params:
-        block=lambda wc: json_arg(C.get("datasets", wc.dataset)),
-        root=lambda wc: dataset_root(wc.dataset),
+        **params("dataset_record"),
     log:
-        f"{LOGS}/datasets/{{dataset}}.log",
+        **logs("dataset_record"),
     benchmark:
-        f"{BENCH}/datasets/{{dataset}}.tsv"
+        benchmark("dataset_record")
     conda:
-        "../../envs/grasprepro.yaml"
-    priority: CRITICAL_PATH
-    threads: 1
+        ENV
+    priority: priority("dataset_record")
+    threads: threads("dataset_record")
     resources:
-        mem_mb=1000,
-        runtime=10,
+        **resources("dataset_record"),
     shell:
         "grasprepro dataset-record --name {wildcards.dataset} --config-json {params.block} --root {params.root}"
-        " --out {output} > {log} 2>&1"
+        " --out {output} > {log.job} 2>&1"
 
 
 rule splits:
     input:
-        record=wildcards(layout.RECORD),
+        unpack(inputs("splits")),
     output:
-        directory(wildcards(layout.SPLITS)),
+        **outputs("splits"),
     params:
-        split=lambda wc: json_arg(C.get("splits", wc.split)),
+        **params("splits"),
     log:
-        f"{LOGS}/splits/{{dataset}}_{{split}}.log",
+        **logs("splits"),
     benchmark:
-        f"{BENCH}/splits/{{dataset}}_{{split}}.tsv"
+        benchmark("splits")
     conda:
-        "../../envs/grasprepro.yaml"
-    priority: CRITICAL_PATH
-    threads: 1
+        ENV
+    priority: priority("splits")
+    threads: threads("splits")
     resources:
-        mem_mb=500,
-        runtime=5,
+        **resources("splits"),
     shell:
         "grasprepro splits --record {input.record} --name {wildcards.split} --split-json {params.split}"
-        " --out {output} > {log} 2>&1"
+        " --out {output} > {log.job} 2>&1"

@@ -4,27 +4,20 @@
 
 rule evaluate:
     input:
-        best=wildcards(layout.BEST),
-        last=wildcards(layout.LAST),
-        splits=wildcards(layout.SPLITS),
-        record=result(layout.RECORD, dataset="{eval_dataset}"),
+        unpack(inputs("evaluate")),
     output:
-        summary=wildcards(layout.RUN_SUMMARY),
-        per_image=wildcards(layout.RUN_PER_IMAGE),
+        **outputs("evaluate"),
     params:
-        images=lambda wc, input: f"--splits {input.splits} --fold {wc.fold}" if wc.eval_dataset == wc.dataset else "--all-images",
-        run=lambda wc, input: os.path.dirname(input.best),
-        metric=metric_json(),
+        **params("evaluate"),
     log:
-        **job_logs(f"{LOGS}/evaluate", layout.EVALUATE_JOB),
+        **logs("evaluate"),
     benchmark:
-        job_file(f"{BENCH}/evaluate", layout.EVALUATE_JOB, ".tsv")
+        benchmark("evaluate")
     conda:
-        "../../envs/grasprepro.yaml"
-    threads: 1
+        ENV
+    threads: threads("evaluate")
     resources:
-        mem_mb=lambda wc: evaluation_resources("evaluate", wc)["mem_mb"],
-        runtime=lambda wc: evaluation_resources("evaluate", wc)["runtime"],
+        **resources("evaluate"),
     shell:
         "grasprepro --job-clock {log.clock} evaluate --run {params.run} --record {input.record} {params.images} --metric-json {params.metric}"
         " --per-image {output.per_image} --summary {output.summary} > {log.job} 2>&1"
@@ -32,26 +25,20 @@ rule evaluate:
 
 rule baseline:
     input:
-        train_record=wildcards(layout.RECORD),
-        splits=wildcards(layout.SPLITS),
-        record=result(layout.RECORD, dataset="{eval_dataset}"),
+        unpack(inputs("baseline")),
     output:
-        summary=wildcards(layout.BASELINE_SUMMARY),
-        per_image=wildcards(layout.BASELINE_PER_IMAGE),
+        **outputs("baseline"),
     params:
-        other=lambda wc, input: "" if wc.eval_dataset == wc.dataset else f"--record {input.record}",
-        input_size=C.get("training", "input_size"),
-        metric=metric_json(),
+        **params("baseline"),
     log:
-        **job_logs(f"{LOGS}/evaluate", layout.BASELINE_JOB),
+        **logs("baseline"),
     benchmark:
-        job_file(f"{BENCH}/evaluate", layout.BASELINE_JOB, ".tsv")
+        benchmark("baseline")
     conda:
-        "../../envs/grasprepro.yaml"
-    threads: 1
+        ENV
+    threads: threads("baseline")
     resources:
-        mem_mb=lambda wc: evaluation_resources("baseline", wc)["mem_mb"],
-        runtime=lambda wc: evaluation_resources("baseline", wc)["runtime"],
+        **resources("baseline"),
     shell:
         "grasprepro --job-clock {log.clock} baseline --train-record {input.train_record} --splits {input.splits} --fold {wildcards.fold}"
         " --input-size {params.input_size} {params.other} --metric-json {params.metric}"
@@ -60,18 +47,17 @@ rule baseline:
 
 rule collect_accuracy:
     input:
-        evaluation_summaries(),
+        unpack(inputs("collect_accuracy")),
     output:
-        report(result(layout.ACCURACY), caption="../report/accuracy.rst", category="Evaluation"),
+        **outputs("collect_accuracy"),
     log:
-        f"{LOGS}/evaluate/collect.log",
+        **logs("collect_accuracy"),
     benchmark:
-        f"{BENCH}/evaluate/collect.tsv"
+        benchmark("collect_accuracy")
     conda:
-        "../../envs/grasprepro.yaml"
-    threads: 1
+        ENV
+    threads: threads("collect_accuracy")
     resources:
-        mem_mb=500,
-        runtime=5,
+        **resources("collect_accuracy"),
     shell:
-        "grasprepro collect-accuracy --out {output} {input} > {log} 2>&1"
+        "grasprepro collect-accuracy --out {output} {input.summaries} > {log.job} 2>&1"

@@ -3,27 +3,20 @@
 
 rule simulate_chunk:
     input:
-        lambda wc: policy_inputs(wc.policy),
+        unpack(inputs("simulate_chunk")),
     output:
-        trials=wildcards(layout.CHUNK_TRIALS),
-        attempts=wildcards(layout.CHUNK_ATTEMPTS),
-        setup=wildcards(layout.CHUNK_SETUP),
+        **outputs("simulate_chunk"),
     params:
-        policy=lambda wc: policy_arg(wc.policy),
-        scale=C.get("simulation", "policy_scale"),
-        seed=C.get("simulation", "seed"),
-        trials=lambda wc: chunk_trials(int(wc.chunk)),
-        first=lambda wc: int(wc.chunk) * C.get("simulation", "chunk"),
+        **params("simulate_chunk"),
     log:
-        **job_logs(f"{LOGS}/simulation", layout.SIMULATE_JOB),
+        **logs("simulate_chunk"),
     benchmark:
-        job_file(f"{BENCH}/simulation", layout.SIMULATE_JOB, ".tsv")
+        benchmark("simulate_chunk")
     conda:
-        "../../envs/grasprepro.yaml"
-    threads: 1
+        ENV
+    threads: threads("simulate_chunk")
     resources:
-        mem_mb=2000,
-        runtime=60,
+        **resources("simulate_chunk"),
     shell:
         "grasprepro --job-clock {log.clock} simulate --objects {wildcards.objects} --trials {params.trials} --first-trial {params.first}"
         " --seed {params.seed} --policy {params.policy} --policy-scale {params.scale} --policy-name {wildcards.policy}"
@@ -32,50 +25,37 @@ rule simulate_chunk:
 
 rule simulate_summary:
     input:
-        checkpoints=[c for p in policies() for c in policy_inputs(p)],
-        trials=simulation_chunks(layout.CHUNK_TRIALS),
-        attempts=simulation_chunks(layout.CHUNK_ATTEMPTS),
-        setups=simulation_chunks(layout.CHUNK_SETUP),
+        unpack(inputs("simulate_summary")),
     output:
-        summary=report(result(layout.SIMULATION_SUMMARY), caption="../report/simulation.rst", category="Simulation"),
-        figures=report(
-            directory(result(layout.SIMULATION_SCENES)),
-            patterns=["{name}.png"],
-            caption="../report/simulation_scene.rst",
-            category="Simulation",
-        ),
+        **outputs("simulate_summary"),
     log:
-        f"{LOGS}/simulation/summary.log",
+        **logs("simulate_summary"),
     benchmark:
-        f"{BENCH}/simulation/summary.tsv"
+        benchmark("simulate_summary")
     conda:
-        "../../envs/grasprepro.yaml"
-    threads: 1
+        ENV
+    threads: threads("simulate_summary")
     resources:
-        mem_mb=2000,
-        runtime=30,
+        **resources("simulate_summary"),
     shell:
         "grasprepro simulate-summary --inputs {input.trials} --attempts {input.attempts} --setups {input.setups}"
-        " --out {output.summary} --figure-dir {output.figures} > {log} 2>&1"
+        " --out {output.summary} --figure-dir {output.figures} > {log.job} 2>&1"
 
 
 rule simulate_paired:
     input:
-        trials=simulation_chunks(layout.CHUNK_TRIALS),
-        attempts=simulation_chunks(layout.CHUNK_ATTEMPTS),
-        setups=simulation_chunks(layout.CHUNK_SETUP),
+        unpack(inputs("simulate_paired")),
     output:
-        paired=result(layout.SIMULATION_PAIRED),
+        **outputs("simulate_paired"),
     log:
-        f"{LOGS}/simulation/paired.log",
+        **logs("simulate_paired"),
     benchmark:
-        f"{BENCH}/simulation/paired.tsv"
+        benchmark("simulate_paired")
     conda:
-        "../../envs/grasprepro.yaml"
-    threads: 1
+        ENV
+    threads: threads("simulate_paired")
     resources:
-        mem_mb=1000,
-        runtime=10,
+        **resources("simulate_paired"),
     shell:
         "grasprepro simulate-paired --inputs {input.trials} --attempts {input.attempts} --setups {input.setups}"
-        " --out {output.paired} > {log} 2>&1"
+        " --out {output.paired} > {log.job} 2>&1"

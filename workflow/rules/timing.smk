@@ -4,29 +4,21 @@
 
 rule time_inference:
     input:
-        checkpoint=lambda wc: run_file(layout.BEST, first_run(wc.model, wc.dataset)),
-        record=wildcards(layout.RECORD),
-        precision=result(layout.PRECISION),
-        claims=CLAIMS,
+        unpack(inputs("time_inference")),
     output:
-        report(wildcards(layout.TIMING), caption="../report/timing.rst", category="Timing",
-               labels={"dataset": "{dataset}", "model": "{model}"}),
+        **outputs("time_inference"),
     params:
-        repeats=C.get("timing", "repeats"),
-        device=C.get("timing", "device"),
-        targets=json_arg(C.get("timing", "targets")),
+        **params("time_inference"),
     log:
-        f"{LOGS}/timing/{{dataset}}_{{model}}.log",
+        **logs("time_inference"),
     benchmark:
-        f"{BENCH}/timing/{{dataset}}_{{model}}.tsv"
+        benchmark("time_inference")
     conda:
-        "../../envs/grasprepro.yaml"
-    threads: 2
+        ENV
+    threads: threads("time_inference")
     resources:
-        mem_mb=4000,
-        runtime=30,
-        gpu=1 if C.get("timing", "device") == "cuda" else 0,
+        **resources("time_inference"),
     shell:
         "grasprepro time-inference --checkpoint {input.checkpoint} --record {input.record} --device {params.device}"
         " --repeats {params.repeats} --threads {threads} --targets-json {params.targets} --claims {input.claims}"
-        " --label {wildcards.model} --precision {input.precision} --out {output} > {log} 2>&1"
+        " --label {wildcards.model} --precision {input.precision} --out {output} > {log.job} 2>&1"

@@ -1,38 +1,33 @@
 # Training: the run's one precision (training.bf16 decided once, read by every training and timing job), then one
-# job per dataset x split x model x fold x seed.
+# job per dataset x split x model x fold x seed. A training's loader workers, torch threads and image cache follow
+# the threads and memory the job is granted (the plan says how).
 
 
 rule precision:
     output:
-        result(layout.PRECISION),
+        **outputs("precision"),
     params:
-        bf16=str(C.get("training", "bf16")).lower(),
-        models=lambda wc: precision_models_json(),
-        batch_size=C.get("training", "batch_size"),
-        channels_last=str(C.get("training", "channels_last")).lower(),
-        device=training_device(C.get("training", "resources")),
+        **params("precision"),
         # torch's threads in a training's main process: the steps are timed as the trainings will run them
-        torch_threads=lambda wc, threads: train_threads(threads),
+        torch_threads=lambda wildcards, threads: PLAN.preset.training.torch_threads(threads),
     log:
-        f"{LOGS}/precision.log",
+        **logs("precision"),
     benchmark:
-        f"{BENCH}/precision.tsv"
+        benchmark("precision")
     conda:
-        "../../envs/grasprepro.yaml"
-    priority: CRITICAL_PATH
-    threads: precision_job()["threads"]
+        ENV
+    priority: priority("precision")
+    threads: threads("precision")
     resources:
-        mem_mb=precision_job()["mem_mb"],
-        runtime=precision_job()["runtime"],
-        gpu=precision_job()["gpu"],
+        **resources("precision"),
     shell:
         "grasprepro decide-precision --bf16 {params.bf16} --models-json {params.models} --batch-size {params.batch_size}"
         " --channels-last {params.channels_last} --device {params.device} --threads {params.torch_threads} --out {output}"
-        " > {log} 2>&1"
+        " > {log.job} 2>&1"
 
 
 # A forced training.bf16 is written without timing: on a cluster it runs where Snakemake runs, never queued as a job.
-if C.get("training", "bf16") != BF16_AUTO:
+if PLAN.rule("precision").local:
 
     localrules:
         precision,
@@ -40,42 +35,24 @@ if C.get("training", "bf16") != BF16_AUTO:
 
 rule train:
     input:
-        record=wildcards(layout.RECORD),
-        splits=wildcards(layout.SPLITS),
-        precision=result(layout.PRECISION),
+        unpack(inputs("train")),
     output:
-        best=wildcards(layout.BEST),
-        last=wildcards(layout.LAST),
-        metrics=report(
-            wildcards(layout.METRICS),
-            caption="../report/training_metrics.rst",
-            category="Training",
-            subcategory="{dataset} {split}",
-            labels={"model": "{model}", "fold": "{fold}", "seed": "{seed}"},
-        ),
+        **outputs("train"),
     params:
-        spec=lambda wc: json_arg(model_spec(wc.model).as_dict()),
-        recipe=lambda wc: recipe_json(wc.model),
-        input_size=lambda wc: model_setting(wc.model, "input_size"),
-        peak_distance=C.get("training", "peak_distance"),
-        metric=metric_json(),
-        out=lambda wc, output: os.path.dirname(output.best),
-        cache_mb=lambda wc, resources: train_cache_mb(resources),
-        workers=lambda wc, threads: train_workers(threads),
-        torch_threads=lambda wc, threads: train_threads(threads),
-        device=training_device(C.get("training", "resources")),
+        **params("train"),
+        cache_mb=lambda wildcards, resources: PLAN.preset.training.cache_mb(resources.mem_mb),
+        workers=lambda wildcards, threads: PLAN.preset.training.loader_workers(threads),
+        torch_threads=lambda wildcards, threads: PLAN.preset.training.torch_threads(threads),
     log:
-        **job_logs(f"{LOGS}/train", layout.TRAIN_JOB),
+        **logs("train"),
     benchmark:
-        job_file(f"{BENCH}/train", layout.TRAIN_JOB, ".tsv")
+        benchmark("train")
     conda:
-        "../../envs/grasprepro.yaml"
-    priority: CRITICAL_PATH
-    threads: C.get("training", "resources", "threads")
+        ENV
+    priority: priority("train")
+    threads: threads("train")
     resources:
-        mem_mb=C.get("training", "resources", "mem_mb"),
-        runtime=C.get("training", "resources", "runtime"),
-        gpu=C.get("training", "resources", "gpu"),
+        **resources("train"),
     shell:
         "grasprepro --job-clock {log.clock} train --record {input.record} --splits {input.splits} --fold {wildcards.fold}"
         " --model-key {wildcards.model} --model-spec {params.spec} --recipe-json {params.recipe}"

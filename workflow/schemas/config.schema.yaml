@@ -102,7 +102,7 @@ properties:
       channels_last: {type: boolean}
       width_target: {enum: [public, scale150]}
       peak_distance: {enum: [public, scaled]}
-      # worker processes making the batches (grasprepro.job_resources.loader_workers); auto (the default): threads - 1
+      # worker processes making the batches (grasprepro.plan.resources.loader_workers); auto (the default): threads - 1
       loader_workers:
         oneOf:
           - {enum: [auto]}
@@ -152,7 +152,7 @@ properties:
       max_angle_deg: {type: number, exclusiveMinimum: 0, maximum: 90}
       protocol: {enum: [public, exact, foreground]}  # grasprepro.evaluate.protocol.PROTOCOLS
       also_protocols: {type: array, items: {enum: [public, exact, foreground]}, uniqueItems: true}
-      # what the evaluate and baseline rules ask the scheduler for (grasprepro.job_resources; defaults there):
+      # what the evaluate and baseline rules ask the scheduler for (grasprepro.plan.resources; defaults there):
       # runtime + ceil(images read x s_per_image / 60) minutes
       resources:
         type: object

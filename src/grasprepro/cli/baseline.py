@@ -18,7 +18,7 @@ if TYPE_CHECKING:
     import pandas as pd
 
     from grasprepro.data.formats.sample import GraspSample
-    from grasprepro.evaluate.evaluation import MetricSettings
+    from grasprepro.evaluate.metric import MetricSettings
     from grasprepro.transforms import ViewSettings
 
 
@@ -43,7 +43,8 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.data.record import load_record
     from grasprepro.data.sample_store import ByteBudget, SampleStore
     from grasprepro.data.splits import EVALUATED_PARTS, ids_of, load_fold
-    from grasprepro.evaluate.evaluation import MetricSettings, median_opening
+    from grasprepro.evaluate.evaluation import median_opening
+    from grasprepro.evaluate.metric import MetricSettings
     from grasprepro.evaluate.protocol import PROTOCOL_IOU
     from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
     from grasprepro.provenance import Provenance, RunIdentity

@@ -46,7 +46,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _metric(args: argparse.Namespace):
     from grasprepro import GraspReproError
     from grasprepro.cli._options import json_block
-    from grasprepro.evaluate.evaluation import MetricSettings
+    from grasprepro.evaluate.metric import MetricSettings
     from grasprepro.evaluate.protocol import PROTOCOLS
 
     if args.metric_json is not None:

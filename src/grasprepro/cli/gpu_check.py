@@ -21,7 +21,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the check; exit 1 when a part failed (a part skipped for want of CUDA is no failure)."""
-    from grasprepro.timing.gpu_check import FAILED, CheckSettings, cuda_line, probe_cuda, run_check
+    from grasprepro.plan.gpu_check import FAILED, CheckSettings, cuda_line, probe_cuda, run_check
 
     cuda = probe_cuda()
     print(cuda_line(cuda).replace("**", ""), flush=True)

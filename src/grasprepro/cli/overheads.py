@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import shlex
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from grasprepro.timing.overheads import COLUMNS
+    from grasprepro.plan.overheads import COLUMNS
 
     p = subparsers.add_parser("overheads", help="derive per-job overheads (process start, per image, per trial) "
                               "from a run's job times", description=__doc__.splitlines()[0])
@@ -22,40 +21,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def command_line(args: argparse.Namespace) -> str:
-    """The command that writes this file again (what the file records as written_by)."""
-    words = ["grasprepro", "overheads", args.jobs_csv, "--preset", args.preset]
-    if args.training_timing:
-        words += ["--training-timing", args.training_timing]
-    words += ["--column", args.column] + (["--note", args.note] if args.note else []) + ["--out", args.out]
-    return shlex.join(words)
-
-
 def run(args: argparse.Namespace) -> int:
-    import dataclasses
-    import json
+    from grasprepro.plan.overheads import overheads_from_run
 
-    import pandas as pd
-
-    from grasprepro.timing.overheads import derive_overheads, loading_from_training_timing, write_overheads
-    from grasprepro.yamlfile import read_yaml
-
-    config = read_yaml(args.preset, "preset")
-    loading = None
-    if args.training_timing:
-        with open(args.training_timing, encoding="utf-8") as handle:
-            loading = loading_from_training_timing(json.load(handle), args.training_timing)
-    overheads = derive_overheads(pd.read_csv(args.jobs_csv), config, args.column, loading)
-    provenance = {"written_by": command_line(args), "jobs_csv": args.jobs_csv, "preset": args.preset, "preset_name": config.get("preset"),
-                  "training_timing": args.training_timing, "column": args.column, "note": args.note}
-    overheads = dataclasses.replace(overheads, provenance=provenance)
-    write_overheads(overheads, args.out)
-    print("process start: " + ", ".join(f"{k} {f.seconds:.2f} s ({f.jobs} jobs)" for k, f in overheads.process_start.items()))
-    for title, figures in (("evaluation", overheads.evaluation_image), ("centre baseline", overheads.baseline_image)):
-        print(f"{title} per image: " + ", ".join(f"{k} {f.seconds:.2f} s ({f.jobs} jobs)" for k, f in figures.items()))
-    for policy, by_n in overheads.trial.items():
-        print(f"simulation per trial, {policy}: " + ", ".join(f"{n} objects {f.seconds:.2f} s" for n, f in by_n.items()))
-    if loading is not None:
-        print(f"data loading per training sample {loading.seconds * 1000:.2f} ms ({loading.source})")
-    print(f"wrote {args.out}")
+    print("\n".join(overheads_from_run(args.jobs_csv, args.preset, args.training_timing, args.column, args.note, args.out)))
     return 0

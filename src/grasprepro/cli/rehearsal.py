@@ -20,7 +20,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write the rehearsal and say what changed."""
-    from grasprepro.rehearsal import write_rehearsal
+    from grasprepro.plan.rehearsal import write_rehearsal
 
     rehearsal = write_rehearsal(args.preset, args.out, args.device)
     print(f"rehearsal: {args.out} (preset {rehearsal.config['preset']}), {len(rehearsal.changes)} changes:")

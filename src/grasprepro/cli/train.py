@@ -33,7 +33,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=int, default=0,
                    help="worker processes that make the batches while the steps run (default 0: the main process "
                         "makes them); the results are the same for any number. The train rule passes "
-                        "training.loader_workers (auto: the job's threads - 1, grasprepro.job_resources.loader_workers)")
+                        "training.loader_workers (auto: the job's threads - 1, grasprepro.plan.resources.loader_workers)")
     p.add_argument("--cache-mb", type=float, default=None,
                    help="MB of images and validation examples kept in memory (the validation examples first); the rest "
                         "is loaded again when used. Default: no limit (all kept). The train rule passes half of its "
@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.data.record import load_record
     from grasprepro.data.sample_store import ByteBudget, SampleStore
     from grasprepro.data.splits import ids_of, load_fold
-    from grasprepro.evaluate.evaluation import MetricSettings
+    from grasprepro.evaluate.metric import MetricSettings
     from grasprepro.evaluate.postprocess import PostSettings
     from grasprepro.models.checkpoints import CheckpointHeader
     from grasprepro.models.precision import resolve_device
@@ -97,7 +97,8 @@ def run_precision(setting: object, device: str, decision_path: str | None):
     """The training's precision: the run's decision (`decision_path`), else a forced ``true`` | ``false`` as asked;
     ``auto`` without the run's decision is an error (each training deciding on its own could split a run)."""
     from grasprepro import GraspReproError
-    from grasprepro.models.precision import choose_bf16, parse_bf16_setting
+    from grasprepro.models.precision import choose_bf16
+    from grasprepro.models.bf16 import parse_bf16_setting
     from grasprepro.provenance import cpu_capability, device_name
     from grasprepro.train.precision_decision import load_decision
 

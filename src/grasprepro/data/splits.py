@@ -117,6 +117,12 @@ class SplitSettings:
     def as_dict(self) -> dict:
         return asdict(self)
 
+    def as_config(self) -> dict:
+        """The config block :meth:`from_config` reads back into these settings (``grasprepro splits --split-json``)."""
+        if self.mode == "ordered":
+            return {"mode": self.mode, "train_fraction": self.train_fraction}
+        return {"mode": self.mode, "k": self.k, "seed": self.seed, "test_fraction": self.test_fraction}
+
 
 def _chunks(items: list[str], k: int) -> list[list[str]]:
     return [list(part) for part in np.array_split(np.array(items, dtype=object), k)]

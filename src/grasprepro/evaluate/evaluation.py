@@ -32,8 +32,7 @@ sensitivity"); each row of every result says which protocol it was judged under.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
-from typing import Any, Callable, Iterable, Mapping, Sequence
+from typing import Callable, Iterable, Sequence
 
 import numpy as np
 import pandas as pd
@@ -41,7 +40,8 @@ import torch
 import torch.nn.functional as F
 
 from grasprepro import GraspReproError
-from grasprepro.evaluate.protocol import PROTOCOL_IOU, PROTOCOLS
+from grasprepro.evaluate.metric import MetricSettings, check_protocol
+from grasprepro.evaluate.protocol import PROTOCOL_IOU
 from grasprepro.grasp import GraspRectangle
 from grasprepro.metrics import grasp_correct, rectangle_iou, rectangle_iou_raster
 from grasprepro.transforms import (
@@ -53,84 +53,15 @@ from grasprepro.transforms import (
 )
 
 MAP_NAMES = ("quality", "cos", "sin", "width")
-METRIC_KEYS = ("num_grasps", "iou_threshold", "max_angle_deg")
 #: How each protocol prepares an un-augmented example: (sample, view, channels, width_encoding) -> Example.
 PREPARERS: dict[str, Callable[..., Example]] = {"public": prepare_public_example, "exact": prepare_example,
                                                  "foreground": prepare_foreground_example}
-#: Keys of the config's ``evaluation`` block beyond the metric's: the headline protocol and those reported beside it.
-PROTOCOL_KEYS = ("protocol", "also_protocols")
-
-
-def check_protocol(protocol: str, where: str = "protocol") -> str:
-    """`protocol` if it is one of :data:`PROTOCOLS`, else an error naming `where`."""
-    if protocol not in PROTOCOLS:
-        raise GraspReproError(f"{where}: unknown evaluation protocol {protocol!r}; choose one of {', '.join(PROTOCOLS)}")
-    return protocol
 
 
 def protocol_preparer(protocol: str) -> Callable[..., Example]:
     """The function that prepares an un-augmented example under `protocol`:
     ``prepare(sample, view, channels, width_encoding=...)``."""
     return PREPARERS[check_protocol(protocol)]
-
-
-@dataclass(frozen=True)
-class MetricSettings:
-    """How grasps are judged: top-k, IoU threshold and angle tolerance (the config's ``evaluation`` block)."""
-
-    num_grasps: int = 1
-    iou_threshold: float = 0.25
-    max_angle_deg: float = 30.0
-    protocol: str = "exact"
-    also_protocols: tuple[str, ...] = ()
-
-    def __post_init__(self) -> None:
-        check_protocol(self.protocol)
-        object.__setattr__(self, "also_protocols", tuple(check_protocol(p) for p in self.also_protocols))
-        if self.protocol in self.also_protocols or len(set(self.also_protocols)) != len(self.also_protocols):
-            raise GraspReproError(f"also_protocols {list(self.also_protocols)} repeats a protocol (headline {self.protocol!r})")
-
-    @classmethod
-    def from_config(cls, block: Mapping[str, Any], where: str = "config: evaluation") -> "MetricSettings":
-        """The metric of an ``evaluation`` block: the metric's keys (each required) and the protocol keys
-        (``protocol`` required; ``also_protocols`` optional, none by default)."""
-        required = (*METRIC_KEYS, "protocol")
-        unknown = sorted(set(block) - set(METRIC_KEYS) - set(PROTOCOL_KEYS))
-        missing = [k for k in required if k not in block]
-        if unknown or missing:
-            raise GraspReproError(f"{where}: expected keys {list(required)} and optionally also_protocols "
-                                  f"(unknown {unknown}, missing {missing})")
-        also = block.get("also_protocols", [])
-        if not isinstance(also, (list, tuple)):
-            raise GraspReproError(f"{where}: also_protocols must be a list of protocols, got {also!r}")
-        try:
-            return cls(int(block["num_grasps"]), float(block["iou_threshold"]), float(block["max_angle_deg"]),
-                       str(block["protocol"]), tuple(str(p) for p in also))
-        except GraspReproError as error:
-            raise GraspReproError(f"{where}: {error}") from None
-
-    @property
-    def protocols(self) -> tuple[str, ...]:
-        """The headline protocol first, then those reported beside it."""
-        return (self.protocol, *self.also_protocols)
-
-    def under(self, protocol: str) -> "MetricSettings":
-        """The same metric judged under `protocol` alone."""
-        return MetricSettings(self.num_grasps, self.iou_threshold, self.max_angle_deg, check_protocol(protocol))
-
-    def as_dict(self) -> dict:
-        values = asdict(self)
-        values["also_protocols"] = list(self.also_protocols)
-        return values
-
-    def metric_dict(self) -> dict:
-        """The rectangle metric alone (top-k, IoU threshold, angle), without the protocol."""
-        return {k: getattr(self, k) for k in METRIC_KEYS}
-
-    def describe(self) -> str:
-        """E.g. "top-1 grasp, IoU > 0.25 with a ground-truth rectangle within 30 degrees"."""
-        return (f"top-{self.num_grasps} grasp{'s' if self.num_grasps > 1 else ''}, IoU > {self.iou_threshold:g} with a "
-                f"ground-truth rectangle whose angle is within {self.max_angle_deg:g} degrees")
 
 
 def split_maps(maps: torch.Tensor | Sequence[torch.Tensor]) -> tuple[torch.Tensor, ...]:

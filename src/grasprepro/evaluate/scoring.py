@@ -22,7 +22,8 @@ import torch
 
 from grasprepro.data.formats.sample import GraspSample
 from grasprepro.data.sample_store import chunks
-from grasprepro.evaluate.evaluation import MetricSettings, accuracy_summary, protocol_preparer, score_batch
+from grasprepro.evaluate.evaluation import accuracy_summary, protocol_preparer, score_batch
+from grasprepro.evaluate.metric import MetricSettings
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.evaluate.summary import EvaluationSummary
 from grasprepro.models.checkpoints import CheckpointHeader

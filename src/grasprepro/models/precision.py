@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass
 import torch
 
 from grasprepro import GraspReproError
-from grasprepro.train.recipe import BF16_AUTO
+from grasprepro.models.bf16 import parse_bf16_setting
 
 #: bf16 counts as native only when the probe's bf16 convolution is faster than float32's.
 NATIVE_MAX_RATIO = 1.0
@@ -114,15 +114,6 @@ class PrecisionChoice:
     def describe(self) -> str:
         """One line for provenance, e.g. ``auto: float32 (CPU capability AVX2 ...)``."""
         return f"{self.requested}: {self.dtype} ({self.reason})"
-
-
-def parse_bf16_setting(value: object, where: str = "training.bf16") -> str:
-    """The setting as ``auto`` | ``true`` | ``false``; anything else is an error naming `where`."""
-    if value is True or value is False:
-        return "true" if value else "false"
-    if value == BF16_AUTO:
-        return BF16_AUTO
-    raise GraspReproError(f"{where}: expected true, false or auto, got {value!r}")
 
 
 def choose_bf16(setting: object, device: str = "cpu", where: str = "training.bf16",

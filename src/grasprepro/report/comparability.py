@@ -223,7 +223,7 @@ def claim_gflop(claim: Claim, measured_spec: ModelSpec, measured_size: int) -> t
     measured network's otherwise) per forward pass, and that input size."""
     from dataclasses import replace
 
-    from grasprepro.timing.cost import forward_gflop
+    from grasprepro.models.flops import forward_gflop
 
     def wanted(name: str, default: Any) -> Any:
         condition = claim.condition(name)

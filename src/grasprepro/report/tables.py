@@ -291,7 +291,7 @@ def write_table(table: PaperTable, root: str | Path) -> tuple[Path, Path]:
 
 
 def accuracy_note(results: LoadedResults) -> str:
-    from grasprepro.evaluate.evaluation import MetricSettings
+    from grasprepro.evaluate.metric import MetricSettings
 
     metric = MetricSettings(**results.metric)
     return (f"Accuracy: rectangle metric ({metric.describe()}; exact polygon IoU), percent; mean ± std over trainings "

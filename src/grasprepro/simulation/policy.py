@@ -24,7 +24,7 @@ import numpy as np
 
 from grasprepro import GraspReproError
 from grasprepro.grasp import GraspRectangle, wrap_angle
-from grasprepro.preset_jobs import HEURISTIC
+from grasprepro.simulation.policy_kinds import HEURISTIC
 from grasprepro.provenance import Provenance
 from grasprepro.simulation.robot import GRIPPER_MAX_OPENING
 from grasprepro.simulation.scene import Camera

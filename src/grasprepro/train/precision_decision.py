@@ -37,7 +37,7 @@ import numpy as np
 
 from grasprepro import GraspReproError
 from grasprepro.layout import PRECISION
-from grasprepro.train.recipe import BF16_SETTINGS as SETTINGS
+from grasprepro.models.bf16 import BF16_SETTINGS as SETTINGS
 
 #: bf16 is chosen when the median over rounds of (bf16 step time / float32 step time) is at most this.
 BF16_MAX_STEP_RATIO = 0.9
@@ -150,7 +150,8 @@ class PrecisionDecision:
     def choice(self, setting: object, device: str, where: str):
         """The :class:`~grasprepro.models.precision.PrecisionChoice` of a job on `device` whose config says `setting`:
         this decision's. A decision made for another setting or device is an error naming `where`."""
-        from grasprepro.models.precision import PrecisionChoice, parse_bf16_setting
+        from grasprepro.models.precision import PrecisionChoice
+        from grasprepro.models.bf16 import parse_bf16_setting
 
         asked = parse_bf16_setting(setting, "--recipe-json bf16")
         if asked != self.setting:
@@ -249,7 +250,7 @@ def decide(setting: object, models: Sequence[StepModel], step: StepSettings,
            machine: dict | None = None) -> PrecisionDecision:
     """The run's decision for ``training.bf16`` = `setting`: forced (``true`` | ``false``) as asked, untimed; ``auto``
     timed by `measure` (default :func:`measure_steps`) where bf16 can be native, then the rule."""
-    from grasprepro.models.precision import parse_bf16_setting
+    from grasprepro.models.bf16 import parse_bf16_setting
 
     asked = parse_bf16_setting(setting, "--bf16")
     machine = machine_record(step.device) if machine is None else machine

@@ -1,6 +1,6 @@
 """The training recipe's keys: which keys of the config's ``training`` block make up the recipe.
 
-The workflow passes these keys to ``grasprepro train --recipe-json`` (``workflow/rules/common.smk``) and
+The workflow passes these keys to ``grasprepro train --recipe-json`` (formatted by the plan, :mod:`grasprepro.plan`) and
 :meth:`grasprepro.train.training.TrainSettings.from_recipe` takes exactly them. Importing this module imports
 nothing beyond the standard library: building the workflow's DAG reads it.
 """
@@ -11,7 +11,3 @@ from __future__ import annotations
 #: model spec, input_size to the view, peak_distance to the decoder, resources to the scheduler).
 RECIPE_KEYS = ("epochs", "batches_per_epoch", "batch_size", "lr", "lr_schedule", "augment", "bf16", "channels_last",
                "width_target")
-#: The values of the recipe's ``bf16`` (as :func:`grasprepro.models.precision.parse_bf16_setting` spells them):
-#: ``auto`` is decided once per run (:mod:`grasprepro.train.precision_decision`), ``true`` and ``false`` are forced.
-BF16_AUTO = "auto"
-BF16_SETTINGS = (BF16_AUTO, "true", "false")

@@ -47,7 +47,8 @@ from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path
 from grasprepro.data.formats.sample import GraspSample
 from grasprepro.data.sample_store import ByteBudget, CachedSequence, prepared
-from grasprepro.evaluate.evaluation import MetricSettings, grasp_loss, protocol_preparer, score_batches
+from grasprepro.evaluate.evaluation import grasp_loss, protocol_preparer, score_batches
+from grasprepro.evaluate.metric import MetricSettings
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.grasp import WIDTH_TARGETS
 from grasprepro.layout import BEST_FILE, LAST_FILE, METRICS_COLUMNS, METRICS_FILE, RUN_FILES

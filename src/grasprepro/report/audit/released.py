@@ -93,7 +93,7 @@ def load_evidence(log_paths: Iterable[str | Path] = (), object_list: str | Path 
 def gflop_from_models(input_size: int = 224) -> GflopCounter:
     """GFLOP of the harness's GR-AttNet at `input_size` (torch's counter); None for a single attention branch."""
     from grasprepro.models.spec import ModelSpec
-    from grasprepro.timing.cost import forward_gflop
+    from grasprepro.models.flops import forward_gflop
 
     def count(kernels: tuple[int, ...], variant: str) -> float | None:
         if len(kernels) < 2:
@@ -420,7 +420,7 @@ def _ordered_split(record: ObjectListRecord, share) -> str | None:
 
 
 def _throughput_row(claim: Claim, log: LogRecord, gflop: GflopCounter) -> AuditRow:
-    from grasprepro.timing.cost import ASSUMED_TFLOPS, BACKWARD_FACTOR
+    from grasprepro.models.flops import ASSUMED_TFLOPS, TRAINING_FACTOR
 
     whole, share = dataset_images(log), log.value("train_share")
     seconds = statistics.median(e.train_seconds for e in log.epochs)
@@ -439,9 +439,9 @@ def _throughput_row(claim: Claim, log: LogRecord, gflop: GflopCounter) -> AuditR
         finding = (f"{rate:.0f} training samples/s (median {seconds:.2f} s for {count}); the harness builds no "
                    f"{kernels_label(log.kernels)} attention, so no FLOPs")
     else:
-        sustained = BACKWARD_FACTOR * flops * rate / 1000.0
+        sustained = TRAINING_FACTOR * flops * rate / 1000.0
         finding = (f"{rate:.0f} training samples/s (median {seconds:.2f} s for {count}): {sustained:.1f} TFLOP/s at "
-                   f"{BACKWARD_FACTOR:g} x {flops:.1f} GFLOP a sample, {100 * sustained / ASSUMED_TFLOPS:.0f}% of the "
+                   f"{TRAINING_FACTOR:g} x {flops:.1f} GFLOP a sample, {100 * sustained / ASSUMED_TFLOPS:.0f}% of the "
                    f"{ASSUMED_TFLOPS:g} TFLOP/s the cost model assumes")
     why = (f"{finding}. The device: {_evidence(log, 'device')}: the GPU model is not named, so the rate is of an unknown "
            "GPU. An epoch's training seconds are the time from the previous epoch's last line to its training loss line "

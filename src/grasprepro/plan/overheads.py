@@ -1,8 +1,8 @@
 """Per-job overheads that the FLOP estimate leaves out, from the clocks a run's jobs kept of themselves.
 
 :func:`derive_overheads` reads a jobs CSV (``grasprepro job-times``, with each job's clock,
-:mod:`grasprepro.timing.jobclock`) beside the preset that run used, usually a rehearsal (``grasprepro rehearsal``),
-which says what each job is (:mod:`grasprepro.preset_jobs`):
+:mod:`grasprepro.machine.jobclock`) beside the plan of the preset that run used, usually a rehearsal
+(``grasprepro rehearsal``), whose job table says what each job is (:mod:`grasprepro.plan.jobs`):
 
 * **process start**, per kind of job (:data:`START_KINDS`: training, evaluation, centre baseline, simulation chunk
   by policy kind): the median of the jobs' set-up, from the process's start to its first unit of work (the
@@ -13,7 +13,7 @@ which says what each job is (:mod:`grasprepro.preset_jobs`):
   chunks of their trials phase's seconds / its trials (each trial builds its scene and starts PyBullet);
 * **data loading per training sample** (from ``grasprepro time-training``'s JSON, when given): its time to make
   one batch (crop, augmentation, target maps, on one CPU core) over the batch size. ``grasprepro cost`` sets a
-  batch's time beside each step, shared among the training's loader workers (:func:`grasprepro.timing.cost.loading_wait`).
+  batch's time beside each step, shared among the training's loader workers (:func:`grasprepro.plan.cost.loading_wait`).
   Labelled an estimate: measured at the bench's input size and applied at every other.
 
 CPU seconds (``cpu_s``) by default: where the run shared its cores, its wall seconds are far above them and CPU
@@ -33,8 +33,9 @@ import pandas as pd
 
 from grasprepro import GraspReproError
 from grasprepro.atomic import write_text_atomic
-from grasprepro.preset_jobs import HEURISTIC, NETWORK, evaluation_jobs, simulation_jobs
-from grasprepro.timing.jobtimes import CLOCK_COLUMNS
+from grasprepro.plan.jobtimes import CLOCK_COLUMNS
+from grasprepro.plan.plan import Plan
+from grasprepro.simulation.policy_kinds import HEURISTIC, NETWORK
 
 #: Where a figure comes from: the two labels `grasprepro cost` prints.
 MEASURED = "measured on CPU"
@@ -145,21 +146,18 @@ def _grouped(items: Sequence[tuple[Any, float]], basis: Callable[[Any, int], str
     return {key: Figure.from_values(values, MEASURED, basis(key, len(values))) for key, values in sorted(groups.items())}
 
 
-def _kinds(config: Mapping[str, Any]) -> dict[tuple[str, str], str]:
-    """(stage, job) -> process-start kind of every training, evaluation and simulation job of the preset."""
-    from grasprepro.layout import TRAIN_JOB
-    from grasprepro.preset_jobs import training_runs
-
-    kinds = {("train", TRAIN_JOB.format(dataset=d, split=s, model=m, fold=f, seed=e)): TRAINING
-             for d, s, m, f, e in training_runs(config)}
-    kinds.update({("evaluate", job.name): EVALUATION if job.kind == "model" else CENTRE_BASELINE for job in evaluation_jobs(config)})
-    kinds.update({("simulation", job.name): simulation_kind(job.kind) for job in simulation_jobs(config)})
+def _kinds(plan: Plan) -> dict[tuple[str, str], str]:
+    """(stage, job) -> process-start kind of every training, evaluation and simulation job of the plan."""
+    kinds = {(job.stage, job.name): TRAINING for job in plan.training_jobs()}
+    kinds.update({("evaluate", job.name): EVALUATION if job.kind == "model" else CENTRE_BASELINE
+                  for job in plan.evaluation_jobs()})
+    kinds.update({("simulation", job.name): simulation_kind(job.kind) for job in plan.simulation_jobs()})
     return kinds
 
 
-def process_start(clocked: Clocked, config: Mapping[str, Any], column: str) -> dict[str, Figure]:
+def process_start(clocked: Clocked, plan: Plan, column: str) -> dict[str, Figure]:
     """Per kind of job (:data:`START_KINDS`), the median of its jobs' set-up seconds."""
-    kinds = _kinds(config)
+    kinds = _kinds(plan)
     items = [(kinds[key], clock.set_up) for key, clock in clocked.items() if key in kinds]
     order = {kind: i for i, kind in enumerate(START_KINDS)}
     figures = _grouped(items, lambda kind, n: f"median over {n} {kind} jobs of their set-up {column}: from the "
@@ -176,22 +174,22 @@ def _units(key: tuple[str, str], clocked: Clocked, expected: int, unit: str) -> 
     return units
 
 
-def per_image(clocked: Clocked, config: Mapping[str, Any], kind: str, column: str) -> dict[str, Figure]:
+def per_image(clocked: Clocked, plan: Plan, kind: str, column: str) -> dict[str, Figure]:
     """Seconds per evaluated image of `kind` (model or baseline) evaluation jobs, per evaluated dataset's format."""
     items = [(job.format, clocked[("evaluate", job.name)].work / _units(("evaluate", job.name), clocked, job.images, "image"))
-             for job in evaluation_jobs(config) if job.kind == kind and ("evaluate", job.name) in clocked]
+             for job in plan.evaluation_jobs() if job.kind == kind and ("evaluate", job.name) in clocked]
     return _grouped(items, lambda fmt, n: f"median over {n} {kind} evaluation jobs on {fmt}-format images of their "
                                           f"scoring {column} / images (each job's clock)")
 
 
-def evaluated_models(clocked: Clocked, config: Mapping[str, Any]) -> tuple[str, ...]:
+def evaluated_models(clocked: Clocked, plan: Plan) -> tuple[str, ...]:
     """The models whose evaluation jobs kept their clocks (their per-image figures stand for them)."""
-    return tuple(sorted({job.model for job in evaluation_jobs(config) if job.kind == "model" and ("evaluate", job.name) in clocked}))
+    return tuple(sorted({job.model for job in plan.evaluation_jobs() if job.kind == "model" and ("evaluate", job.name) in clocked}))
 
 
-def per_trial(clocked: Clocked, config: Mapping[str, Any], column: str) -> dict[str, dict[int, Figure]]:
+def per_trial(clocked: Clocked, plan: Plan, column: str) -> dict[str, dict[int, Figure]]:
     """Seconds per trial of the simulation chunks, per policy and number of objects."""
-    chunks = [job for job in simulation_jobs(config) if ("simulation", job.name) in clocked]
+    chunks = [job for job in plan.simulation_jobs() if ("simulation", job.name) in clocked]
     out: dict[str, dict[int, Figure]] = {}
     for policy in sorted({job.policy for job in chunks}):
         items = [(job.objects, clocked[("simulation", job.name)].work / _units(("simulation", job.name), clocked, job.trials, "trial"))
@@ -213,17 +211,17 @@ def loading_from_training_timing(result: Mapping[str, Any], source: str) -> Figu
                   "applied at every input size")
 
 
-def derive_overheads(jobs: pd.DataFrame, config: Mapping[str, Any], column: str = "cpu_s",
+def derive_overheads(jobs: pd.DataFrame, plan: Plan, column: str = "cpu_s",
                      loading: Figure | None = None) -> Overheads:
-    """The figures from a jobs table (`grasprepro job-times --clocks`) and the preset that run used."""
+    """The figures from a jobs table (`grasprepro job-times --clocks`) and the plan of the preset that run used."""
     if column not in COLUMNS:
         raise GraspReproError(f"column must be one of {', '.join(COLUMNS)}, got {column!r}")
     clocked = clocked_jobs(jobs, column)
-    models = per_image(clocked, config, "model", column)
+    models = per_image(clocked, plan, "model", column)
     if not models:
-        raise GraspReproError(f"preset {config.get('preset')!r}: none of its evaluation jobs kept a clock in the job times")
-    return Overheads(process_start(clocked, config, column), models, per_image(clocked, config, "baseline", column),
-                     per_trial(clocked, config, column), loading, evaluated_models(clocked, config))
+        raise GraspReproError(f"preset {plan.name!r}: none of its evaluation jobs kept a clock in the job times")
+    return Overheads(process_start(clocked, plan, column), models, per_image(clocked, plan, "baseline", column),
+                     per_trial(clocked, plan, column), loading, evaluated_models(clocked, plan))
 
 
 # --------------------------------------------------------------------------- the file
@@ -243,3 +241,44 @@ def read_overheads(path: str | os.PathLike) -> Overheads:
     if data.get("format_version") != FORMAT_VERSION:
         raise GraspReproError(f"{path}: format_version {data.get('format_version')!r}, expected {FORMAT_VERSION}")
     return Overheads.from_dict(data)
+
+
+def command_line(jobs_csv: str, preset: str, training_timing: str | None, column: str, note: str, out: str) -> str:
+    """The command that writes this file again (what the file records as written_by)."""
+    import shlex
+
+    words = ["grasprepro", "overheads", jobs_csv, "--preset", preset]
+    if training_timing:
+        words += ["--training-timing", training_timing]
+    words += ["--column", column] + (["--note", note] if note else []) + ["--out", out]
+    return shlex.join(words)
+
+
+def overheads_from_run(jobs_csv: str, preset: str, training_timing: str | None, column: str, note: str,
+                       out: str) -> list[str]:
+    """``grasprepro overheads``: the figures of a run's jobs CSV and the preset it used, written to `out` with the
+    command that writes them again; the lines that say what they are."""
+    import dataclasses
+
+    from grasprepro.yamlfile import read_yaml
+
+    config = read_yaml(preset, "preset")
+    loading = None
+    if training_timing:
+        with open(training_timing, encoding="utf-8") as handle:
+            loading = loading_from_training_timing(json.load(handle), training_timing)
+    overheads = derive_overheads(pd.read_csv(jobs_csv), Plan.from_config(config), column, loading)
+    provenance = {"written_by": command_line(jobs_csv, preset, training_timing, column, note, out), "jobs_csv": jobs_csv,
+                  "preset": preset, "preset_name": config.get("preset"), "training_timing": training_timing,
+                  "column": column, "note": note}
+    overheads = dataclasses.replace(overheads, provenance=provenance)
+    write_overheads(overheads, out)
+    lines = ["process start: " + ", ".join(f"{k} {f.seconds:.2f} s ({f.jobs} jobs)" for k, f in overheads.process_start.items())]
+    for title, figures in (("evaluation", overheads.evaluation_image), ("centre baseline", overheads.baseline_image)):
+        lines.append(f"{title} per image: " + ", ".join(f"{k} {f.seconds:.2f} s ({f.jobs} jobs)" for k, f in figures.items()))
+    for policy, by_n in overheads.trial.items():
+        lines.append(f"simulation per trial, {policy}: " + ", ".join(f"{n} objects {f.seconds:.2f} s" for n, f in by_n.items()))
+    if loading is not None:
+        lines.append(f"data loading per training sample {loading.seconds * 1000:.2f} ms ({loading.source})")
+    lines.append(f"wrote {out}")
+    return lines

@@ -39,6 +39,8 @@ import yaml
 from grasprepro import GraspReproError
 from grasprepro.atomic import write_text_atomic
 from grasprepro.data.splits import SplitSettings
+from grasprepro.plan.plan import Plan
+from grasprepro.plan.preset import Preset, SimulationPlan
 from grasprepro.yamlfile import read_yaml
 
 SUFFIX = "-rehearsal"
@@ -115,47 +117,28 @@ def kfold_units(k: int, test_fraction: float, minimum: int = MIN_PER_PART) -> in
         n += 1
 
 
-def split_needs(name: str, block: Mapping[str, Any], source: str) -> tuple[int, int]:
-    """(images, objects) split `name` needs of a dataset (objects: 0 unless object-wise)."""
-    try:
-        settings = SplitSettings.from_config(name, block)
-    except GraspReproError as error:
-        raise GraspReproError(f"{source}: {error}") from None
+def split_needs(settings: SplitSettings) -> tuple[int, int]:
+    """(images, objects) a split needs of a dataset (objects: 0 unless object-wise)."""
     if settings.mode == "ordered":
         return ordered_images(settings.train_fraction), 0
     units = kfold_units(settings.k, settings.test_fraction)
     return (units * VIEWS_PER_OBJECT, units) if settings.mode == "object" else (units, 0)
 
 
-def splits_of(config: Mapping[str, Any], dataset: str) -> list[str]:
-    """The splits any experiment or transfer trains `dataset` with."""
-    names = [s for e in config.get("experiments", []) if e["dataset"] == dataset for s in e["splits"]]
-    names += [t["split"] for t in config.get("transfer", []) or [] if t["train_dataset"] == dataset]
-    return sorted(set(names))
-
-
-def images_needed(config: Mapping[str, Any], dataset: str, source: str) -> int:
-    """Images the stand-in of `dataset` needs for every split and fold the preset asks of it (≥ MIN_IMAGES)."""
-    needed = MIN_IMAGES
-    for split in splits_of(config, dataset):
-        if split not in config["splits"]:
-            raise GraspReproError(f"{_where(source, 'splits')}: no split {split!r} (used with dataset {dataset!r})")
-        images, _ = split_needs(split, config["splits"][split], source)
-        needed = max(needed, images)
-    return needed
+def images_needed(preset: Preset, dataset: str) -> int:
+    """Images the stand-in of `dataset` needs for every split the preset trains it with (at least MIN_IMAGES)."""
+    splits = {run.split for run in preset.runs if run.dataset == dataset}
+    return max([MIN_IMAGES, *(split_needs(preset.splits[split])[0] for split in splits)])
 
 
 # --------------------------------------------------------------------------- the parts of the preset
 
 
-def stand_in(config: Mapping[str, Any], name: str, index: int, source: str) -> tuple[dict, str]:
+def stand_in(preset: Preset, name: str, index: int) -> tuple[dict, str]:
     """The synthetic stand-in of dataset `name` (same format, crop and depth kind) and the line saying so."""
-    block = config["datasets"][name]
-    for key in ("format", "crop_size"):
-        if key not in block:
-            raise GraspReproError(f"{_where(source, 'datasets', name, key)} missing")
+    block = preset.datasets[name].block
     fmt = block["format"]
-    n = images_needed(config, name, source)
+    n = images_needed(preset, name)
     synthetic: dict[str, Any] = {"n_images": n, "seed": SEED_BASE + index}
     if fmt in ("cornell", "jacquard"):
         synthetic["views_per_object"] = VIEWS_PER_OBJECT
@@ -215,15 +198,11 @@ def minimal_timing(timing: Mapping[str, Any], source: str, device: str = "cpu") 
     return out, lines
 
 
-def minimal_simulation(simulation: Mapping[str, Any], source: str) -> tuple[dict, list[str]]:
+def minimal_simulation(simulation: Mapping[str, Any], planned: SimulationPlan, source: str) -> tuple[dict, list[str]]:
     """The simulation block with one trial per chunk and as many chunks as the original (the same jobs)."""
-    for key in ("trials", "chunk"):
-        if key not in simulation:
-            raise GraspReproError(f"{_where(source, 'simulation', key)} missing")
-    trials, chunk = int(simulation["trials"]), int(simulation["chunk"])
+    trials, chunk, chunks = planned.trials, planned.chunk_size, planned.n_chunks
     if trials < 1 or chunk < 1:
         raise GraspReproError(f"{_where(source, 'simulation')}: trials and chunk must be positive, got {trials}, {chunk}")
-    chunks = -(-trials // chunk)
     out = copy.deepcopy(dict(simulation))
     out["trials"], out["chunk"] = chunks * TRIALS_PER_CHUNK, TRIALS_PER_CHUNK
     lines = [f"simulation.trials: {out['trials']}, chunk: {TRIALS_PER_CHUNK} (was {trials} in chunks of {chunk}: "
@@ -261,20 +240,24 @@ def rehearsal_config(config: Mapping[str, Any], source: str, device: str = "cpu"
             raise GraspReproError(f"{_where(source, key)} missing")
     if config.get("rehearsal"):
         raise GraspReproError(f"{_where(source, 'rehearsal')}: already a rehearsal (of a preset, not of a rehearsal)")
+    try:
+        preset = Plan.from_config(config).preset
+    except GraspReproError as error:
+        raise GraspReproError(f"{source}: {error}") from None
     out = copy.deepcopy(dict(config))
     out["preset"] = f"{config['preset']}{SUFFIX}{DEVICE_SUFFIX[device]}"
     out["rehearsal"] = True
     changes = [f"preset: {out['preset']} (was {config['preset']}); rehearsal: true"]
     datasets = {}
     for index, name in enumerate(config["datasets"]):
-        datasets[name], line = stand_in(config, name, index, source)
+        datasets[name], line = stand_in(preset, name, index)
         changes.append(line)
     out["datasets"] = datasets
     out["training"], lines = minimal_training(config["training"], source, device)
     changes += lines
     out["timing"], lines = minimal_timing(config["timing"], source, device)
     changes += lines
-    out["simulation"], lines = minimal_simulation(config["simulation"], source)
+    out["simulation"], lines = minimal_simulation(config["simulation"], preset.simulation, source)
     changes += lines
     kept_batch = ", batch_size" if device == "cuda" else ""
     changes.append("kept: experiments, transfer, splits, models (each one's input_size and width_target), "

@@ -4,8 +4,8 @@ Snakemake writes one TSV per job under ``benchmarks/<preset>/<stage>/`` (the pre
 ``benchmarks/data/`` (the datasets, shared by presets), with columns ``s``, ``h:m:s``, ``max_rss``,
 ``cpu_time``, .... :func:`job_times` reads them all; :func:`stage_times` sums them per stage
 folder (jobs, job wall seconds summed, the longest job, CPU seconds summed, peak memory), and
-:func:`rule_times` the same per workflow rule, each job's rule told by its folder and name
-(:data:`RULES`). Wall seconds grow with whatever else the machine runs; CPU seconds much less so, which
+:func:`rule_times` the same per workflow rule, each job's rule read from the preset's job table
+(:meth:`grasprepro.plan.plan.Plan.rule_of_benchmark`: the rule of the job that writes the file). Wall seconds grow with whatever else the machine runs; CPU seconds much less so, which
 makes them the figure to compare between a loaded and a quiet run. The README's tables of
 time per rule are copies of what ``grasprepro job-times`` writes.
 
@@ -18,34 +18,19 @@ its work (the phases that counted units: images, trials, epochs), in wall and CP
 from __future__ import annotations
 
 import os
-import re
 from pathlib import Path
 from typing import Sequence
 
 import pandas as pd
 
 from grasprepro import GraspReproError
-from grasprepro.layout import BASELINE_JOB
+from grasprepro.layout import CLOCK_SUFFIX
+from grasprepro.plan.plan import Plan
 
 JOB_COLUMNS = ("stage", "job", "s", "cpu_s", "max_rss_mb")
 CLOCK_COLUMNS = ("set_up_s", "set_up_cpu_s", "work_s", "work_cpu_s", "units", "unit")
-#: How a job's clock file is named, beside its log (``<stage>/<job><CLOCK_SUFFIX>``).
-CLOCK_SUFFIX = ".clock.json"
 STAGE_COLUMNS = ("stage", "jobs", "job_s_sum", "longest_job_s", "cpu_s_sum", "max_rss_mb")
 RULE_COLUMNS = ("rule", "jobs", "job_s_sum", "cpu_s_sum", "cpu_s_mean", "longest_job_s", "max_rss_mb")
-#: The rule of a benchmark file, by its stage folder: (regular expression of the job's name, rule), first match wins;
-#: the files of ``paper_tables`` and ``precision`` lie in the preset's folder itself (:data:`PRESET_RULES`).
-#: ``tests/test_jobtimes.py`` checks this against the benchmark paths of workflow/rules/*.smk.
-RULES = {
-    "data": ((r"synth_", "synth_dataset"), (r"fetch_", "fetch_dataset"), (r"convert_", "convert_cornell_depth")),
-    "datasets": ((r"", "dataset_record"),),
-    "splits": ((r"", "splits"),),
-    "train": ((r"", "train"),),
-    "evaluate": ((BASELINE_JOB.regex().pattern, "baseline"), (r"collect$", "collect_accuracy"), (r"", "evaluate")),
-    "timing": ((r"", "time_inference"),),
-    "simulation": ((r"summary$", "simulate_summary"), (r"paired$", "simulate_paired"), (r"", "simulate_chunk")),
-}
-PRESET_RULES = {"paper_tables": "paper_tables", "precision": "precision"}
 
 
 def job_times(folders: Sequence[str | os.PathLike]) -> pd.DataFrame:
@@ -117,21 +102,42 @@ def stage_times(jobs: pd.DataFrame) -> pd.DataFrame:
     return out[list(STAGE_COLUMNS)]
 
 
-def rule_of(stage: str, job: str) -> str:
-    """The workflow rule whose benchmark file is ``<stage>/<job>.tsv``; an unknown one is an error naming it."""
-    for pattern, rule in RULES.get(stage, ()):
-        if re.match(pattern, job):
-            return rule
-    if stage not in RULES and job in PRESET_RULES:
-        return PRESET_RULES[job]
-    raise GraspReproError(f"{stage}/{job}.tsv: no workflow rule writes this benchmark file (grasprepro.timing.jobtimes.RULES)")
-
-
-def rule_times(jobs: pd.DataFrame) -> pd.DataFrame:
-    """Per rule: number of jobs, their wall and CPU seconds summed, the mean CPU seconds, the longest job, the peak memory."""
-    named = jobs.assign(rule=[rule_of(stage, job) for stage, job in zip(jobs["stage"], jobs["job"])])
+def rule_times(jobs: pd.DataFrame, plan: Plan) -> pd.DataFrame:
+    """Per rule: number of jobs, their wall and CPU seconds summed, the mean CPU seconds, the longest job, the peak
+    memory; each job's rule is that of the job of `plan` that writes its benchmark file (an error names a file no job
+    of the plan writes)."""
+    named = jobs.assign(rule=[plan.rule_of_benchmark(stage, job) for stage, job in zip(jobs["stage"], jobs["job"])])
     grouped = named.groupby("rule", sort=True)
     out = pd.DataFrame({"jobs": grouped.size(), "job_s_sum": grouped["s"].sum(), "cpu_s_sum": grouped["cpu_s"].sum(),
                         "cpu_s_mean": grouped["cpu_s"].mean(), "longest_job_s": grouped["s"].max(),
                         "max_rss_mb": grouped["max_rss_mb"].max()}).reset_index()
     return out[list(RULE_COLUMNS)]
+
+
+def write_job_times(folders: Sequence[str | os.PathLike], clocks: Sequence[str | os.PathLike] | None,
+                    jobs_out: str | os.PathLike, stages_out: str | os.PathLike, rules_out: str | os.PathLike | None = None,
+                    preset: str | os.PathLike | None = None) -> str:
+    """``grasprepro job-times``: the run's jobs (with their clocks, when `clocks` names the log folders), their sums
+    per stage and, with `rules_out`, per rule of `preset`'s job table, as CSVs; returns the per-stage (or per-rule)
+    table as text."""
+    from grasprepro.atomic import atomic_path
+    from grasprepro.plan.trace import validate_preset
+    from grasprepro.yamlfile import read_yaml
+
+    if rules_out is not None and preset is None:
+        raise GraspReproError("--rules-out needs --preset: the preset's job table tells each benchmark file's rule")
+    jobs = job_times(folders)
+    if clocks:
+        jobs = with_clocks(jobs, clock_times(clocks))
+    stages = stage_times(jobs)
+    outputs = [(jobs, jobs_out), (stages, stages_out)]
+    rules = None
+    if rules_out is not None:
+        config = read_yaml(preset, "preset")
+        validate_preset(config, str(preset))
+        rules = rule_times(jobs, Plan.from_config(config))
+        outputs.append((rules, rules_out))
+    for frame, path in outputs:
+        with atomic_path(path) as tmp:
+            frame.to_csv(tmp, index=False, float_format="%.2f")
+    return (stages if rules is None else rules).to_string(index=False, float_format=lambda v: f"{v:.1f}")

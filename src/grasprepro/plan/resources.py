@@ -1,4 +1,5 @@
-"""What the evaluation rules ask the scheduler for, derived from the config (the one owner of these figures).
+"""What the jobs ask the scheduler for: a training's device and loader workers, the precision rule's and the
+evaluation rules' resources (the one owner of these figures; the plan, :mod:`grasprepro.plan.jobs`, applies them).
 
 The config's optional ``evaluation.resources`` block has an entry per rule, ``evaluate`` (a training run's
 best and last checkpoints under every protocol) and ``baseline`` (the centre grasp), each with:
@@ -10,7 +11,7 @@ best and last checkpoints under every protocol) and ``baseline`` (the centre gra
   (``docs/rehearsal/overheads.json``, CPU seconds per image per evaluated format).
 
 The runtime asked for is ``runtime + ceil(images x s_per_image / 60)`` minutes. An evaluation reads the
-images it scores (:func:`grasprepro.preset_jobs.evaluated_images`: the fold's val and test parts, or every
+images it scores (:meth:`grasprepro.plan.preset.Preset.evaluated_images`: the fold's val and test parts, or every
 image of another dataset); the baseline reads those and the fold's training images (its opening is their
 median). A rule the block leaves out, or a key an entry leaves out, gets :data:`DEFAULTS` (``s_per_image``
 0: the fixed runtime the rules asked for before).
@@ -22,7 +23,7 @@ import math
 from typing import Any, Iterable, Mapping
 
 from grasprepro import GraspReproError
-from grasprepro.preset_jobs import evaluated_images, training_images
+from grasprepro.models.bf16 import BF16_AUTO
 
 
 def training_device(resources: Mapping[str, Any]) -> str:
@@ -39,8 +40,6 @@ def precision_resources(bf16: Any, resources: Mapping[str, Any]) -> dict[str, in
     training steps, so it asks for a training job's threads, GPU and memory (it runs on a node like the trainings'),
     for at most 30 minutes; a forced
     ``true`` | ``false`` is written without timing: one thread, no GPU, 1000 MB, 10 minutes."""
-    from grasprepro.train.recipe import BF16_AUTO
-
     if bf16 != BF16_AUTO:
         return {"threads": 1, "gpu": 0, "mem_mb": 1000, "runtime": 10}
     return {"threads": resources["threads"], "gpu": resources["gpu"], "mem_mb": resources["mem_mb"],
@@ -89,20 +88,11 @@ def allowance(block: Mapping[str, Any] | None, rule: str) -> dict[str, float]:
     return {**DEFAULTS[rule], **((block or {}).get(rule) or {})}
 
 
-def images_read(config: Mapping[str, Any], rule: str, dataset: str, split: str, fold: int, eval_dataset: str) -> int:
-    """Images one job of `rule` reads: the evaluated ones, and for the baseline the fold's training images too."""
-    images = evaluated_images(config, dataset, split, fold, eval_dataset)
-    if rule == "baseline":
-        images += training_images(config, dataset, split, fold)
-    return images
-
-
-def job_resources(config: Mapping[str, Any], block: Mapping[str, Any] | None, rule: str, dataset: str, split: str,
-                  fold: int, eval_dataset: str) -> dict[str, int]:
-    """``mem_mb`` and ``runtime`` (minutes) of one job of `rule` (``evaluate`` or ``baseline``); `block` is the
-    config's ``evaluation.resources`` (None when absent)."""
+def job_resources(block: Mapping[str, Any] | None, rule: str, images: int) -> dict[str, int]:
+    """``mem_mb`` and ``runtime`` (minutes) of one job of `rule` (``evaluate`` or ``baseline``) that reads `images`
+    images; `block` is the config's ``evaluation.resources`` (None when absent)."""
     values = allowance(block, rule)
-    seconds = images_read(config, rule, dataset, split, int(fold), eval_dataset) * float(values["s_per_image"])
+    seconds = int(images) * float(values["s_per_image"])
     return {"mem_mb": int(values["mem_mb"]), "runtime": int(values["runtime"]) + math.ceil(seconds / 60)}
 
 

@@ -11,7 +11,7 @@ Three parts, each made of this package's own commands and the workflow, run one 
 3. **one timed epoch of full-size training, with 0 and with 3 loader workers**: the CUDA rehearsal's first training
    of one model, with the preset's batches per epoch (its own preset per number of workers,
    ``<preset>-epoch-cuda-w<N>``; Snakemake's benchmark file gives its time, the job's clock its epoch), set beside
-   the FLOP estimate of one epoch (:mod:`grasprepro.timing.cost`). While each runs, the GPU's utilisation is sampled
+   the FLOP estimate of one epoch (:mod:`grasprepro.plan.cost`). While each runs, the GPU's utilisation is sampled
    every :data:`SAMPLE_MS` ms (:func:`utilisation_command`: ``nvidia-smi`` in its loop), and the report gives it
    over the epoch (:func:`epoch_window`, from the job's clock).
 
@@ -42,16 +42,15 @@ import yaml
 
 from grasprepro import GraspReproError, layout
 from grasprepro.atomic import write_text_atomic
-from grasprepro.models.spec import ModelSpec
-from grasprepro.preset_jobs import first_run, timing_jobs
-from grasprepro.rehearsal import rehearsal_config
+from grasprepro.layout import CLAIMS_FILE, CLOCK_SUFFIX
+from grasprepro.models.flops import ASSUMED_TFLOPS, training_gflop
+from grasprepro.plan.plan import Plan
+from grasprepro.plan.rehearsal import rehearsal_config
 from grasprepro.timing.jobclock import phase, read_clock
-from grasprepro.timing.jobtimes import CLOCK_SUFFIX
 from grasprepro.yamlfile import read_yaml
 
 RAN, FAILED, SKIPPED = "ran", "failed", "skipped"
 REPORT = "gpu-check.md"
-CLAIMS = "paper_tables/claims.yaml"
 EPOCH_SUFFIX = "-epoch-cuda"
 #: The numbers of loader workers the timed epoch runs with (training.loader_workers of each epoch preset).
 EPOCH_WORKERS = (0, 3)
@@ -147,29 +146,27 @@ def rehearsal_part(settings: CheckSettings, config: Mapping[str, Any]) -> Part:
     ], [jobs, stages])
 
 
-def bench_cases(config: Mapping[str, Any]) -> list[dict]:
+def bench_cases(plan: Plan) -> list[dict]:
     """Every timing case of the preset: dataset, its format and crop, model, spec, input size."""
-    cases = []
-    for dataset, model in timing_jobs(config):
-        entry = config["models"][model]
-        spec = ModelSpec.from_config(entry, config["training"]["width_mult"], f"models.{model}")
-        block = config["datasets"][dataset]
-        cases.append({"dataset": dataset, "format": block["format"], "crop_size": int(block["crop_size"]), "model": model,
-                      "spec": spec, "input_size": int(entry.get("input_size", config["training"]["input_size"]))})
-    return cases
+    preset = plan.preset
+    return [{"dataset": dataset, "format": preset.datasets[dataset].format, "crop_size": preset.datasets[dataset].crop_size,
+             "model": model, "spec": preset.models[model].spec, "input_size": preset.models[model].input_size}
+            for dataset, model in preset.timing.cases]
 
 
 def bench_part(settings: CheckSettings, config: Mapping[str, Any]) -> Part:
     """Part 2: grasprepro time-inference on CUDA for every timing case, untrained at full size, on bench-written images."""
     commands, outputs = [], []
-    targets = json.dumps(config["timing"]["targets"], separators=(",", ":"))
-    for case in bench_cases(config):
+    plan = Plan.from_config(config)
+    timing = plan.preset.timing
+    targets = json.dumps(timing.targets, separators=(",", ":"))
+    for case in bench_cases(plan):
         out = settings.out_dir / "bench" / f"{case['dataset']}_{case['model']}.json"
         commands.append(_grasprepro(
             settings, "time-inference", "--model-spec", json.dumps(case["spec"].as_dict(), separators=(",", ":")),
             "--device", "cuda", "--size", str(case["input_size"]), "--crop-size", str(case["crop_size"]),
-            "--format", case["format"], "--repeats", str(config["timing"]["repeats"]), "--targets-json", targets,
-            "--claims", CLAIMS, "--label", case["model"], "--out", str(out)))
+            "--format", case["format"], "--repeats", str(timing.repeats), "--targets-json", targets,
+            "--claims", CLAIMS_FILE, "--label", case["model"], "--out", str(out)))
         outputs.append(out)
     return Part("bench", "timing bench on CUDA: kernel (CUDA events), whole pipeline, re-implemented public loop",
                 commands, outputs)
@@ -190,12 +187,12 @@ def epoch_config(config: Mapping[str, Any], source: str, workers: int) -> dict:
 
 def epoch_model(config: Mapping[str, Any], wanted: str | None) -> str:
     """The model of the timed epoch: `wanted`, else the preset's first GR-AttNet, else its first model."""
-    models = config["models"]
+    models = Plan.from_config(config).preset.models
     if wanted is not None:
         if wanted not in models:
             raise GraspReproError(f"--epoch-model {wanted!r}: the preset has models {', '.join(models)}")
         return wanted
-    return next((key for key, entry in models.items() if entry["name"] == "grattnet"), next(iter(models)))
+    return next((key for key, model in models.items() if model.spec.name == "grattnet"), next(iter(models)))
 
 
 @dataclass(frozen=True)
@@ -215,8 +212,7 @@ def epoch_files(settings: CheckSettings, config: Mapping[str, Any], workers: int
     ``logs/<preset>/<stage>/<job><CLOCK_SUFFIX>``)."""
     name = f"{config['preset']}{EPOCH_SUFFIX}-w{workers}"
     model = epoch_model(config, settings.epoch_model)
-    dataset, split, _, fold, seed = first_run(config, model)
-    job = layout.TRAIN_JOB.format(dataset=dataset, split=split, model=model, fold=fold, seed=seed)
+    job = layout.TRAIN_JOB.format(**Plan.from_config(config).preset.first_run(model)._asdict())
     out = settings.out_dir
     return EpochFiles(workers, out / f"{name}.yaml", out / f"epoch-w{workers}_jobs.csv", out / f"epoch-w{workers}_stages.csv",
                       out / f"epoch-w{workers}_gpu-utilisation.csv", Path("logs") / name / "train" / f"{job}{CLOCK_SUFFIX}")
@@ -226,12 +222,12 @@ def epoch_part(settings: CheckSettings, config: Mapping[str, Any]) -> Part:
     """Part 3: one full-size epoch of one training on CUDA with each of :data:`EPOCH_WORKERS` loader workers, timed by
     Snakemake's benchmark file and the job's clock, the GPU's utilisation sampled meanwhile."""
     model = epoch_model(config, settings.epoch_model)
-    dataset, split, _, fold, seed = first_run(config, model)
+    run = Plan.from_config(config).preset.first_run(model)
     presets = {w: epoch_config(config, str(settings.preset), w) for w in EPOCH_WORKERS}
     commands, outputs, sampled = [], [], {}
     for workers, epoch in presets.items():
         files, name = epoch_files(settings, config, workers), epoch["preset"]
-        target = f"results/{name}/{layout.BEST.format(dataset=dataset, split=split, model=model, fold=fold, seed=seed)}"
+        target = f"{layout.RESULTS_DIR}/{name}/{layout.BEST.format(**run._asdict())}"
         sampled[len(commands)] = files.samples
         commands += [_snakemake(settings, files.preset, "--forcerun", "train", targets=[target]),
                      _grasprepro(settings, "job-times", f"benchmarks/{name}", "--jobs-out", str(files.jobs),
@@ -248,7 +244,7 @@ def epoch_part(settings: CheckSettings, config: Mapping[str, Any]) -> Part:
 
     tr = presets[EPOCH_WORKERS[0]]["training"]
     return Part("epoch", f"one timed epoch of full-size training ({model}, {tr['batches_per_epoch']} batches of "
-                         f"{tr['batch_size']} at input {config['models'][model].get('input_size', tr['input_size'])}) "
+                         f"{tr['batch_size']} at input {Plan.from_config(config).preset.models[model].input_size}) "
                          f"with {' and '.join(map(str, EPOCH_WORKERS))} loader workers, the GPU's utilisation sampled",
                 commands, outputs, prepare, sampled=sampled)
 
@@ -325,7 +321,7 @@ def utilisation_in(samples: pd.DataFrame, window: tuple[float, float]) -> dict[s
             "under_50": float((inside < 50).mean())}
 
 
-def plan(settings: CheckSettings) -> list[Part]:
+def parts(settings: CheckSettings) -> list[Part]:
     """The three parts for the preset."""
     config = read_yaml(settings.preset, "preset")
     return [rehearsal_part(settings, config), bench_part(settings, config), epoch_part(settings, config)]
@@ -384,9 +380,8 @@ def run_check(settings: CheckSettings, cuda: Cuda | None = None, runner: Runner 
     cuda = probe_cuda() if cuda is None else cuda
     runner = subprocess_runner if runner is None else runner
     sampler = nvidia_smi_sampling if sampler is None else sampler
-    parts = plan(settings)
     settings.out_dir.mkdir(parents=True, exist_ok=True)
-    outcomes = [run_part(part, cuda, settings.out_dir / "logs", runner, sampler) for part in parts]
+    outcomes = [run_part(part, cuda, settings.out_dir / "logs", runner, sampler) for part in parts(settings)]
     path = settings.out_dir / REPORT
     write_text_atomic(path, report(settings, cuda, outcomes))
     return outcomes, path
@@ -464,14 +459,11 @@ def _ms(value: float | None) -> str:
 
 def epoch_summary(part: Part, settings: CheckSettings) -> list[str]:
     """Each timed epoch's wall seconds beside the FLOP estimate of one epoch, and the GPU's utilisation during it."""
-    from grasprepro.timing.cost import ASSUMED_TFLOPS, BACKWARD_FACTOR, forward_gflop
-
     config = read_yaml(settings.preset, "preset")
     model = epoch_model(config, settings.epoch_model)
-    tr, entry = config["training"], config["models"][model]
-    spec = ModelSpec.from_config(entry, tr["width_mult"], f"models.{model}")
+    tr, planned = config["training"], Plan.from_config(config).preset.models[model]
     samples = int(tr["batches_per_epoch"]) * int(tr["batch_size"])
-    flops = BACKWARD_FACTOR * forward_gflop(spec, int(entry.get("input_size", tr["input_size"]))) * 1e9 * samples
+    flops = training_gflop(planned.spec, planned.input_size) * 1e9 * samples
     lines = [f"One epoch: {samples} samples. The FLOP estimate of `grasprepro cost` gives {flops / (ASSUMED_TFLOPS * 1e12):.1f} s "
              f"for its training steps at {ASSUMED_TFLOPS:g} TFLOP/s. The job's seconds include the process start and the "
              "epoch's validation; the epoch's are its clock's (`epochs` phase, its validation included), over which the GPU's "

@@ -1,11 +1,10 @@
-"""What the Snakemake rules derive from the config, with a record of every key they read.
+"""The preset's key trace: a record of every key of the config that the plan read.
 
-The rules read the config only through a :class:`ConfigReader`: ``get(*path)`` returns one
-value and records its path; ``block(*path)`` returns a whole block that a command parses
-strictly (so every key beneath it reaches that command) and records all its leaves. With the
-environment variable ``GRASPREPRO_CONFIG_TRACE`` set to a file, the reader writes the paths
-read when Snakemake exits, and a test compares them with every leaf of each preset: a key
-that no rule passes on to a command is an error, not a silently ignored setting.
+The plan (:meth:`grasprepro.plan.plan.Plan.from_config`) reads the config only through a :class:`ConfigReader`:
+``get(*path)`` returns one value (a scalar, or a block a command parses strictly as a whole) and records its path
+and every leaf beneath it. With the environment variable ``GRASPREPRO_CONFIG_TRACE`` set to a file, the reader
+writes the paths read when the process (Snakemake) exits, and a test compares them with every leaf of each preset:
+a key that the plan hands to no job is an error, not a silently ignored setting.
 """
 
 from __future__ import annotations
@@ -20,7 +19,7 @@ from grasprepro import GraspReproError
 
 TRACE_ENV = "GRASPREPRO_CONFIG_TRACE"
 #: The config schema the Snakefile validates every preset with, where the workflow starts.
-SCHEMA = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
+SCHEMA = Path(__file__).resolve().parents[3] / "workflow" / "schemas" / "config.schema.yaml"
 Path_ = tuple[str, ...]
 
 
@@ -115,10 +114,3 @@ def validate_preset(config: Mapping[str, Any], where: str) -> None:
     except jsonschema.ValidationError as error:
         key = ".".join(map(str, error.absolute_path)) or "(top level)"
         raise GraspReproError(f"{where}: {key}: {error.message}") from None
-
-
-def json_arg(value: Any) -> str:
-    """A value as one shell-quoted JSON argument."""
-    import shlex
-
-    return shlex.quote(json.dumps(value, sort_keys=True, separators=(",", ":")))

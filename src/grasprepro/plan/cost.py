@@ -4,31 +4,18 @@ The estimate counts the training steps only (forward and backward ≈ 3 × the f
 the network at the preset's input size and width, per sample, for epochs × batches × batch
 size samples) and divides by an assumed sustained throughput. It is an estimate, stated as
 one. :func:`cost_terms` sets beside it what comes on top, from per-unit figures measured on a
-CPU (:mod:`grasprepro.timing.overheads`): a process start per job (by its kind), the data loading the GPU waits for
+CPU (:mod:`grasprepro.plan.overheads`): a process start per job (by its kind), the data loading the GPU waits for
 (:func:`loading_wait`), each evaluated image and each simulation trial. Each term says where its figure comes from.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from functools import lru_cache
-from typing import Any, Mapping
-
-import torch
+from typing import Mapping
 
 from grasprepro import GraspReproError
-from grasprepro.job_resources import AUTO_WORKERS, loader_workers
-from grasprepro.models.spec import ModelSpec
-from grasprepro.preset_jobs import (
-    NETWORK,
-    evaluation_jobs,
-    policy_kind,
-    simulation_jobs,
-    timing_jobs,
-    training_runs,
-    training_samples,
-)
-from grasprepro.timing.overheads import (
+from grasprepro.models.flops import ASSUMED_TFLOPS, training_gflop
+from grasprepro.plan.overheads import (
     CENTRE_BASELINE,
     ESTIMATE,
     EVALUATION,
@@ -38,22 +25,8 @@ from grasprepro.timing.overheads import (
     Overheads,
     simulation_kind,
 )
-
-#: The assumed sustained training throughput: 40% of an NVIDIA A100's 19.5 TFLOP/s (float32).
-ASSUMED_TFLOPS = 7.8
-BACKWARD_FACTOR = 3.0
-
-
-@lru_cache(maxsize=None)
-def forward_gflop(spec: ModelSpec, input_size: int) -> float:
-    """GFLOP of one forward pass at `input_size` (torch's flop counter on the meta device)."""
-    from torch.utils.flop_counter import FlopCounterMode
-
-    model = spec.build().to("meta").eval()
-    channels = 1 if spec.channels == "depth" else 4
-    with FlopCounterMode(display=False) as counter, torch.no_grad():
-        model(torch.empty(1, channels, input_size, input_size, device="meta"))
-    return counter.get_total_flops() / 1e9
+from grasprepro.plan.plan import EvaluationJob, Plan, SimulationJob
+from grasprepro.simulation.policy_kinds import NETWORK, policy_kind
 
 
 @dataclass(frozen=True)
@@ -66,24 +39,25 @@ class PresetCost:
     model_hours: dict[str, float]  # the GPU-hours of each model's trainings, summed
 
 
-def preset_cost(config: Mapping[str, Any], tflops: float = ASSUMED_TFLOPS) -> PresetCost:
-    training = config["training"]
-    samples = training_samples(config)
-    runs = training_runs(config)
+def preset_cost(plan: Plan, tflops: float = ASSUMED_TFLOPS) -> PresetCost:
+    """The preset's trainings and the GPU-hours of their training steps at `tflops` sustained (an estimate)."""
+    preset = plan.preset
+    samples = preset.training.samples
     total, per_model, model_flops = 0.0, {}, {}
-    for _, _, model, _, _ in runs:
-        spec = ModelSpec.from_config(config["models"][model], training["width_mult"], f"models.{model}")
-        input_size = config["models"][model].get("input_size", training["input_size"])  # a model entry may set its own
-        flops = BACKWARD_FACTOR * forward_gflop(spec, input_size) * 1e9 * samples
+    for run in preset.runs:
+        model = preset.models[run.model]
+        flops = training_gflop(model.spec, model.input_size) * 1e9 * samples
         total += flops
-        per_model[model] = per_model.get(model, 0) + 1
-        model_flops[model] = model_flops.get(model, 0.0) + flops
+        per_model[run.model] = per_model.get(run.model, 0) + 1
+        model_flops[run.model] = model_flops.get(run.model, 0.0) + flops
     hours = {model: flops / (tflops * 1e12) / 3600 for model, flops in model_flops.items()}
-    return PresetCost(config["preset"], len(runs), total / 1e15, total / (tflops * 1e12) / 3600, per_model, hours)
+    return PresetCost(preset.name, len(preset.runs), total / 1e15, total / (tflops * 1e12) / 3600, per_model, hours)
 
 
 # --------------------------------------------------------------------------- beside the FLOP estimate
 
+#: The overheads file `grasprepro overheads` wrote from the paper-core rehearsal's job times.
+DEFAULT_OVERHEADS = "docs/rehearsal/overheads.json"
 #: What each term's work runs on.
 GPU, CPU, CPU_GPU_WAITS = "GPU", "CPU", "CPU, GPU waits"
 #: Why the data-loading figure is an estimate (its basis in the overheads file says more).
@@ -180,7 +154,7 @@ def _start_figure(starts: Mapping[str, Figure], kind: str) -> Figure:
     return starts[kind]
 
 
-def start_parts(config: Mapping[str, Any], trainings: int, evaluations: list, chunks: list,
+def start_parts(plan: Plan, trainings: int, evaluations: list[EvaluationJob], chunks: list[SimulationJob],
                 starts: Mapping[str, Figure]) -> list[tuple[str, int, tuple[Figure, str]]]:
     """(kind, jobs, (figure, reason if an estimate)) of every kind of job the preset has, timing jobs last."""
     counts = {TRAINING: trainings, EVALUATION: sum(job.kind == "model" for job in evaluations),
@@ -188,7 +162,7 @@ def start_parts(config: Mapping[str, Any], trainings: int, evaluations: list, ch
     for job in chunks:
         counts[simulation_kind(job.kind)] = counts.get(simulation_kind(job.kind), 0) + 1
     parts = [(kind, n, (_start_figure(starts, kind), "")) for kind, n in counts.items() if n]
-    timing = len(timing_jobs(config))
+    timing = len(plan.rule("time_inference").jobs)
     if timing:
         parts.append(("timing", timing, (_start_figure(starts, EVALUATION), TIMING_START_REASON)))
     return parts
@@ -202,19 +176,13 @@ def loading_wait(batch_s: float, workers: int, step_s: float) -> float:
     return batch_s if workers == 0 else max(0.0, batch_s / workers - step_s)
 
 
-def preset_workers(config: Mapping[str, Any]) -> int:
-    """The loader workers each training of the preset gets (training.loader_workers, auto from its resources' threads)."""
-    training = config["training"]
-    return loader_workers(training.get("loader_workers", AUTO_WORKERS), training["resources"]["threads"])
-
-
-def loading_term(config: Mapping[str, Any], cost: PresetCost, sample: Figure, where: str) -> CostTerm:
+def loading_term(plan: Plan, cost: PresetCost, sample: Figure, where: str) -> CostTerm:
     """The data loading the GPU waits for, a step at a time (:func:`loading_wait`): the batch time is `sample`'s
-    seconds x the batch size on one core, the workers the preset's (:func:`preset_workers`), the step time that of
-    the FLOP estimate for each model's trainings."""
-    training = config["training"]
-    steps = int(training["epochs"]) * int(training["batches_per_epoch"])
-    batch_s, workers = sample.seconds * int(training["batch_size"]), preset_workers(config)
+    seconds x the batch size on one core, the workers those of a training job of the preset (granted its threads),
+    the step time that of the FLOP estimate for each model's trainings."""
+    training = plan.preset.training
+    steps = training.steps
+    batch_s, workers = sample.seconds * training.batch_size, training.loader_workers(training.resources["threads"])
     step_s = {model: cost.model_hours[model] * 3600 / (n * steps) for model, n in cost.per_model.items()}
     if workers == 0:
         how = f"a batch's {batch_s:.4g} s a step, made between two steps (no loader workers)"
@@ -228,17 +196,17 @@ def loading_term(config: Mapping[str, Any], cost: PresetCost, sample: Figure, wh
     return _term("data loading", "step", CPU_GPU_WAITS, parts, where)
 
 
-def cost_terms(config: Mapping[str, Any], cost: PresetCost, overheads: Overheads, where: str,
+def cost_terms(plan: Plan, cost: PresetCost, overheads: Overheads, where: str,
                tflops: float = ASSUMED_TFLOPS) -> list[CostTerm]:
     """The FLOP estimate's training steps, then each overhead on top of them (`where`: the overheads file's name)."""
     trainings = cost.trainings
     terms = [CostTerm("training steps", trainings, "training", cost.gpu_hours * 3600 / max(trainings, 1), cost.gpu_hours,
                       GPU, f"{ESTIMATE} (FLOPs at {tflops:g} TFLOP/s)")]
-    evaluations, chunks = evaluation_jobs(config), simulation_jobs(config)
-    for kind, count, (figure, reason) in start_parts(config, trainings, evaluations, chunks, overheads.process_start):
+    evaluations, chunks = plan.evaluation_jobs(), plan.simulation_jobs()
+    for kind, count, (figure, reason) in start_parts(plan, trainings, evaluations, chunks, overheads.process_start):
         terms.append(_term(f"process start ({kind})", "job", CPU, [(count, figure, reason)], where))
     if overheads.loading_sample is not None:
-        terms.append(loading_term(config, cost, overheads.loading_sample, where))
+        terms.append(loading_term(plan, cost, overheads.loading_sample, where))
     for kind, figures in (("model", overheads.evaluation_image), ("baseline", overheads.baseline_image)):
         parts = [(job.images, *_image_figure(figures, job.format, _model_reason(job.model, overheads.evaluated_models)))
                  for job in evaluations if job.kind == kind]
@@ -250,3 +218,53 @@ def cost_terms(config: Mapping[str, Any], cost: PresetCost, overheads: Overheads
         suffix = ", network" if policy_kind(policy) == NETWORK else ""
         terms.append(_term(f"simulation ({policy}{suffix})", "trial", CPU, parts, where))
     return terms
+
+
+def cost_report(preset_files: list[str], tflops: float = ASSUMED_TFLOPS, overheads_file: str | None = DEFAULT_OVERHEADS) -> list[str]:
+    """``grasprepro cost``: each preset's trainings and the GPU-hours of their steps, then (with `overheads_file`) the
+    table of terms beside the FLOP estimate."""
+    from grasprepro.plan.overheads import read_overheads
+    from grasprepro.plan.trace import validate_preset
+    from grasprepro.yamlfile import read_yaml
+
+    overheads = None if overheads_file is None else read_overheads(overheads_file)
+    plans = []
+    for path in preset_files:
+        config = read_yaml(path, "preset")
+        validate_preset(config, path)
+        plans.append(Plan.from_config(config))
+    costs = [preset_cost(plan, tflops) for plan in plans]
+    lines = [f"{'preset':12s} {'trainings':>9s} {'PFLOP':>9s} {'GPU-hours (est.)':>17s}  per model"]
+    for cost in costs:
+        models = ", ".join(f"{k} {v}" for k, v in sorted(cost.per_model.items()))
+        lines.append(f"{cost.preset:12s} {cost.trainings:9d} {cost.training_pflop:9.1f} {cost.gpu_hours:17.1f}  {models}")
+    lines.append(f"estimate: training steps only (3 x forward FLOPs per sample) at {tflops:g} TFLOP/s sustained; "
+                 "data loading, validation, evaluation, timing and simulation come on top")
+    if overheads is not None:
+        lines += ["", *overhead_lines(plans, costs, overheads, overheads_file, tflops)]
+    return lines
+
+
+def overhead_lines(plans: list[Plan], costs: list[PresetCost], overheads: Overheads, where: str,
+                   tflops: float) -> list[str]:
+    """The table of terms per preset (the FLOP estimate first), their sums, and what they leave out."""
+    provenance = overheads.provenance
+    lines = [f"beside the FLOP estimate: overheads per job, image, sample and trial from {where} "
+             f"({provenance.get('column', '?')} of the {provenance.get('preset_name', '?')} jobs in "
+             f"{provenance.get('jobs_csv', '?')}; {provenance.get('note') or 'no note on the machine'})",
+             f"{'preset':12s} {'term':36s} {'count':>10s} {'unit':8s} {'s each':>8s} {'hours':>8s}  {'on':15s} source"]
+    for plan, cost in zip(plans, costs):
+        terms = cost_terms(plan, cost, overheads, where, tflops)
+        for t in terms:
+            each = f"{t.seconds_each:8.4f}" if t.seconds_each < 1 else f"{t.seconds_each:8.1f}"
+            lines.append(f"{cost.preset:12s} {t.term:36s} {t.count:10d} {t.unit:8s} {each} {t.hours:8.1f}  {t.runs_on:15s} {t.source}")
+        gpu = sum(t.hours for t in terms if t.runs_on == GPU)
+        waits = sum(t.hours for t in terms if t.runs_on not in (GPU, CPU))
+        cpu = sum(t.hours for t in terms if t.runs_on == CPU)
+        lines.append(f"{cost.preset:12s} {'total':36s} {'':10s} {'':8s} {'':8s} {gpu + waits + cpu:8.1f}  "
+                     f"GPU jobs {gpu + waits:.1f} (steps {gpu:.1f} + the GPU waiting on data loading {waits:.1f}) "
+                     f"+ CPU jobs {cpu:.1f} core-hours")
+    lines.append("not counted: " + "; ".join(NOT_COUNTED))
+    lines.append("process start, per image and per trial: each job's own clock, its set-up (to its first unit of work) "
+                 "apart from its images or trials; each figure's basis and spread: " + where)
+    return lines
