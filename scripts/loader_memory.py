@@ -9,7 +9,7 @@ For each number of workers W it writes ``OUT_DIR/loader-memory-w<W>.yaml``: the 
 with ``--images N``, a Jacquard stand-in of N images in its own folder (``resources/datasets/loader-memory-jacquard-N``;
 without it, the rehearsal's own of 4). It runs Snakemake on the first Jacquard training of that preset (the train rule
 itself: its cache budget, half the job's mem_mb, holds every image of the stand-in), samples the training's process
-tree every S seconds while it runs (:mod:`grasprepro.timing.process_memory`: RSS, PSS and USS summed over the main
+tree every S seconds while it runs (:mod:`grasprepro.machine.process_memory`: RSS, PSS and USS summed over the main
 process and its workers), and writes ``OUT_DIR/loader-memory.json`` (each run's peaks, its cache line from the
 training's log, the machine) and ``OUT_DIR/loader-memory-w<W>_samples.csv``. Run it from the repository root, nothing
 else on the cores. PSS is the figure to compare: RSS counts the pages the workers share with the main process (the
@@ -29,10 +29,10 @@ import pandas as pd
 import yaml
 
 from grasprepro.atomic import write_text_atomic
+from grasprepro.machine.process_memory import FIELDS, find_process, peak, watch
 from grasprepro.plan.plan import Plan
 from grasprepro.plan.rehearsal import rehearsal_config
 from grasprepro.provenance import cpu_capability, cpu_name
-from grasprepro.timing.process_memory import FIELDS, find_process, peak, watch
 from grasprepro.yamlfile import read_yaml
 
 SOURCE = "config/paper-core.yaml"

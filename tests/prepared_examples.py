@@ -7,10 +7,10 @@ from typing import Sequence
 import pandas as pd
 
 from grasprepro.data.formats.sample import GraspSample
+from grasprepro.data.transforms import Example, ViewSettings
 from grasprepro.evaluate.evaluation import centre_grasp, protocol_preparer
 from grasprepro.evaluate.metric import MetricSettings
 from grasprepro.models.checkpoints import CheckpointHeader
-from grasprepro.transforms import Example, ViewSettings
 
 
 def validation_examples(samples: Sequence[GraspSample], header: CheckpointHeader, view: ViewSettings | None = None,

@@ -28,8 +28,8 @@ import numpy as np
 import pandas as pd
 
 from grasprepro import layout
-from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
+from grasprepro.models.postprocess import PostSettings
 from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance, RunIdentity
 from grasprepro.report.results import ACCURACY_COLUMNS, accuracy_rows
@@ -460,7 +460,7 @@ def with_claim_fields(claim, **fields):
     """`claim` with `fields` replaced; the conditions that take their value from a claim field follow it."""
     from dataclasses import replace
 
-    from grasprepro.report.claims import CLAIM_FIELD_CONDITIONS
+    from grasprepro.paper.claims import CLAIM_FIELD_CONDITIONS
 
     changed = replace(claim, **fields)
     conditions = []

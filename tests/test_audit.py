@@ -16,6 +16,7 @@ import resultfiles as rf
 from grasprepro import GraspReproError
 from grasprepro.cli import main
 from grasprepro.metrics import exact_mcnemar_p, wilson_interval
+from grasprepro.paper.claims import RELEASED_CHECKS, Claim, ImageCount, load_claims
 from grasprepro.report.audit.data_backed import (
     NOT_RUN,
     audit_accuracy,
@@ -45,7 +46,6 @@ from grasprepro.report.audit.rows import (
     AuditRow,
 )
 from grasprepro.report.audit.wilson import backsolve_wilson, closest_wilson, wilson_halfwidth_pct
-from grasprepro.report.claims import RELEASED_CHECKS, Claim, ImageCount, load_claims
 from grasprepro.report.comparability import timing_mismatches
 from grasprepro.report.results import discover_inputs, load_results, load_simulation, load_timing
 from grasprepro.simulation.summary import ATTEMPT_CI_METHOD

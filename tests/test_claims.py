@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from grasprepro import GraspReproError
-from grasprepro.report.claims import (
+from grasprepro.paper.claims import (
     CHECK_CONDITIONS,
     CONDITIONS,
     Claim,

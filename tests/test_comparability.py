@@ -15,9 +15,9 @@ import resultfiles as rf
 
 from grasprepro import GraspReproError
 from grasprepro.models.spec import ModelSpec
+from grasprepro.paper.claims import load_claims
 from grasprepro.report.audit.data_backed import audit_simulation, audit_timing, judge_accuracy
 from grasprepro.report.audit.rows import CONSISTENT, INCONSISTENT, NOT_COMPARABLE
-from grasprepro.report.claims import load_claims
 from grasprepro.report.comparability import mismatches, simulation_measured, timing_mismatches
 from grasprepro.report.results import discover_inputs, load_results, load_timing
 
@@ -236,10 +236,10 @@ def _released_checkpoint(run: Path, record_path: Path) -> Path:
     import torch
 
     from grasprepro.data.record import load_record
-    from grasprepro.evaluate.postprocess import PostSettings
+    from grasprepro.data.transforms import ViewSettings
     from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
+    from grasprepro.models.postprocess import PostSettings
     from grasprepro.provenance import Provenance, RunIdentity
-    from grasprepro.transforms import ViewSettings
 
     record = load_record(record_path)
     torch.manual_seed(0)

@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 import resultfiles as rf
 
+from grasprepro.paper.claims import load_claims
 from grasprepro.report.audit.data_backed import NOT_RUN
-from grasprepro.report.claims import load_claims
 from grasprepro.report.figures import (
     FIGURE_NAMES,
     SYNTHETIC_BANNER,

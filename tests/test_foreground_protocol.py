@@ -17,13 +17,7 @@ from prepared_examples import centre_baseline, prepare_examples
 from grasprepro import GraspReproError
 from grasprepro.cli import main
 from grasprepro.data.formats.sample import GraspSample
-from grasprepro.evaluate.evaluation import PREPARERS, accuracy_summary, judge_example, protocol_preparer
-from grasprepro.evaluate.metric import MetricSettings
-from grasprepro.evaluate.protocol import PROTOCOL_IOU, PROTOCOLS
-from grasprepro.grasp import GraspRectangle
-from grasprepro.report.claims import load_claims
-from grasprepro.report.results import LoadedResults, discover_inputs, load_results
-from grasprepro.transforms import (
+from grasprepro.data.transforms import (
     CROP_CENTRES,
     ViewSettings,
     crop_center,
@@ -32,6 +26,12 @@ from grasprepro.transforms import (
     prepare_foreground_example,
     prepare_public_example,
 )
+from grasprepro.evaluate.evaluation import PREPARERS, accuracy_summary, judge_example, protocol_preparer
+from grasprepro.evaluate.metric import MetricSettings
+from grasprepro.evaluate.protocol import PROTOCOL_IOU, PROTOCOLS
+from grasprepro.grasp import GraspRectangle
+from grasprepro.paper.claims import load_claims
+from grasprepro.report.results import LoadedResults, discover_inputs, load_results
 
 ROOT = Path(__file__).resolve().parents[1]
 TRUTH = GraspRectangle(50.0, 50.0, 0.0, 20.0, 10.0)  # the label: at the image centre
@@ -96,8 +96,8 @@ def test_one_dispatch_from_protocol_to_preparer():
         protocol_preparer("loose")
     from prepared_examples import validation_examples
 
-    from grasprepro.evaluate.postprocess import PostSettings
     from grasprepro.models.checkpoints import CheckpointHeader
+    from grasprepro.models.postprocess import PostSettings
     from grasprepro.models.spec import ModelSpec
     from grasprepro.provenance import Provenance
 

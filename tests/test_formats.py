@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from grasprepro import GraspReproError
-from grasprepro.data.formats import cornell, count_rectangles, jacquard, multi, open_dataset
+from grasprepro.data.formats import cornell, count_rectangles, jacquard, multi, open_dataset, pcd
 from grasprepro.data.formats.images import inpaint_depth, read_rgb
 from grasprepro.data.formats.rectfiles import parse_rectangle_text, read_rectangle_file
 from grasprepro.grasp import GraspRectangle
@@ -75,17 +75,17 @@ def test_unreadable_image_is_an_error_naming_it(tmp_path):
 def test_pcd_round_trip_and_truncation(tmp_path):
     points = np.array([[10.0, 20.0, 500.0, 4210752.0, 0], [1.0, 2.0, 600.0, 255.0, 641]])
     path = tmp_path / "pcd0100.txt"
-    cornell.write_pcd(path, points)
-    frame = cornell.read_pcd(path)
+    pcd.write_pcd(path, points)
+    frame = pcd.read_pcd(path)
     assert frame[["x", "y", "z", "index"]].to_numpy() == pytest.approx(points[:, [0, 1, 2, 4]])
     lines = path.read_text().splitlines()
     path.write_text("\n".join(lines[:-1]) + "\n")
     with pytest.raises(GraspReproError, match="POINTS 2 but 1 points"):
-        cornell.read_pcd(path)
+        pcd.read_pcd(path)
     # without a POINTS line a truncated file could not be told from a whole one: an error, not a pass
     path.write_text("\n".join(line for line in lines if not line.startswith("POINTS")) + "\n")
     with pytest.raises(GraspReproError, match=r"pcd0100.txt: PCD header needs one POINTS count"):
-        cornell.read_pcd(path)
+        pcd.read_pcd(path)
 
 
 def test_pcd_depth_layout_row_major_640():

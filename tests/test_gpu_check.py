@@ -13,7 +13,6 @@ from pathlib import Path
 import pytest
 import torch
 
-from grasprepro.plan.rehearsal import CPU_BATCH_SIZE, rehearsal_config, write_rehearsal
 from grasprepro.plan.gpu_check import (
     EPOCH_WORKERS,
     FAILED,
@@ -29,6 +28,7 @@ from grasprepro.plan.gpu_check import (
     utilisation_command,
     utilisation_in,
 )
+from grasprepro.plan.rehearsal import CPU_BATCH_SIZE, rehearsal_config, write_rehearsal
 from grasprepro.yamlfile import read_yaml
 
 ROOT = Path(__file__).resolve().parents[1]

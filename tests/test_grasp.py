@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from grasprepro.data.formats.sample import GraspSample
-from grasprepro.evaluate.postprocess import PostSettings, decode_maps, find_peaks, peak_distance
+from grasprepro.data.transforms import View, ViewSettings, crop_center, prepare_example
 from grasprepro.grasp import WIDTH_SCALE, GraspRectangle, grasp_target_maps, width_target
 from grasprepro.metrics import grasp_correct
-from grasprepro.transforms import View, ViewSettings, crop_center, prepare_example
+from grasprepro.models.postprocess import PostSettings, decode_maps, find_peaks, peak_distance
 
 
 @pytest.mark.parametrize("angle", [-1.5, -0.7, 0.0, 0.4, 1.2])
@@ -74,7 +74,7 @@ def test_no_peak_below_threshold():
 def test_smoothing_equals_skimage_gaussian_with_its_nearest_border():
     from skimage.filters import gaussian as sk_gaussian
 
-    from grasprepro.evaluate.postprocess import gaussian
+    from grasprepro.models.postprocess import gaussian
 
     image = np.random.default_rng(3).random((40, 50)).astype(np.float32)
     image[:, :3] = 5.0  # a bright edge: the border mode matters here

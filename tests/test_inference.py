@@ -13,19 +13,19 @@ from torch import nn
 from grasprepro import GraspReproError
 from grasprepro.data.formats import images
 from grasprepro.data.formats.images import load_image_pair, read_depth
+from grasprepro.data.transforms import ViewSettings
 from grasprepro.evaluate.crops import image_center, inference_view
-from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.grasp import WIDTH_SCALE, GraspRectangle, angle_difference
 from grasprepro.metrics import grasp_correct
 from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
 from grasprepro.models.fuse import FusedHeads, fold_batchnorm, fuse_heads
+from grasprepro.models.postprocess import PostSettings
 from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import Provenance
 from grasprepro.simulation.cnn_policy import GraspPolicy, load_policy
 from grasprepro.timing.bench import calibrate_batchnorm, synthetic_scene
 from grasprepro.timing.public_loop import crop_box, reference_predict_files
-from grasprepro.transforms import ViewSettings
 
 CUDA = pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device")
 
@@ -376,7 +376,7 @@ def test_fused_heads_give_the_same_maps() -> None:
 def test_opencv_filters_equal_scipy(shape: tuple[int, int]) -> None:
     from scipy import ndimage
 
-    from grasprepro.evaluate.postprocess import gaussian, maximum_filter
+    from grasprepro.models.postprocess import gaussian, maximum_filter
 
     image = np.random.default_rng(0).standard_normal(shape).astype(np.float32)
     for sigma in (1.0, 2.0):
@@ -388,8 +388,8 @@ def test_opencv_filters_equal_scipy(shape: tuple[int, int]) -> None:
 
 
 def test_decode_maps_recovers_planted_grasps() -> None:
-    from grasprepro.evaluate.postprocess import decode_maps
     from grasprepro.grasp import grasp_target_maps
+    from grasprepro.models.postprocess import decode_maps
 
     planted = [GraspRectangle(60.0, 70.0, 0.4, 45.0, 20.0), GraspRectangle(160.0, 150.0, -1.1, 60.0, 25.0)]
     maps = grasp_target_maps(planted, (224, 224))
@@ -403,7 +403,7 @@ def test_decode_maps_recovers_planted_grasps() -> None:
 
 
 def test_policy_crop_centres_on_what_stands_above_the_table():
-    from grasprepro.foreground import objects_center
+    from grasprepro.data.foreground import objects_center
 
     depth = np.full((480, 640), 0.55, np.float32)
     assert objects_center(depth) is None
@@ -412,7 +412,7 @@ def test_policy_crop_centres_on_what_stands_above_the_table():
 
 
 def test_policy_crops_one_region_per_object_above_the_table():
-    from grasprepro.foreground import region_centers
+    from grasprepro.data.foreground import region_centers
 
     depth = np.full((480, 640), 0.55, np.float32)
     assert region_centers(depth) == []

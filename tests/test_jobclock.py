@@ -13,7 +13,7 @@ import pytest
 
 from grasprepro import GraspReproError
 from grasprepro.cli import command_of, main
-from grasprepro.timing import jobclock
+from grasprepro.machine import jobclock
 from grasprepro.plan.jobtimes import CLOCK_COLUMNS, clock_row, clock_times, with_clocks
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -22,16 +22,16 @@ from grasprepro.data.formats.convert import convert_all
 from grasprepro.data.sample_store import ByteBudget, SampleStore, nbytes
 from grasprepro.data.splits import SplitSettings, ids_of, make_folds
 from grasprepro.data.synthetic import SynthSettings, generate
+from grasprepro.data.transforms import ViewSettings
 from grasprepro.evaluate.metric import MetricSettings
-from grasprepro.evaluate.postprocess import PostSettings
-from grasprepro.plan.resources import loader_workers, main_threads
 from grasprepro.models.checkpoints import CheckpointHeader
+from grasprepro.models.postprocess import PostSettings
 from grasprepro.models.spec import ModelSpec
+from grasprepro.plan.resources import loader_workers, main_threads
 from grasprepro.provenance import Provenance
 from grasprepro.train.batches import TrainingData, batch_loader, epoch_plan, reading
 from grasprepro.train.recipe import RECIPE_KEYS
 from grasprepro.train.training import TrainSettings, shared, train
-from grasprepro.transforms import ViewSettings
 from grasprepro.yamlfile import read_yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -243,7 +243,7 @@ def test_pss_summed_over_a_tree_counts_the_pages_a_forked_child_shares_once():
 
     import numpy as np
 
-    from grasprepro.timing.process_memory import find_process, tree_memory
+    from grasprepro.machine.process_memory import find_process, tree_memory
 
     held = np.ones(40_000_000 // 8)  # 40 MB, resident
     before = tree_memory(os.getpid())

@@ -12,9 +12,10 @@ import yaml
 
 from grasprepro.data.formats import FORMATS
 from grasprepro.grasp import WIDTH_SCALE
+from grasprepro.models.configs import GATES, GRATTNET_VARIANTS, VARIANTS
+from grasprepro.models.spec import ARCHITECTURES, MODEL_SETTINGS, SPEC_KEYS
+from grasprepro.paper import claims
 from grasprepro.plan.resources import KEYS, RULES
-from grasprepro.models.spec import ARCHITECTURES, GATES, GRATTNET_VARIANTS, MODEL_SETTINGS, SPEC_KEYS, VARIANTS
-from grasprepro.report import claims
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = yaml.safe_load((ROOT / "workflow" / "schemas" / "config.schema.yaml").read_text())
@@ -74,7 +75,7 @@ def test_the_results_order_every_architecture():
 
 
 def test_one_width_scale():
-    from grasprepro.evaluate.postprocess import PostSettings
+    from grasprepro.models.postprocess import PostSettings
 
     assert PostSettings().width_scale == WIDTH_SCALE == 150.0
     places = [f"{p.relative_to(ROOT)}:{i}" for p in sorted((ROOT / "src").rglob("*.py"))

@@ -13,15 +13,9 @@ from grasprepro import GraspReproError
 from grasprepro.cli import main
 from grasprepro.models import build_model, count_parameters
 from grasprepro.models.blocks import crop_padding, pad_to_multiple
+from grasprepro.models.configs import GRATTNET_VARIANTS, GGCNNConfig, GRAttNetConfig, GRConvNetConfig
 from grasprepro.models.grattnet import capture_attention
-from grasprepro.models.spec import (
-    ARCHITECTURES,
-    GRATTNET_VARIANTS,
-    GGCNNConfig,
-    GRAttNetConfig,
-    GRConvNetConfig,
-    ModelSpec,
-)
+from grasprepro.models.spec import ARCHITECTURES, ModelSpec
 
 GRATTNET_COUNTS = [
     ("paper", (3, 5), 2_471_300),

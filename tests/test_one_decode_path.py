@@ -15,18 +15,18 @@ import torch
 
 from grasprepro import GraspReproError
 from grasprepro.data.formats.sample import GraspSample
+from grasprepro.data.scene import Camera
+from grasprepro.data.transforms import ViewSettings, prepare_example
 from grasprepro.evaluate.evaluation import score_examples
 from grasprepro.evaluate.metric import MetricSettings
-from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.grasp import GraspRectangle, transform_corners
 from grasprepro.models.checkpoints import CheckpointHeader, load_model, save_checkpoint
+from grasprepro.models.postprocess import PostSettings
 from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import Provenance
 from grasprepro.simulation.cnn_policy import GraspPolicy
-from grasprepro.simulation.scene import Camera
 from grasprepro.timing.bench import calibrate_batchnorm
-from grasprepro.transforms import ViewSettings, prepare_example
 
 
 def scene(seed: int = 0) -> GraspSample:

@@ -12,7 +12,8 @@ import pytest
 from grasprepro import layout
 from grasprepro.evaluate import metric, protocol
 from grasprepro.evaluate.summary import BASELINE
-from grasprepro.report import claims, results, tables
+from grasprepro.paper import claims
+from grasprepro.report import results, tables
 from grasprepro.simulation import paired
 from grasprepro.train import recipe, training
 
@@ -132,7 +133,7 @@ def test_vocabularies_the_cli_and_the_manifest_schema_spell_out_are_their_owners
     """The command line keeps its imports light, so it writes a few choices out; each must be its owner's."""
     from grasprepro.data.download import MANIFEST_SCHEMA
     from grasprepro.data.formats import FORMATS
-    from grasprepro.evaluate.postprocess import PEAK_DISTANCE_RULES
+    from grasprepro.models.postprocess import PEAK_DISTANCE_RULES
     from grasprepro.simulation.cnn_policy import POLICY_SCALES
 
     assert _choices("train", "--peak-distance") == PEAK_DISTANCE_RULES

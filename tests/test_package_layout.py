@@ -34,8 +34,8 @@ def test_every_stage_has_its_package_and_its_rule_file():
 
 def test_the_top_level_holds_only_shared_geometry_and_infrastructure():
     top = sorted(p.stem for p in PACKAGE.glob("*.py") if p.stem not in ("__init__", "__main__"))
-    assert top == ["atomic", "foreground", "grasp", "layout", "metrics", "provenance", "transforms", "uncertainty",
-                   "yamlfile"], top
+    assert top == ["atomic", "grasp", "layout", "metrics", "provenance", "uncertainty", "yamlfile"], top
+    assert len(top) <= 8
 
 
 def test_the_readme_maps_every_module_in_one_line():

@@ -25,12 +25,12 @@ from grasprepro import GraspReproError, layout
 from grasprepro.cli import main
 from grasprepro.evaluate.summary import BASELINE
 from grasprepro.layout import FIGURE_NAMES
+from grasprepro.paper.claims import load_claims
 from grasprepro.plan.rehearsal import rehearsal_config
 from grasprepro.report.audit.data_backed import as_rehearsal, audit_data_backed
 from grasprepro.report.audit.data_free import audit_data_free
 from grasprepro.report.audit.report import merge_audit_rows
 from grasprepro.report.audit.rows import NOT_CHECKABLE, NOT_COMPARABLE
-from grasprepro.report.claims import load_claims
 from grasprepro.report.paper_structure import load_structure, quotes_missing_from_text, read_rendered, structure_gaps
 from grasprepro.report.results import discover_inputs, load_results
 from grasprepro.report.tables import PAPER_COLUMNS, paper_tables

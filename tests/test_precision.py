@@ -11,8 +11,8 @@ import torch
 
 from grasprepro import GraspReproError
 from grasprepro.models import precision
-from grasprepro.models.precision import Bf16Support, bf16_support, choose_bf16
 from grasprepro.models.bf16 import parse_bf16_setting
+from grasprepro.models.precision import Bf16Support, bf16_support, choose_bf16
 from grasprepro.train.precision_decision import (
     BF16_MAX_STEP_RATIO,
     PrecisionDecision,
@@ -267,12 +267,12 @@ def test_cli_decide_precision_writes_the_forced_decision(tmp_path, capsys):
 
 
 def test_an_evaluation_carries_the_precision_its_checkpoint_trained_in_beside_its_own():
-    from grasprepro.evaluate.postprocess import PostSettings
+    from grasprepro.data.transforms import ViewSettings
     from grasprepro.evaluate.scoring import evaluation_provenance
     from grasprepro.models.checkpoints import CheckpointHeader
+    from grasprepro.models.postprocess import PostSettings
     from grasprepro.models.spec import ModelSpec
     from grasprepro.provenance import DatasetRef, Provenance
-    from grasprepro.transforms import ViewSettings
 
     train_ref = DatasetRef("train", "c", "cornell", "synthetic", 8, "image", "image", "ab" * 32)
     line = "auto: bfloat16 (the run's decision (precision.json): mocked)"

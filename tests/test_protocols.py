@@ -22,18 +22,7 @@ from grasprepro import GraspReproError
 from grasprepro.cli import main
 from grasprepro.data.formats.sample import GraspSample
 from grasprepro.data.record import describe, write_record
-from grasprepro.evaluate.metric import MetricSettings
-from grasprepro.evaluate.postprocess import PostSettings
-from grasprepro.evaluate.protocol import PROTOCOLS
-from grasprepro.evaluate.summary import EvaluationSummary
-from grasprepro.grasp import GraspRectangle
-from grasprepro.plan.resources import metric_keys
-from grasprepro.metrics import wilson_interval
-from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
-from grasprepro.models.spec import ModelSpec
-from grasprepro.provenance import DatasetRef, Provenance
-from grasprepro.report.results import ACCURACY_COLUMNS, accuracy_rows
-from grasprepro.transforms import (
+from grasprepro.data.transforms import (
     ViewSettings,
     normalise_depth,
     prepare_public_example,
@@ -41,6 +30,17 @@ from grasprepro.transforms import (
     public_truths,
     skimage_resize,
 )
+from grasprepro.evaluate.metric import MetricSettings
+from grasprepro.evaluate.protocol import PROTOCOLS
+from grasprepro.evaluate.summary import EvaluationSummary
+from grasprepro.grasp import GraspRectangle
+from grasprepro.metrics import wilson_interval
+from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
+from grasprepro.models.postprocess import PostSettings
+from grasprepro.models.spec import ModelSpec
+from grasprepro.plan.resources import metric_keys
+from grasprepro.provenance import DatasetRef, Provenance
+from grasprepro.report.results import ACCURACY_COLUMNS, accuracy_rows
 
 ROOT = Path(__file__).resolve().parent.parent
 JACQUARD = ROOT / "tests" / "fixtures" / "real" / "jacquard"

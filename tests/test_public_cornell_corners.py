@@ -17,8 +17,8 @@ from grasprepro import GraspReproError
 from grasprepro.data.formats import cornell, jacquard, multi
 from grasprepro.data.formats.images import write_depth_tiff, write_rgb
 from grasprepro.data.formats.sample import GraspSample
+from grasprepro.data.transforms import ViewSettings, prepare_example, prepare_public_example, public_crop, public_truths
 from grasprepro.grasp import GraspRectangle
-from grasprepro.transforms import ViewSettings, prepare_example, prepare_public_example, public_crop, public_truths
 
 REAL = Path(__file__).resolve().parent / "fixtures" / "real"
 JACQUARD_OBJECT = "3f1f0d2e7a9b4c5d6e8f00112233aabb"

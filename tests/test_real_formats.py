@@ -14,7 +14,7 @@ import pytest
 
 from grasprepro import GraspReproError
 from grasprepro.data.download import load_manifest, verify_layout
-from grasprepro.data.formats import cornell, count_rectangles, jacquard, multi, open_dataset
+from grasprepro.data.formats import cornell, count_rectangles, jacquard, multi, open_dataset, pcd
 from grasprepro.data.formats.convert import convert_all
 from grasprepro.data.formats.images import read_depth_tiff
 from grasprepro.data.splits import SplitSettings, make_folds
@@ -53,7 +53,7 @@ def multi_copy(tmp_path) -> Path:
 def test_real_pcd_header_and_points_are_read():
     path = REAL / "cornell" / "01" / "pcd0100.txt"
     assert "VIEWPOINT 0 0 0 1 0 0 0" in path.read_text().splitlines()[:10]
-    frame = cornell.read_pcd(path)
+    frame = pcd.read_pcd(path)
     assert list(frame.columns) == ["x", "y", "z", "rgb", "index"]
     assert 1000 < len(frame) < 5000
     distance = np.sqrt(frame.x**2 + frame.y**2 + frame.z**2) / 1000.0
@@ -61,7 +61,7 @@ def test_real_pcd_header_and_points_are_read():
 
 
 def test_pcd_to_depth_row_major_in_metres_with_holes_inpainted(cornell_root):
-    frame = cornell.read_pcd(REAL / "cornell" / "01" / "pcd0100.txt")
+    frame = pcd.read_pcd(REAL / "cornell" / "01" / "pcd0100.txt")
     depth = read_depth_tiff(cornell.path_of(cornell_root, "pcd0100", "d.tiff"))
     assert depth.shape == (480, 640) and depth.dtype == np.float32
     index = frame["index"].to_numpy().astype(int)

@@ -17,12 +17,9 @@ from resultfiles import wilson_pct
 from grasprepro.cli import main
 from grasprepro.data.formats.cornell import distributed_ids, parse_object_list
 from grasprepro.data.splits import SplitSettings
-from grasprepro.report.evidence.grattnet_log import read_training_log
-from grasprepro.report.evidence.log_record import LogRecord, Source, log_facts
-from grasprepro.report.evidence.object_list import ObjectListRecord, object_list_record
-from grasprepro.report.evidence.scripts import Fact
 from grasprepro.layout import RELEASED_LOGS_GLOB, RELEASED_OBJECT_LIST
 from grasprepro.metrics import exact_mcnemar_p
+from grasprepro.paper.claims import load_claims
 from grasprepro.report.audit.released import (
     ReleasedEvidence,
     audit_released,
@@ -45,7 +42,10 @@ from grasprepro.report.audit.rows import (
     AuditRow,
 )
 from grasprepro.report.audit.summary import PER_SECTION, finding_kind, row_ids, rst_text, summary_markdown, summary_rst
-from grasprepro.report.claims import load_claims
+from grasprepro.report.evidence.grattnet_log import read_training_log
+from grasprepro.report.evidence.log_record import LogRecord, Source, log_facts
+from grasprepro.report.evidence.object_list import ObjectListRecord, object_list_record
+from grasprepro.report.evidence.scripts import Fact
 
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS = {c.id: c for c in load_claims(ROOT / "paper_tables" / "claims.yaml")}

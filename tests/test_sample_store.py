@@ -15,16 +15,16 @@ from grasprepro.data.formats import open_dataset
 from grasprepro.data.formats.convert import convert_all
 from grasprepro.data.sample_store import ByteBudget, CachedSequence, SampleStore, cache_mb, chunks, nbytes
 from grasprepro.data.synthetic import SynthSettings, generate
+from grasprepro.data.transforms import ViewSettings
 from grasprepro.evaluate.evaluation import accuracy_summary, score_examples
 from grasprepro.evaluate.metric import MetricSettings
-from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.evaluate.scoring import score_checkpoints, scoring_twins
 from grasprepro.models.checkpoints import CheckpointHeader
+from grasprepro.models.postprocess import PostSettings
 from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import Provenance
 from grasprepro.train.training import TrainSettings, train
-from grasprepro.transforms import ViewSettings
 
 MODEL = CheckpointHeader(ModelSpec("grcnn", width_mult=0.125), ViewSettings(224, 64), PostSettings.for_input(64, "scaled"),
                      "scale150", Provenance())

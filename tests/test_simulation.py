@@ -16,10 +16,10 @@ from probe import modules_after_main
 
 from grasprepro import GraspReproError
 from grasprepro.cli import main
+from grasprepro.data import scene
 from grasprepro.grasp import GraspRectangle
 from grasprepro.metrics import wilson_interval
 from grasprepro.simulation import environment as env
-from grasprepro.simulation import scene
 from grasprepro.simulation.execute import ExecutionConfig
 from grasprepro.simulation.failures import AttemptEvidence, FailureType, classify_failure
 from grasprepro.simulation.mapping import rectangle_to_world
@@ -258,11 +258,11 @@ def test_checkpoint_policy_errors_name_the_file(tmp_path):
 
 
 def test_a_cnn_policys_trials_carry_the_precision_its_checkpoint_trained_in(tmp_path):
-    from grasprepro.evaluate.postprocess import PostSettings
+    from grasprepro.data.transforms import ViewSettings
     from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
+    from grasprepro.models.postprocess import PostSettings
     from grasprepro.models.spec import ModelSpec
     from grasprepro.provenance import Provenance
-    from grasprepro.transforms import ViewSettings
 
     spec = ModelSpec("ggcnn", width_mult=0.25)
     trained = CheckpointHeader(spec, ViewSettings(224, 64), PostSettings(), "scale150",

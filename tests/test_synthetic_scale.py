@@ -13,7 +13,8 @@ import pytest
 import yaml
 
 from grasprepro import GraspReproError
-from grasprepro.data.formats import cornell, rectfiles
+from grasprepro.data import scene
+from grasprepro.data.formats import cornell, pcd, rectfiles
 from grasprepro.data.synthetic import (
     GENERATOR_VERSION,
     SynthSettings,
@@ -26,7 +27,6 @@ from grasprepro.data.synthetic import (
     work_items,
     write_cornell_pcd,
 )
-from grasprepro.simulation import scene
 
 PCD_HEADER = [
     "# .PCD v.7 - Point Cloud Data file format", "FIELDS x y z rgb index", "SIZE 4 4 4 4 4", "TYPE F F F F U",
@@ -123,7 +123,7 @@ def test_pcd_writer_real_layout_and_reader_round_trip(tmp_path):
     lines = path.read_text().splitlines()
     assert lines[:10] == PCD_HEADER and pcd_header(3).splitlines() == PCD_HEADER
     assert lines[10:] == ["0.000 12.346 500.000 16777215 0", "-1.500 0.001 1000.000 0 641", "250.250 -310.125 0.001 4210752 307199"]
-    frame = cornell.read_pcd(path)
+    frame = pcd.read_pcd(path)
     assert frame.to_numpy() == pytest.approx(np.round(points, 3), abs=1e-9)
 
 
@@ -165,7 +165,7 @@ def test_pcd_writer_is_much_faster_than_the_pandas_one(tmp_path):
     n = 60_000
     points = np.column_stack([rng.uniform(-300, 300, (n, 2)), rng.uniform(300, 600, n), rng.integers(0, 1 << 24, n), np.arange(n)])
     fast = _best_of(lambda: write_cornell_pcd(tmp_path / "fast.txt", points))
-    slow = _best_of(lambda: cornell.write_pcd(tmp_path / "slow.txt", points), repeats=2)
+    slow = _best_of(lambda: pcd.write_pcd(tmp_path / "slow.txt", points), repeats=2)
     assert slow / fast > 2.5, f"fast writer {fast:.3f}s, pandas writer {slow:.3f}s"
 
 

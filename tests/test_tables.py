@@ -21,10 +21,10 @@ from grasprepro import GraspReproError
 from grasprepro.cli import main
 from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
 from grasprepro.layout import FIGURE_NAMES, TABLE_NAMES
+from grasprepro.paper.claims import load_claims
 from grasprepro.report.audit.data_backed import NOT_RUN, audit_data_backed
 from grasprepro.report.audit.data_free import audit_data_free
 from grasprepro.report.audit.report import merge_audit_rows
-from grasprepro.report.claims import load_claims
 from grasprepro.report.results import (
     accuracy_rows,
     discover_inputs,
@@ -688,13 +688,21 @@ def test_cli_with_explicit_inputs_and_without_any(tmp_path, capsys):
 
 
 def test_rule_declares_every_output():
-    """The rule's outputs come from the layout's table and figure names (not retyped), each with its report caption."""
-    rule = (ROOT / "workflow" / "rules" / "tables.smk").read_text()
-    assert "for name in layout.TABLE_NAMES:" in rule and "for name in layout.FIGURE_NAMES:" in rule
-    assert 'caption=f"../report/{name}.rst"' in rule and 'caption=f"../report/fig_{name}.rst"' in rule
-    captions = [f"{name}.rst" for name in TABLE_NAMES] + [f"fig_{name}.rst" for name in FIGURE_NAMES]
-    for caption in captions + re.findall(r'caption="\.\./report/([^"]+)"', rule):
-        assert (ROOT / "workflow" / "report" / caption).exists(), caption
+    """The tables rule's outputs come from the layout's table and figure names (not retyped), each with its report
+    caption; every caption the plan gives any rule's output is a file of the workflow."""
+    import yaml
+
+    from grasprepro.plan.plan import Plan
+
+    plan = Plan.from_config(yaml.safe_load((ROOT / "config" / "tiny.yaml").read_text()))
+    outputs = plan.rule("paper_tables").outputs
+    assert {name for name in TABLE_NAMES} | {f"{name}_png" for name in FIGURE_NAMES} <= set(outputs)
+    captions = [f"workflow/report/{name}.rst" for name in TABLE_NAMES] + [f"workflow/report/fig_{name}.rst" for name in FIGURE_NAMES]
+    shown = [o.shown.caption for rule in plan.rules.values() for o in rule.outputs.values() if o.shown is not None]
+    assert set(captions) <= set(shown)
+    for caption in shown:
+        if caption.startswith("workflow/"):
+            assert (ROOT / caption).exists(), caption
 
 
 def test_table5_rows_say_which_data_fed_each_policy(tmp_path, real, claims, free_rows):

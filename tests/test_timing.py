@@ -18,10 +18,12 @@ from grasprepro.cli import main
 from grasprepro.data.formats import images
 from grasprepro.data.formats.images import load_image_pair
 from grasprepro.data.record import DatasetRecord
-from grasprepro.evaluate.postprocess import PostSettings
+from grasprepro.data.transforms import ViewSettings
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.grasp import GraspRectangle
+from grasprepro.machine.host import CpuShare, environment
 from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
+from grasprepro.models.postprocess import PostSettings
 from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import DatasetRef, Provenance
 from grasprepro.timing.bench import (
@@ -36,7 +38,6 @@ from grasprepro.timing.bench import (
     write_json,
     write_synthetic_pairs,
 )
-from grasprepro.timing.host import CpuShare, environment
 from grasprepro.timing.timers import (
     count_gflop,
     files_timer,
@@ -45,7 +46,6 @@ from grasprepro.timing.timers import (
     run_interleaved,
     summarize,
 )
-from grasprepro.transforms import ViewSettings
 
 
 def time_forward(predictor, x_batch, warmup: int = 3, repeats: int = 20) -> list[float]:
@@ -386,7 +386,7 @@ def test_the_timing_json_names_each_provenance_field_once() -> None:
 
 
 def peak(gflops: float) -> "PeakEstimate":
-    from grasprepro.timing.host import PeakEstimate
+    from grasprepro.machine.host import PeakEstimate
 
     return PeakEstimate(gflops, 2, 2.5, "test", 64, "AVX-512: test")
 
@@ -404,7 +404,7 @@ def test_a_ceiling_is_the_highest_of_what_it_measures_and_the_peak_estimate() ->
 
 
 def test_the_peak_estimate_follows_the_instruction_sets_the_cpu_reports() -> None:
-    from grasprepro.timing.host import cpu_peak
+    from grasprepro.machine.host import cpu_peak
 
     clock = (2.5, "test clock")
     avx512 = cpu_peak("float32", 2, {"avx512f": True, "avx2": True}, clock)

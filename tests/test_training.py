@@ -9,15 +9,15 @@ from prepared_examples import centre_baseline, validation_examples
 
 from grasprepro import GraspReproError
 from grasprepro.data.formats import open_dataset
+from grasprepro.data.transforms import ViewSettings
 from grasprepro.evaluate.evaluation import score_examples
 from grasprepro.evaluate.metric import MetricSettings
-from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.models.checkpoints import CheckpointHeader, load_checkpoint, load_model
+from grasprepro.models.postprocess import PostSettings
 from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import Provenance
 from grasprepro.train.training import TrainSettings, train
-from grasprepro.transforms import ViewSettings
 
 SPEC = CheckpointHeader(ModelSpec("grcnn", width_mult=0.25), ViewSettings(160, 96), PostSettings.for_input(96, "scaled"),
                     "scale150", Provenance())

@@ -6,7 +6,7 @@ adds its parser and sets ``func`` to a handler ``(args) -> int``. Modules are di
 a subcommand touches one file; modules whose name starts with ``_`` hold options shared by several
 subcommands. A command line that names a subcommand imports and registers that module alone, so a
 workflow job pays for its own imports only (``--help`` and unknown commands build the full parser).
-``--job-clock FILE`` before the subcommand writes the job's own clock (:mod:`grasprepro.timing.jobclock`) to FILE
+``--job-clock FILE`` before the subcommand writes the job's own clock (:mod:`grasprepro.machine.jobclock`) to FILE
 when the subcommand succeeds.
 """
 
@@ -62,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         code = int(args.func(args) or 0)
         if code == 0 and args.job_clock:
-            from grasprepro.timing.jobclock import write_clock
+            from grasprepro.machine.jobclock import write_clock
 
             write_clock(args.job_clock, args.command)
         return code

@@ -8,10 +8,10 @@ from pathlib import Path
 
 from grasprepro import GraspReproError
 from grasprepro.cli._options import add_released_options, released_rows
+from grasprepro.paper.claims import claims_missing_from_text, load_claims
 from grasprepro.report.audit.data_free import audit_data_free, param_counter_from_models
 from grasprepro.report.audit.report import merge_audit_rows, verdict_counts, write_audit
 from grasprepro.report.audit.rows import PARAM_ROUNDING_RULES
-from grasprepro.report.claims import claims_missing_from_text, load_claims
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

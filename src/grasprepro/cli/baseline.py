@@ -18,8 +18,8 @@ if TYPE_CHECKING:
     import pandas as pd
 
     from grasprepro.data.formats.sample import GraspSample
+    from grasprepro.data.transforms import ViewSettings
     from grasprepro.evaluate.metric import MetricSettings
-    from grasprepro.transforms import ViewSettings
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -43,13 +43,13 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.data.record import load_record
     from grasprepro.data.sample_store import ByteBudget, SampleStore
     from grasprepro.data.splits import EVALUATED_PARTS, ids_of, load_fold
+    from grasprepro.data.transforms import ViewSettings, prepare_example
     from grasprepro.evaluate.evaluation import median_opening
     from grasprepro.evaluate.metric import MetricSettings
     from grasprepro.evaluate.protocol import PROTOCOL_IOU
     from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
+    from grasprepro.machine import jobclock
     from grasprepro.provenance import Provenance, RunIdentity
-    from grasprepro.timing import jobclock
-    from grasprepro.transforms import ViewSettings, prepare_example
 
     train_record = load_record(args.train_record)
     split, manifest_path, manifest = load_fold(args.splits, args.fold)

@@ -42,13 +42,13 @@ def _positive(name: str, value: int) -> None:
 
 def run_simulate(args: argparse.Namespace) -> int:
     """Handler of `grasprepro simulate`."""
+    from grasprepro.data.scene import Camera
+    from grasprepro.machine import jobclock
     from grasprepro.simulation.environment import setup_record
     from grasprepro.simulation.execute import ExecutionConfig
     from grasprepro.simulation.policy import describe_policy, make_policy, policy_provenance
-    from grasprepro.simulation.scene import Camera
     from grasprepro.simulation.summary import attempts_path_for
     from grasprepro.simulation.trials import run_trials
-    from grasprepro.timing import jobclock
 
     _positive("--objects", args.objects)
     _positive("--trials", args.trials)

@@ -56,10 +56,10 @@ def _inputs(args: argparse.Namespace):
 def run(args: argparse.Namespace) -> int:
     """Load every input, run the audit, write the tables (their notes from the audit), figures and audit."""
     from grasprepro import GraspReproError
+    from grasprepro.paper.claims import load_claims
     from grasprepro.report.audit.data_backed import as_rehearsal, audit_data_backed
     from grasprepro.report.audit.data_free import audit_data_free, param_counter_from_models
     from grasprepro.report.audit.report import merge_audit_rows, verdict_counts, write_audit
-    from grasprepro.report.claims import load_claims
     from grasprepro.report.figures import write_figures
     from grasprepro.report.results import load_results
     from grasprepro.report.tables import write_tables

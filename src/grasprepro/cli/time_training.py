@@ -66,13 +66,13 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.atomic import write_text_atomic
     from grasprepro.cli._options import model_spec_from_args
     from grasprepro.data.record import load_record
-    from grasprepro.evaluate.postprocess import PostSettings
+    from grasprepro.data.transforms import ViewSettings
     from grasprepro.models.checkpoints import CheckpointHeader
+    from grasprepro.models.postprocess import PostSettings
     from grasprepro.models.precision import bf16_support, choose_bf16
     from grasprepro.provenance import Provenance, cpu_capability, cpu_name
     from grasprepro.timing.timers import beyond_ceiling, count_gflop, measure_ceiling
     from grasprepro.train.training import TrainSettings, loop_throughput, pick_device, training_throughput
-    from grasprepro.transforms import ViewSettings
 
     record = load_record(args.record)
     index = record.open()

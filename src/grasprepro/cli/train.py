@@ -47,13 +47,13 @@ def run(args: argparse.Namespace) -> int:
     from grasprepro.data.record import load_record
     from grasprepro.data.sample_store import ByteBudget, SampleStore
     from grasprepro.data.splits import ids_of, load_fold
+    from grasprepro.data.transforms import ViewSettings
     from grasprepro.evaluate.metric import MetricSettings
-    from grasprepro.evaluate.postprocess import PostSettings
     from grasprepro.models.checkpoints import CheckpointHeader
+    from grasprepro.models.postprocess import PostSettings
     from grasprepro.models.precision import resolve_device
     from grasprepro.provenance import Provenance, RunIdentity
     from grasprepro.train.training import TrainSettings, train
-    from grasprepro.transforms import ViewSettings
 
     try:  # first: a GPU preset on a node without a GPU fails before reading anything
         device = resolve_device(args.device).type
@@ -97,8 +97,8 @@ def run_precision(setting: object, device: str, decision_path: str | None):
     """The training's precision: the run's decision (`decision_path`), else a forced ``true`` | ``false`` as asked;
     ``auto`` without the run's decision is an error (each training deciding on its own could split a run)."""
     from grasprepro import GraspReproError
-    from grasprepro.models.precision import choose_bf16
     from grasprepro.models.bf16 import parse_bf16_setting
+    from grasprepro.models.precision import choose_bf16
     from grasprepro.provenance import cpu_capability, device_name
     from grasprepro.train.precision_decision import load_decision
 

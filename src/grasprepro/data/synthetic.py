@@ -1,7 +1,7 @@
 """Synthetic grasp datasets rendered with PyBullet, written in the native formats.
 
 Objects (primitives of random kind and size, scaled pybullet_data meshes, random
-colours and procedural textures; see :func:`grasprepro.simulation.scene.sample_object_spec`) are
+colours and procedural textures; see :func:`grasprepro.data.scene.sample_object_spec`) are
 dropped on a table and seen by an overhead RGB-D camera at a fixed height per format.
 Grasp labels are antipodal rectangles computed from the rendered object mask: at
 several positions along the object's major axis, the jaw opening runs across the
@@ -32,8 +32,7 @@ import yaml
 from grasprepro import GraspReproError, __version__
 from grasprepro.atomic import atomic_path, write_text_atomic
 from grasprepro.data.formats import FORMATS, cornell, images, jacquard, multi, rectfiles
-from grasprepro.grasp import GraspRectangle, wrap_angle
-from grasprepro.simulation.scene import (
+from grasprepro.data.scene import (
     N_RANDOM_URDFS,
     Camera,
     ObjectSpec,
@@ -43,6 +42,7 @@ from grasprepro.simulation.scene import (
     render,
     sample_object_spec,
 )
+from grasprepro.grasp import GraspRectangle, wrap_angle
 
 #: Written to ``synthetic.yaml``; bump it whenever the same settings would write different files.
 GENERATOR_VERSION = "grasprepro-synth/2"

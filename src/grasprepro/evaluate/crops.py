@@ -1,7 +1,7 @@
 """The crop the network sees at inference: its centre and size in the native image, and the prepared input.
 
-The crop is cut and resized with the same :class:`~grasprepro.transforms.View` and
-:func:`~grasprepro.transforms.warp` as training, and normalised the same way.
+The crop is cut and resized with the same :class:`~grasprepro.data.transforms.View` and
+:func:`~grasprepro.data.transforms.warp` as training, and normalised the same way.
 """
 
 from __future__ import annotations
@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from grasprepro import GraspReproError
+from grasprepro.data.transforms import View, ViewSettings, network_input, warp
 from grasprepro.models.spec import ModelSpec
-from grasprepro.transforms import View, ViewSettings, network_input, warp
 
 
 def image_center(shape: tuple[int, int]) -> tuple[float, float]:

@@ -2,7 +2,7 @@
 
 Each image is cropped as in training (centred on its ground truth, no augmentation) at the
 predictor's view; the maps come from :meth:`GraspPredictor.predict_maps` and are decoded by
-:meth:`GraspPredictor.decode_input` (the checkpoint's :class:`~grasprepro.evaluate.postprocess.PostSettings`),
+:meth:`GraspPredictor.decode_input` (the checkpoint's :class:`~grasprepro.models.postprocess.PostSettings`),
 exactly as the simulation policy and the timing decode them. An image counts as correct when
 any of its top-k grasps passes :func:`grasp_correct` against the image's ground-truth rectangles
 (in the same input coordinates; IoU and angle are unchanged by the crop's similarity transform).
@@ -11,14 +11,14 @@ Both IoUs are reported: exact polygons (shapely) and the rasterised IoU of the p
 The evaluation protocol (:data:`grasprepro.evaluate.protocol.PROTOCOLS`, the config's ``evaluation.protocol``) says how images
 become inputs, what the ground truth is and which IoU decides an image's verdict:
 
-- ``exact``: the harness's float geometry (:func:`~grasprepro.transforms.prepare_example`: one
+- ``exact``: the harness's float geometry (:func:`~grasprepro.data.transforms.prepare_example`: one
   bilinear affine warp, float ground-truth corners) judged with the exact polygon IoU;
-- ``public``: the public loaders (:func:`~grasprepro.transforms.prepare_public_example`: an integer
+- ``public``: the public loaders (:func:`~grasprepro.data.transforms.prepare_public_example`: an integer
   crop, scikit-image's anti-aliased resize, depth normalised before resizing, ground-truth corners
   cast to int as their ``get_gtbb`` does, Cornell-format ones the file's own points rounded, never
   refitted) judged with their rasterised IoU;
 - ``foreground``: ``exact``'s geometry and IoU, but a crop that knows nothing of the labels
-  (:func:`~grasprepro.transforms.prepare_foreground_example`: centred on the centroid of the depth
+  (:func:`~grasprepro.data.transforms.prepare_foreground_example`: centred on the centroid of the depth
   foreground, or the image centre when none). ``exact`` and ``public`` centre the crop on the ground
   truth, which leaks the labels' position into the input.
 
@@ -40,17 +40,17 @@ import torch
 import torch.nn.functional as F
 
 from grasprepro import GraspReproError
-from grasprepro.evaluate.metric import MetricSettings, check_protocol
-from grasprepro.evaluate.protocol import PROTOCOL_IOU
-from grasprepro.grasp import GraspRectangle
-from grasprepro.metrics import grasp_correct, rectangle_iou, rectangle_iou_raster
-from grasprepro.transforms import (
+from grasprepro.data.transforms import (
     CROP_CENTRES,
     Example,
     prepare_example,
     prepare_foreground_example,
     prepare_public_example,
 )
+from grasprepro.evaluate.metric import MetricSettings, check_protocol
+from grasprepro.evaluate.protocol import PROTOCOL_IOU
+from grasprepro.grasp import GraspRectangle
+from grasprepro.metrics import grasp_correct, rectangle_iou, rectangle_iou_raster
 
 MAP_NAMES = ("quality", "cos", "sin", "width")
 #: How each protocol prepares an un-augmented example: (sample, view, channels, width_encoding) -> Example.

@@ -18,10 +18,10 @@ import numpy as np
 
 from grasprepro.atomic import atomic_path, write_text_atomic
 from grasprepro.data.formats.images import load_image_pair
-from grasprepro.evaluate.postprocess import smooth_maps
+from grasprepro.data.transforms import View, transform_grasps
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.grasp import GraspRectangle
-from grasprepro.transforms import View, transform_grasps
+from grasprepro.models.postprocess import smooth_maps
 
 
 @dataclass

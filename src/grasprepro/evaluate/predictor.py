@@ -6,12 +6,12 @@ the simulation policy and timing call :meth:`GraspPredictor.predict`, which is
 
 1. read the RGB and depth files (:func:`load_image_pair`; depth in metres, holes inpainted);
 2. crop ``view.crop_size`` native pixels centred on a given point (the image centre when no
-   ground truth is known), resized to ``view.input_size`` — the same :class:`~grasprepro.transforms.View`
-   and :func:`~grasprepro.transforms.warp` as training, and the same normalisation;
+   ground truth is known), resized to ``view.input_size`` — the same :class:`~grasprepro.data.transforms.View`
+   and :func:`~grasprepro.data.transforms.warp` as training, and the same normalisation;
 3. one forward pass (optionally bf16 autocast, channels_last, fused layers: batch norm folded into
    the convolutions, one convolution for the four heads);
-4. GR-ConvNet's post-processing (:func:`~grasprepro.evaluate.postprocess.decode_maps`) with the checkpoint's
-   :class:`~grasprepro.evaluate.postprocess.PostSettings`;
+4. GR-ConvNet's post-processing (:func:`~grasprepro.models.postprocess.decode_maps`) with the checkpoint's
+   :class:`~grasprepro.models.postprocess.PostSettings`;
 5. the rectangles mapped back to native image coordinates with the view's inverse.
 
 The optimised settings (``dtype="bfloat16"``, ``channels_last=True``, ``fuse=True``) change
@@ -31,14 +31,14 @@ import torch
 from torch import nn
 
 from grasprepro.data.formats.images import load_image_pair
+from grasprepro.data.transforms import View, ViewSettings, transform_grasps
 from grasprepro.evaluate.crops import prepare_input
-from grasprepro.evaluate.postprocess import PostSettings, decode_maps
 from grasprepro.grasp import GraspRectangle
 from grasprepro.models.checkpoints import CheckpointHeader, load_model
 from grasprepro.models.fuse import cast_conv_weights, fold_batchnorm, fuse_heads
+from grasprepro.models.postprocess import PostSettings, decode_maps
 from grasprepro.models.precision import resolve_device, resolve_dtype
 from grasprepro.models.spec import ModelSpec
-from grasprepro.transforms import View, ViewSettings, transform_grasps
 
 
 class GraspPredictor:

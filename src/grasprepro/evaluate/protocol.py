@@ -1,7 +1,7 @@
 """The evaluation protocols' names, and which IoU decides an image's verdict under each (one owner).
 
 :mod:`grasprepro.evaluate.evaluation` says how each protocol prepares and judges an image; the config schema,
-:mod:`grasprepro.report.claims` (a claim's ``protocol``) and :mod:`grasprepro.report.results` (the accuracy table's
+:mod:`grasprepro.paper.claims` (a claim's ``protocol``) and :mod:`grasprepro.report.results` (the accuracy table's
 ``protocol`` column) use these names. Importing this module imports nothing beyond the standard library.
 """
 

@@ -22,14 +22,14 @@ import torch
 
 from grasprepro.data.formats.sample import GraspSample
 from grasprepro.data.sample_store import chunks
+from grasprepro.data.transforms import ViewSettings
 from grasprepro.evaluate.evaluation import accuracy_summary, protocol_preparer, score_batch
 from grasprepro.evaluate.metric import MetricSettings
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.evaluate.summary import EvaluationSummary
+from grasprepro.machine import jobclock
 from grasprepro.models.checkpoints import CheckpointHeader
 from grasprepro.provenance import DatasetRef, Provenance
-from grasprepro.timing import jobclock
-from grasprepro.transforms import ViewSettings
 
 #: Images per forward pass, and per batch of images loaded (score_examples' default batch size).
 BATCH = 8

@@ -20,6 +20,10 @@ from grasprepro.provenance import RunIdentity
 
 #: The model name the centre-grasp baseline's results carry (the baseline command writes it; the tables read it).
 BASELINE = "centre-baseline"
+#: The scorings of an evaluation: (checkpoint, part) behind each one's columns of the accuracy table; "val_best" is
+#: the paper's protocol (the checkpoint chosen on validation, scored on it).
+SCORINGS = {"val_best": ("best", "val"), "val_last": ("last", "val"), "test_best": ("best", "test"),
+            "test_last": ("last", "test")}
 #: The keys of a model's evaluation summary, in the order the file has them.
 EVALUATION_KEYS = ("run", "eval_dataset", "checkpoint_path", "model_spec", "description", "parameters",
                    "parameters_full_width", "metric", "protocol", "also_protocols", "view", "post", "width_target",

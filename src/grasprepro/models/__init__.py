@@ -3,7 +3,7 @@
 Every model maps (B, C, H, W) to raw (quality, cos 2θ, sin 2θ, width) maps of shape
 (B, 1, H, W). A :class:`~grasprepro.models.spec.ModelSpec` (torch-free, like this package's
 ``__init__``) gives the config (:meth:`ModelSpec.config`): one config dataclass per
-architecture, defined in :mod:`grasprepro.models.spec`; :func:`build_model` turns it into the
+architecture, defined in :mod:`grasprepro.models.configs`; :func:`build_model` turns it into the
 network. Importing :mod:`grasprepro.models` or :mod:`grasprepro.models.spec` does not import
 torch: the workflow builds its DAG from specs alone.
 """
@@ -13,7 +13,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from grasprepro import GraspReproError
-from grasprepro.models.spec import ModelConfig
+from grasprepro.models.configs import ModelConfig
 
 if TYPE_CHECKING:
     from torch import nn

@@ -3,9 +3,9 @@
 A checkpoint is a dict saved with ``torch.save``:
 
 - ``spec``: the :class:`~grasprepro.models.spec.ModelSpec` (architecture);
-- ``view``: the :class:`~grasprepro.transforms.ViewSettings` it was trained at (crop, input size,
+- ``view``: the :class:`~grasprepro.data.transforms.ViewSettings` it was trained at (crop, input size,
   metric crop when known);
-- ``post``: the :class:`~grasprepro.evaluate.postprocess.PostSettings` every decoder of its maps uses
+- ``post``: the :class:`~grasprepro.models.postprocess.PostSettings` every decoder of its maps uses
   (evaluation, the simulation policy, timing);
 - ``width_target``: how the width map was encoded in training (``public`` | ``scale150``);
 - ``provenance``: the :class:`~grasprepro.provenance.Provenance` of the training (its
@@ -27,11 +27,11 @@ import torch
 
 from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path
-from grasprepro.evaluate.postprocess import PostSettings
+from grasprepro.data.transforms import ViewSettings
 from grasprepro.grasp import WIDTH_TARGETS
+from grasprepro.models.postprocess import PostSettings
 from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import Provenance, RunIdentity, weights_id
-from grasprepro.transforms import ViewSettings
 
 CHECKPOINT_FORMAT = 2
 REQUIRED = ("format", "spec", "view", "post", "width_target", "provenance", "model")

@@ -13,7 +13,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from grasprepro.models.blocks import GraspMaps, crop_padding, pad_to_multiple, xavier_init
-from grasprepro.models.spec import GGCNNConfig
+from grasprepro.models.configs import GGCNNConfig
 
 INPUT_MULTIPLE = 12  # strides 3 * 2 * 2
 

@@ -21,7 +21,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from grasprepro.models.blocks import GraspMaps, crop_padding, pad_to_multiple, xavier_init
-from grasprepro.models.spec import GGCNN2Config
+from grasprepro.models.configs import GGCNN2Config
 
 INPUT_MULTIPLE = 4  # two 2x2 max pools
 

@@ -51,7 +51,7 @@ from grasprepro.models.blocks import (
     pad_to_multiple,
     xavier_init,
 )
-from grasprepro.models.spec import GATES, SQUEEZE_ACTIVATIONS, GRAttNetConfig
+from grasprepro.models.configs import GATES, SQUEEZE_ACTIVATIONS, GRAttNetConfig
 
 INPUT_MULTIPLE = 4
 

@@ -20,7 +20,7 @@ from grasprepro.models.blocks import (
     pad_to_multiple,
     xavier_init,
 )
-from grasprepro.models.spec import GRConvNetConfig
+from grasprepro.models.configs import GRConvNetConfig
 
 INPUT_MULTIPLE = 4  # two stride-2 convolutions
 

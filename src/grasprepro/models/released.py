@@ -30,8 +30,9 @@ from typing import Any, Callable
 import torch
 
 from grasprepro import GraspReproError
-from grasprepro.evaluate.postprocess import PostSettings
-from grasprepro.models.spec import ModelSpec, scaled_channels
+from grasprepro.models.configs import scaled_channels
+from grasprepro.models.postprocess import PostSettings
+from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import Provenance, file_sha256
 
 #: torch's legacy serialisation starts with this pickled number.
@@ -341,8 +342,8 @@ def weights_source(path: str | os.PathLike, source: str | None, digest: str) -> 
 
 def import_release(kind: str, path: str | os.PathLike, out: str | os.PathLike, source: str | None = None) -> dict:
     """Write a grasprepro checkpoint from a released weight file; returns what was imported."""
+    from grasprepro.data.transforms import ViewSettings
     from grasprepro.models.checkpoints import CheckpointHeader, save_checkpoint
-    from grasprepro.transforms import ViewSettings
 
     model, spec = load_release(kind, path)
     release = RELEASES[kind]

@@ -4,7 +4,7 @@ Three parts, each made of this package's own commands and the workflow, run one 
 
 1. **rehearsal on CUDA**: ``grasprepro rehearsal PRESET --device cuda``, then Snakemake with one GPU
    (``--resources gpu=1``, every job forced), then ``grasprepro job-times`` on its benchmark files and its jobs'
-   own clocks (set-up apart from images, trials and epochs, :mod:`grasprepro.timing.jobclock`);
+   own clocks (set-up apart from images, trials and epochs, :mod:`grasprepro.machine.jobclock`);
 2. **timing bench on CUDA**, for every (dataset, model) timing case of the preset at its full width and input size:
    ``grasprepro time-inference --device cuda`` times the kernel with CUDA events, the whole pipeline and the
    re-implemented public evaluation loop, at the preset's repeats;
@@ -43,10 +43,10 @@ import yaml
 from grasprepro import GraspReproError, layout
 from grasprepro.atomic import write_text_atomic
 from grasprepro.layout import CLAIMS_FILE, CLOCK_SUFFIX
+from grasprepro.machine.jobclock import phase, read_clock
 from grasprepro.models.flops import ASSUMED_TFLOPS, training_gflop
 from grasprepro.plan.plan import Plan
 from grasprepro.plan.rehearsal import rehearsal_config
-from grasprepro.timing.jobclock import phase, read_clock
 from grasprepro.yamlfile import read_yaml
 
 RAN, FAILED, SKIPPED = "ran", "failed", "skipped"

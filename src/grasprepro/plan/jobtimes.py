@@ -9,7 +9,7 @@ folder (jobs, job wall seconds summed, the longest job, CPU seconds summed, peak
 makes them the figure to compare between a loaded and a quiet run. The README's tables of
 time per rule are copies of what ``grasprepro job-times`` writes.
 
-With ``--clocks``, each job's row also gets what the job measured of itself (:mod:`grasprepro.timing.jobclock`,
+With ``--clocks``, each job's row also gets what the job measured of itself (:mod:`grasprepro.machine.jobclock`,
 ``<stage>/<job>.clock.json`` under the run's log folders): its set-up (process start to its first unit of work) and
 its work (the phases that counted units: images, trials, epochs), in wall and CPU seconds, with the units
 (:data:`CLOCK_COLUMNS`); a job without a clock leaves them empty.
@@ -55,7 +55,7 @@ def job_times(folders: Sequence[str | os.PathLike]) -> pd.DataFrame:
 
 def clock_row(record: dict, source: str) -> dict:
     """A job clock's set-up and work (the phases that counted units, which must count one kind of unit)."""
-    from grasprepro.timing.jobclock import SET_UP, phase
+    from grasprepro.machine.jobclock import SET_UP, phase
 
     set_up = phase(record, SET_UP)
     work = [p for p in record["phases"] if p["units"] is not None]
@@ -71,7 +71,7 @@ def clock_row(record: dict, source: str) -> dict:
 
 def clock_times(folders: Sequence[str | os.PathLike]) -> pd.DataFrame:
     """One row per job clock (``<stage>/<job>.clock.json``) under `folders`: stage, job and :data:`CLOCK_COLUMNS`."""
-    from grasprepro.timing.jobclock import read_clock
+    from grasprepro.machine.jobclock import read_clock
 
     rows = []
     for folder in map(Path, folders):

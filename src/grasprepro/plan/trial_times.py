@@ -17,7 +17,7 @@ import numpy as np
 
 from grasprepro.atomic import write_text_atomic
 from grasprepro.layout import CLAIMS_FILE
-from grasprepro.report.claims import load_claims
+from grasprepro.paper.claims import load_claims
 from grasprepro.simulation.policy import make_policy
 from grasprepro.simulation.trials import TrialTimings, run_trials
 

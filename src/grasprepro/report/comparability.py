@@ -1,6 +1,6 @@
 """One comparability rule for every data-backed check: a verdict only when every condition of the claim matches.
 
-A claim states its conditions (:class:`grasprepro.report.claims.Condition`: accepted values, basis,
+A claim states its conditions (:class:`grasprepro.paper.claims.Condition`: accepted values, basis,
 reason). A result states what it was measured under, as fields read from its files
 (:func:`accuracy_measured`, :func:`timing_measured`, :func:`simulation_measured`). :func:`mismatches`
 compares the two condition by condition and returns every difference, as a field (the condition's
@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 from grasprepro.models.spec import ModelSpec
-from grasprepro.report.claims import AT_LEAST_CONDITIONS, CLAIM_FORMATS, METRIC_CONDITIONS, Claim, Condition
+from grasprepro.paper.claims import AT_LEAST_CONDITIONS, CLAIM_FORMATS, METRIC_CONDITIONS, Claim, Condition
 
 #: Conditions of real-valued settings: a result matches a value equal to within rounding.
 FRACTIONAL_CONDITIONS = ("width", "train_share", "iou_threshold", "angle_limit")

@@ -34,11 +34,11 @@ from grasprepro.atomic import atomic_path  # noqa: E402
 from grasprepro.data.formats import FORMATS as DATASET_FORMATS  # noqa: E402
 from grasprepro.layout import FIGURE, FIGURE_FORMATS, FIGURE_NAMES  # noqa: E402
 from grasprepro.models.spec import ModelSpec  # noqa: E402
-from grasprepro.report.audit.data_backed import NOT_RUN, claim_matches, spec_of  # noqa: E402
-from grasprepro.report.claims import (
+from grasprepro.paper.claims import (
     CLAIM_FORMATS,  # noqa: E402
     Claim,  # noqa: E402
 )
+from grasprepro.report.audit.data_backed import NOT_RUN, claim_matches, spec_of  # noqa: E402
 from grasprepro.report.results import ARCHITECTURE_ORDER, LoadedResults  # noqa: E402
 
 DATASET_OF_FORMAT = {fmt: name for name, fmt in CLAIM_FORMATS.items()}

@@ -22,7 +22,7 @@ import pandas as pd
 from grasprepro import GraspReproError
 from grasprepro.layout import RUN, TABLE_NAMES
 from grasprepro.models.spec import FAMILY_LABELS, kernels_label
-from grasprepro.report.claims import CONDITION_BASES, Claim, normalise_whitespace
+from grasprepro.paper.claims import CONDITION_BASES, Claim, normalise_whitespace
 from grasprepro.report.tables import PAPER_COLUMNS, PAPER_ROW_FIELDS
 from grasprepro.yamlfile import read_yaml
 

@@ -34,7 +34,7 @@ import pandas as pd
 from grasprepro import GraspReproError, layout
 from grasprepro.data.splits import EVALUATED_PARTS
 from grasprepro.evaluate.protocol import PROTOCOL_IOU, PROTOCOLS
-from grasprepro.evaluate.summary import EvaluationSummary, load_summary
+from grasprepro.evaluate.summary import SCORINGS, EvaluationSummary, load_summary
 from grasprepro.layout import METRICS_COLUMNS, RUN
 from grasprepro.metrics import wilson_interval
 from grasprepro.provenance import (
@@ -441,9 +441,6 @@ def pooled_accuracy(rows: pd.DataFrame) -> PooledAccuracy:
 
 
 GROUP_KEYS = ["train_dataset", "eval_dataset", "split", "model", "protocol"]
-#: (checkpoint, part) behind each scoring's columns; "val_best" is the paper's protocol.
-SCORINGS = {"val_best": ("best", "val"), "val_last": ("last", "val"), "test_best": ("best", "test"),
-             "test_last": ("last", "test")}
 SCORING_LABELS = {
     "val_best": "best-on-val checkpoint scored on the val fold that selected it (the paper's protocol)",
     "val_last": "last-epoch checkpoint on the val fold",

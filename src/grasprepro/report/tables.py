@@ -28,8 +28,10 @@ from typing import Any, Callable, Iterable, Sequence
 import pandas as pd
 
 from grasprepro.atomic import atomic_path, write_text_atomic
+from grasprepro.evaluate.summary import SCORINGS
 from grasprepro.layout import RUN, TABLE_CSV, TABLE_NAMES, TABLE_NOTES, TABLE_TEX
 from grasprepro.models.spec import FAMILY_LABELS
+from grasprepro.paper.claims import CLAIM_FORMATS, Claim
 from grasprepro.report.audit.data_backed import NOT_RUN, claim_matches, rows_of, run_verdict, spec_of
 from grasprepro.report.audit.paired import PairedRow
 from grasprepro.report.audit.rows import (
@@ -46,10 +48,9 @@ from grasprepro.report.audit.rows import (
     TRIAL,
     AuditRow,
 )
-from grasprepro.report.claims import CLAIM_FORMATS, Claim
 from grasprepro.report.comparability import rehearsal_label
 from grasprepro.report.paired_images import POWER
-from grasprepro.report.results import BASELINE_ARCHITECTURE, GROUP_KEYS, SCORINGS, SEED_SUMMARY_FIELDS, LoadedResults
+from grasprepro.report.results import BASELINE_ARCHITECTURE, GROUP_KEYS, SEED_SUMMARY_FIELDS, LoadedResults
 from grasprepro.report.seeds import SPREAD_FLAG, SPREAD_RULE
 from grasprepro.uncertainty import ALPHA, WILSON_ATTEMPTS_WORDS
 

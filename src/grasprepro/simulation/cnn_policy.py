@@ -7,8 +7,8 @@ import os
 import numpy as np
 
 from grasprepro import GraspReproError
+from grasprepro.data.foreground import region_centers, table_depth
 from grasprepro.evaluate.predictor import GraspPredictor
-from grasprepro.foreground import region_centers, table_depth
 from grasprepro.grasp import GraspRectangle
 
 POLICY_SCALES = ("metric", "pixels")

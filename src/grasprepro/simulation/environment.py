@@ -1,7 +1,7 @@
 """The grasp-trial world: table, UR5 + gripper, dropped objects and the overhead camera.
 
 Objects, their dynamics, the drop-and-settle routine and the camera come from
-:mod:`grasprepro.simulation.scene`. The UR5 stands on the table at ``ROBOT_BASE`` facing the
+:mod:`grasprepro.data.scene`. The UR5 stands on the table at ``ROBOT_BASE`` facing the
 workspace; before every rendering it is parked with its shoulder turned away
 (``PARK_POSE``), outside the camera's view.
 """
@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pybullet as pb
 
-from grasprepro.simulation import scene
+from grasprepro.data import scene
 from grasprepro.simulation.robot import READY_POSE, Robot, load_robot
 
 #: Base of the UR5 (metres) and its heading: it faces +y, towards the workspace centred on the origin.

@@ -2,7 +2,7 @@
 
 * Centre: the rectangle's centre pixel (rounded, clipped into the image) with the
   depth rendered there is back-projected through the camera (pixel + z-depth →
-  camera frame → world, :meth:`grasprepro.simulation.scene.Camera.pixel_to_world`). Its world
+  camera frame → world, :meth:`grasprepro.data.scene.Camera.pixel_to_world`). Its world
   height is the surface the grasp aims at.
 * Jaw axis and opening: the two ends of the rectangle's length (the jaw opening)
   are back-projected at the centre's depth; the world direction between them is the
@@ -18,9 +18,9 @@ import math
 
 import numpy as np
 
+from grasprepro.data.scene import Camera
 from grasprepro.grasp import GraspRectangle
 from grasprepro.simulation.execute import ExecutionConfig, WorldGrasp, clip_opening, grasp_tcp_height
-from grasprepro.simulation.scene import Camera
 
 
 def centre_pixel(rect: GraspRectangle, shape: tuple[int, int]) -> tuple[int, int]:

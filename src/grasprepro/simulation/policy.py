@@ -23,11 +23,11 @@ import cv2
 import numpy as np
 
 from grasprepro import GraspReproError
+from grasprepro.data.scene import Camera
 from grasprepro.grasp import GraspRectangle, wrap_angle
-from grasprepro.simulation.policy_kinds import HEURISTIC
 from grasprepro.provenance import Provenance
+from grasprepro.simulation.policy_kinds import HEURISTIC
 from grasprepro.simulation.robot import GRIPPER_MAX_OPENING
-from grasprepro.simulation.scene import Camera
 
 
 class Policy(Protocol):

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from grasprepro.data.scene import Camera
 from grasprepro.grasp import GraspRectangle
 from grasprepro.simulation import environment as env
 from grasprepro.simulation.execute import ExecutionConfig, WorldGrasp, execute_grasp
@@ -33,7 +34,6 @@ from grasprepro.simulation.failures import AttemptEvidence, classify_failure, ta
 from grasprepro.simulation.mapping import centre_pixel, rectangle_to_world
 from grasprepro.simulation.policy import Policy
 from grasprepro.simulation.robot import GRIPPER_MAX_OPENING
-from grasprepro.simulation.scene import Camera
 
 #: Successive failed attempts after which a trial fails.
 MAX_SUCCESSIVE_FAILURES = 5

@@ -57,16 +57,17 @@ from grasprepro import GraspReproError
 from grasprepro.atomic import write_text_atomic
 from grasprepro.data.formats import FORMATS, images
 from grasprepro.data.formats.images import load_image_pair
+from grasprepro.data.transforms import ViewSettings
 from grasprepro.evaluate.crops import prepare_input
-from grasprepro.evaluate.postprocess import PostSettings
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.grasp import GraspRectangle
+from grasprepro.machine.host import CpuShare, environment
 from grasprepro.metrics import grasp_correct
 from grasprepro.models.checkpoints import load_model
+from grasprepro.models.postprocess import PostSettings
 from grasprepro.models.precision import bf16_support, resolve_device
 from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance
-from grasprepro.timing.host import CpuShare, environment
 from grasprepro.timing.timers import (
     ImagePair,
     beyond_ceiling,
@@ -82,7 +83,6 @@ from grasprepro.timing.timers import (
     summarize,
 )
 from grasprepro.train.precision_decision import load_decision
-from grasprepro.transforms import ViewSettings
 
 SYNTHETIC_SHAPES = {"cornell": (480, 640), "multi": (480, 640), "jacquard": (1024, 1024)}
 
@@ -209,13 +209,13 @@ class TimingTargets:
             raise GraspReproError(f"--targets-json: expected keys {list(keys)} (unknown {unknown}, missing {missing})")
         if claims_path is None:
             raise GraspReproError("--targets-json names a pipeline claim: give --claims paper_tables/claims.yaml")
-        from grasprepro.report.claims import load_claims
+        from grasprepro.paper.claims import load_claims
 
         claims = {c.id: c for c in load_claims(claims_path)}
         claim = claims.get(block["pipeline_claim"])
         if claim is None or claim.unit != "ms":
             raise GraspReproError(f"--targets-json: pipeline_claim {block['pipeline_claim']!r} is not a timing claim of {claims_path}")
-        from grasprepro.report.claims import CLAIM_FORMATS
+        from grasprepro.paper.claims import CLAIM_FORMATS
 
         return cls(float(block["max_overhead_percent"]), float(block["min_speedup_vs_reference"]),
                    float(block["min_fast_agreement"]), str(block["pipeline_claim"]), float(claim.claimed),

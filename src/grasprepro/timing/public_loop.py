@@ -35,9 +35,9 @@ from skimage.filters import gaussian
 from skimage.transform import resize, rotate
 
 from grasprepro import GraspReproError
+from grasprepro.data.transforms import ViewSettings
 from grasprepro.grasp import WIDTH_SCALE, GraspRectangle
 from grasprepro.models.spec import ModelSpec
-from grasprepro.transforms import ViewSettings
 
 EVAL_ROTATION_DEG = 0.0
 EVAL_ZOOM = 1.0

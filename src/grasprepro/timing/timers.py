@@ -19,12 +19,12 @@ from torch.utils.flop_counter import FlopCounterMode
 
 from grasprepro import GraspReproError
 from grasprepro.data.formats.images import load_image_pair
+from grasprepro.data.transforms import ViewSettings
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.grasp import GraspRectangle
+from grasprepro.machine.host import PeakEstimate
 from grasprepro.models.spec import ModelSpec
-from grasprepro.timing.host import PeakEstimate
 from grasprepro.timing.public_loop import reference_predict_files
-from grasprepro.transforms import ViewSettings
 
 #: An image's (RGB, depth) files; the RGB is None for a depth-only model.
 ImagePair = tuple[Path | None, Path]
@@ -218,7 +218,7 @@ def conv_ceiling_gflops(device: torch.device, dtype: torch.dtype, channels_last:
 class Ceiling:
     """The most GFLOP/s a figure in one dtype and memory format can reach here: the highest of a large matrix
     product and a large convolution measured in that dtype and format, and, where known, the CPU's theoretical peak
-    (an estimate, :func:`grasprepro.timing.host.cpu_peak`). A figure above it was not measured right (a FLOP count
+    (an estimate, :func:`grasprepro.machine.host.cpu_peak`). A figure above it was not measured right (a FLOP count
     or a time is wrong): the timing that reports it is invalid (:func:`beyond_ceiling`)."""
 
     dtype: str
@@ -256,8 +256,8 @@ class Ceiling:
 def measure_ceiling(device: torch.device, dtype: str, channels_last: bool, size: int = 2048, repeats: int = 5) -> Ceiling:
     """The :class:`Ceiling` of `dtype` (``float32`` | ``bfloat16``) in one memory format, at torch's thread count: a
     `size` x `size` matrix product and a (`size` / 8)-channel 3x3 convolution at (`size` / 32)² pixels."""
+    from grasprepro.machine.host import cpu_peak
     from grasprepro.models.precision import DTYPES
-    from grasprepro.timing.host import cpu_peak
 
     torch_dtype = DTYPES[dtype]
     matmul = matmul_ceiling_gflops(device, torch_dtype, size, repeats)

@@ -4,7 +4,7 @@ worker processes.
 **Plans.** Every random choice of an epoch is drawn before any of its batches is made (:func:`epoch_plan`), from one
 generator seeded by (seed, epoch): the epoch's order (permutations of the training images, as many as its batches
 need), then, batch by batch and sample by sample, each sample's rotation and zoom
-(:func:`grasprepro.transforms.random_augmentation`; the crop is centred on the ground truth, not drawn). Each
+(:func:`grasprepro.data.transforms.random_augmentation`; the crop is centred on the ground truth, not drawn). Each
 sample's choices are thus fixed by (seed, epoch, batch, its place in the batch) and travel with its batch's request
 (:class:`BatchPlan`): whoever makes the batch, the main process or any worker, carries them out and draws nothing,
 so no worker's state reaches a batch. These are the draws, in the order, that the loop made when it built its batches
@@ -46,9 +46,9 @@ from torch.utils.data import DataLoader, Dataset, Sampler
 
 from grasprepro import GraspReproError
 from grasprepro.data.formats.sample import GraspSample
+from grasprepro.data.transforms import Example, prepare_example, random_augmentation
 from grasprepro.evaluate.evaluation import MAP_NAMES
 from grasprepro.models.checkpoints import CheckpointHeader
-from grasprepro.transforms import Example, prepare_example, random_augmentation
 
 #: Batches each worker prepares ahead of the one in use (torch's ``prefetch_factor``).
 PREFETCH = 2

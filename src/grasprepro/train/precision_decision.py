@@ -150,8 +150,8 @@ class PrecisionDecision:
     def choice(self, setting: object, device: str, where: str):
         """The :class:`~grasprepro.models.precision.PrecisionChoice` of a job on `device` whose config says `setting`:
         this decision's. A decision made for another setting or device is an error naming `where`."""
-        from grasprepro.models.precision import PrecisionChoice
         from grasprepro.models.bf16 import parse_bf16_setting
+        from grasprepro.models.precision import PrecisionChoice
 
         asked = parse_bf16_setting(setting, "--recipe-json bf16")
         if asked != self.setting:
@@ -209,9 +209,9 @@ def write_decision(decision: PrecisionDecision, path: str | Path) -> None:
 def machine_record(device: str) -> dict:
     """The machine that decides: the device, its name, the CPU (lscpu's and /proc/cpuinfo's model), torch's capability,
     the bf16 instruction sets torch reports (``cuda`` on a GPU) and torch's version."""
+    from grasprepro.machine.host import lscpu_fields
     from grasprepro.models.precision import cpu_bf16_flags
     from grasprepro.provenance import cpu_capability, cpu_name, device_name, torch_version
-    from grasprepro.timing.host import lscpu_fields
 
     return {"device": device, "device_name": device_name(device), "cpu": cpu_name(),
             "lscpu_model": lscpu_fields().get("Model name", ""), "capability": cpu_capability(),
@@ -291,8 +291,8 @@ def measure_steps(models: Sequence[StepModel], step: StepSettings, seed: int = 0
 
     import torch
 
+    from grasprepro.machine.host import CpuShare
     from grasprepro.models.spec import ModelSpec
-    from grasprepro.timing.host import CpuShare
     from grasprepro.train.training import TrainSettings, train_step
 
     torch.set_num_threads(step.threads)

@@ -47,13 +47,14 @@ from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path
 from grasprepro.data.formats.sample import GraspSample
 from grasprepro.data.sample_store import ByteBudget, CachedSequence, prepared
+from grasprepro.data.transforms import Example
 from grasprepro.evaluate.evaluation import grasp_loss, protocol_preparer, score_batches
 from grasprepro.evaluate.metric import MetricSettings
 from grasprepro.evaluate.predictor import GraspPredictor
 from grasprepro.grasp import WIDTH_TARGETS
 from grasprepro.layout import BEST_FILE, LAST_FILE, METRICS_COLUMNS, METRICS_FILE, RUN_FILES
+from grasprepro.machine import jobclock
 from grasprepro.models.checkpoints import CheckpointHeader, load_checkpoint, save_checkpoint
-from grasprepro.timing import jobclock
 from grasprepro.train.batches import (
     Requests,
     TrainingData,
@@ -64,7 +65,6 @@ from grasprepro.train.batches import (
     reading,
 )
 from grasprepro.train.recipe import RECIPE_KEYS
-from grasprepro.transforms import Example
 
 PROGRESS = "progress"
 #: Values of the recipe's ``lr_schedule``.

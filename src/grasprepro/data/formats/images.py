@@ -10,6 +10,7 @@ import numpy as np
 
 from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path
+from grasprepro.data.formats.pcd import pcd_depth, read_pcd
 
 
 def _imread(path: Path, flags: int) -> np.ndarray:
@@ -107,9 +108,7 @@ def read_depth(path: str | os.PathLike, inpaint: bool = True) -> np.ndarray:
             raise GraspReproError(f"{path}: expected 16-bit depth in millimetres, got {raw.dtype}")
         depth = raw.astype(np.float32) * np.float32(1e-3)
     elif suffix in DEPTH_PCD_SUFFIXES:
-        from grasprepro.data.formats.cornell import pcd_to_depth, read_pcd
-
-        depth = pcd_to_depth(read_pcd(path), source=str(path))
+        depth = pcd_depth(read_pcd(path), source=str(path))  # its holes are inpainted below
     else:
         raise GraspReproError(f"{path}: unknown depth file type {suffix!r} (expected .tiff in metres, 16-bit .png in mm "
                               "or a Cornell PCD .txt)")

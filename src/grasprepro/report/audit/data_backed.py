@@ -35,6 +35,7 @@ import pandas as pd
 from grasprepro import GraspReproError
 from grasprepro.metrics import exact_mcnemar_p
 from grasprepro.models.spec import FAMILY_LABELS, ModelSpec
+from grasprepro.paper.claims import CLAIM_FORMATS, Claim
 from grasprepro.report.audit.data_free import bound_verdict
 from grasprepro.report.audit.paired import PairedRow, paired_finding
 from grasprepro.report.audit.rows import (
@@ -53,7 +54,6 @@ from grasprepro.report.audit.rows import (
     TRIAL,
     AuditRow,
 )
-from grasprepro.report.claims import CLAIM_FORMATS, Claim
 from grasprepro.report.comparability import (
     REHEARSAL,
     REHEARSAL_WORDS,

@@ -9,6 +9,7 @@ from typing import Sequence
 
 from grasprepro import GraspReproError
 from grasprepro.metrics import exact_mcnemar_p, wilson_interval
+from grasprepro.paper.claims import DATA_FREE_CHECKS, RELEASED_CHECKS, Claim
 from grasprepro.report.audit.paired import PairedRow
 from grasprepro.report.audit.rows import (
     ARCHITECTURE,
@@ -40,7 +41,6 @@ from grasprepro.report.audit.wilson import (
     wilson_fit,
     wilson_halfwidth_pct,
 )
-from grasprepro.report.claims import DATA_FREE_CHECKS, RELEASED_CHECKS, Claim
 from grasprepro.uncertainty import WILSON_ATTEMPTS_WORDS
 
 # --------------------------------------------------------------------------- parameter counts

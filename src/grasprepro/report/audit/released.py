@@ -32,11 +32,9 @@ from typing import Callable, Iterable, Sequence
 
 from grasprepro import GraspReproError
 from grasprepro.data.formats.cornell import distributed_ids
-from grasprepro.report.evidence.grattnet_log import Epoch
-from grasprepro.report.evidence.log_record import LogRecord, load_log_record
-from grasprepro.report.evidence.object_list import ObjectListRecord, load_object_list_record
 from grasprepro.metrics import exact_mcnemar_p, wilson_interval
 from grasprepro.models.spec import kernels_label
+from grasprepro.paper.claims import CLAIM_FORMATS, RELEASED_CHECKS, Claim
 from grasprepro.report.audit.data_backed import judged
 from grasprepro.report.audit.data_free import counts_printed_as
 from grasprepro.report.audit.rows import (
@@ -54,8 +52,10 @@ from grasprepro.report.audit.rows import (
     pct,
     pct_interval,
 )
-from grasprepro.report.claims import CLAIM_FORMATS, RELEASED_CHECKS, Claim
 from grasprepro.report.comparability import mismatches
+from grasprepro.report.evidence.grattnet_log import Epoch
+from grasprepro.report.evidence.log_record import LogRecord, load_log_record
+from grasprepro.report.evidence.object_list import ObjectListRecord, load_object_list_record
 
 #: The data labels' first words: a row's data names the file its number is read from.
 LOG_DATA, OBJECT_LIST_DATA = "released log", "object list"
@@ -92,8 +92,8 @@ def load_evidence(log_paths: Iterable[str | Path] = (), object_list: str | Path 
 
 def gflop_from_models(input_size: int = 224) -> GflopCounter:
     """GFLOP of the harness's GR-AttNet at `input_size` (torch's counter); None for a single attention branch."""
-    from grasprepro.models.spec import ModelSpec
     from grasprepro.models.flops import forward_gflop
+    from grasprepro.models.spec import ModelSpec
 
     def count(kernels: tuple[int, ...], variant: str) -> float | None:
         if len(kernels) < 2:

@@ -13,9 +13,9 @@ import pandas as pd
 from grasprepro import GraspReproError
 from grasprepro.atomic import atomic_path, write_text_atomic
 from grasprepro.layout import AUDIT_CSV, AUDIT_MD, AUDIT_SUMMARY
+from grasprepro.paper.claims import Claim
 from grasprepro.report.audit.rows import VERDICTS, AuditRow
 from grasprepro.report.audit.summary import row_ids, summary_markdown, summary_rst
-from grasprepro.report.claims import Claim
 
 
 def _flat(row: AuditRow) -> dict:

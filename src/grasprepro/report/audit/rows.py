@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from grasprepro.models.spec import GRATTNET_VARIANTS
+from grasprepro.models.configs import GRATTNET_VARIANTS
 
 CONSISTENT = "consistent"
 INCONSISTENT = "inconsistent"

@@ -15,6 +15,7 @@ import re
 from dataclasses import dataclass
 from typing import Sequence
 
+from grasprepro.paper.claims import Claim
 from grasprepro.report.audit.rows import (
     ARCHITECTURE,
     ARITHMETIC,
@@ -29,7 +30,6 @@ from grasprepro.report.audit.rows import (
     VERDICTS,
     AuditRow,
 )
-from grasprepro.report.claims import Claim
 
 SECTIONS = (
     (PAPER_CONTRADICTS_ITSELF, "Claims the paper's own numbers contradict"),

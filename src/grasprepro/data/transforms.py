@@ -23,7 +23,7 @@ ground-truth corners are offset, scaled by input/crop and cast to int (truncatio
 
 :func:`prepare_foreground_example` is the evaluation protocol ``foreground``: the float geometry of
 :func:`prepare_example`, but a crop that knows nothing of the labels, centred on the centroid of the depth
-foreground (:mod:`grasprepro.foreground`), or on the image centre when nothing stands above the table.
+foreground (:mod:`grasprepro.data.foreground`), or on the image centre when nothing stands above the table.
 Every example records what its crop is centred on (``crop_centre``, :data:`CROP_CENTRES`).
 """
 
@@ -36,8 +36,8 @@ import cv2
 import numpy as np
 
 from grasprepro import GraspReproError
+from grasprepro.data.foreground import objects_center
 from grasprepro.data.formats.sample import GraspSample
-from grasprepro.foreground import objects_center
 from grasprepro.grasp import GraspRectangle, grasp_target_maps, transform_corners
 
 CHANNELS = ("rgbd", "depth")
@@ -119,7 +119,7 @@ def crop_center(sample: GraspSample, crop_size: float) -> tuple[float, float]:
 
 def foreground_center(sample: GraspSample, crop_size: float) -> tuple[tuple[float, float], str]:
     """A label-free crop centre and what it came from (:data:`CROP_CENTRES`): the centroid of the depth
-    foreground (:func:`grasprepro.foreground.objects_center`), else the image centre; kept inside the image."""
+    foreground (:func:`grasprepro.data.foreground.objects_center`), else the image centre; kept inside the image."""
     found = objects_center(sample.depth)
     height, width = sample.shape
     center, source = (found, "foreground") if found is not None else (((width - 1) / 2.0, (height - 1) / 2.0), "image")

@@ -5,7 +5,7 @@ converted point clouds, Jacquard's TIFFs, the multi-object set's millimetre PNGs
 simulator's frames), nearer surfaces smaller. The table is the farthest surface the overhead camera sees
 (95th depth percentile); the foreground is every pixel at least ``min_height`` metres nearer. The simulation
 policy crops on it (:class:`grasprepro.simulation.cnn_policy.GraspPolicy`) and so does the ``foreground`` evaluation
-protocol (:func:`grasprepro.transforms.foreground_center`).
+protocol (:func:`grasprepro.data.transforms.foreground_center`).
 """
 
 from __future__ import annotations

@@ -21,9 +21,10 @@ from typing import Any, Iterable
 from grasprepro import GraspReproError
 from grasprepro.data.splits import SPLIT_MODES
 from grasprepro.evaluate.protocol import PROTOCOLS
-from grasprepro.models.spec import ARCHITECTURES, GRATTNET_VARIANTS
+from grasprepro.evaluate.summary import SCORINGS
+from grasprepro.models.configs import GRATTNET_VARIANTS
+from grasprepro.models.spec import ARCHITECTURES
 from grasprepro.provenance import WEIGHTS_ORIGINS
-from grasprepro.report.results import SCORINGS
 from grasprepro.yamlfile import read_yaml
 
 #: The checks of the released evidence (grasprepro.report.audit.released), with the facts each may be asked for (a
