@@ -5,7 +5,7 @@ Each writer lays its file out as the workflow does under ``results/<preset>/``:
 - ``train/<ds>/<split>/<model>/fold<f>/seed<s>/eval-<eval ds>.csv`` (per image) with its summary
   ``eval-<eval ds>.json`` beside it, shaped exactly as ``grasprepro evaluate`` writes them;
 - ``baseline/<ds>/<split>/fold<f>/eval-<eval ds>.{csv,json}`` as ``grasprepro baseline`` writes them;
-- ``evaluate/accuracy.csv`` from the summaries through :func:`grasprepro.report.results.accuracy_rows`
+- ``evaluate/accuracy.csv`` from the summaries through :func:`grasprepro.evaluate.accuracy.accuracy_rows`
   (what ``grasprepro collect-accuracy`` does);
 - ``train/<ds>/<split>/<model>/fold<f>/seed<s>/metrics.csv`` (training curves);
 - ``timing/<dataset>/<model>.json`` with the keys ``grasprepro time-inference`` writes;
@@ -28,11 +28,11 @@ import numpy as np
 import pandas as pd
 
 from grasprepro import layout
+from grasprepro.evaluate.accuracy import ACCURACY_COLUMNS, accuracy_rows
 from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
 from grasprepro.models.postprocess import PostSettings
 from grasprepro.models.spec import ModelSpec
 from grasprepro.provenance import UNTRAINED, DatasetRef, Provenance, RunIdentity
-from grasprepro.report.results import ACCURACY_COLUMNS, accuracy_rows
 from grasprepro.simulation.policy import HEURISTIC_WEIGHTS
 
 METRIC = {"num_grasps": 1, "iou_threshold": 0.25, "max_angle_deg": 30.0}

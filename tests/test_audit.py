@@ -762,9 +762,9 @@ def test_write_audit_files(tmp_path, rows):
 
 
 def test_cli_writes_the_audit(tmp_path, monkeypatch, capsys):
-    import grasprepro.cli.audit as cli_audit
+    import grasprepro.report.render as render
 
-    monkeypatch.setattr(cli_audit, "param_counter_from_models", lambda: known_counter)
+    monkeypatch.setattr(render, "param_counter_from_models", lambda: known_counter)
     code = main(["audit", "--out", str(tmp_path / "a"), "--claims", str(CLAIMS), "--n-max", "2000"])
     assert code == 0, capsys.readouterr().err
     assert "rows for" in capsys.readouterr().out

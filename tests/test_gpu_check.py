@@ -182,19 +182,23 @@ def test_the_committed_rehearsal_preset_is_what_grasprepro_rehearsal_writes(tmp_
 
 
 def test_every_grasprepro_command_of_the_check_is_one_the_cli_accepts(tmp_path, monkeypatch):
-    from grasprepro.cli import build_parser
-    from grasprepro.cli.time_inference import settings_from_args
+    from grasprepro.cli import build_parser, main
     from grasprepro.plan.gpu_check import parts
+    from grasprepro.timing import inference
 
     monkeypatch.chdir(ROOT)
     parser = build_parser()
     commands = [argv[3:] for part in parts(_settings(tmp_path)) for argv in part.commands if argv[1:3] == ["-m", "grasprepro"]]
     assert [words[0] for words in commands] == ["rehearsal", "job-times", *["time-inference"] * 4, "job-times", "job-times"]
+    benched = []
+    monkeypatch.setattr(inference, "time_inference", lambda settings, out: benched.append(settings) or [])
     for words in commands:
-        args = parser.parse_args(words)
+        parser.parse_args(words)
         if words[0] == "time-inference":
-            bench = settings_from_args(args)
+            assert main(words) == 0  # the command's options become the bench's settings (the bench itself not run)
+            bench = benched[-1]
             assert (bench.device, bench.spec.width_mult, bench.targets is not None) == ("cuda", 1.0, True)
+    assert len(benched) == 4
 
 
 def test_the_utilisation_sampler_is_nvidia_smis_loop_and_its_lines_are_read_strictly(tmp_path):

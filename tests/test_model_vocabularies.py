@@ -69,7 +69,8 @@ def test_the_audit_counts_the_variants_blocks_of_their_presets():
 
 
 def test_the_results_order_every_architecture():
-    from grasprepro.report.results import ARCHITECTURE_ORDER, BASELINE_ARCHITECTURE
+    from grasprepro.evaluate.accuracy import BASELINE_ARCHITECTURE
+    from grasprepro.report.results import ARCHITECTURE_ORDER
 
     assert set(ARCHITECTURE_ORDER) == {*ARCHITECTURES, BASELINE_ARCHITECTURE}
 

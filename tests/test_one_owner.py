@@ -42,8 +42,8 @@ def test_every_prov_column_is_provenance_flats():
     every ``"prov_…": value`` pair written outside provenance.py takes its value from ``.flat()``."""
     import re
 
+    from grasprepro.evaluate.accuracy import ACCURACY_COLUMNS
     from grasprepro.provenance import PROV_COLUMNS, Provenance
-    from grasprepro.report.results import ACCURACY_COLUMNS
     from grasprepro.simulation.summary import SUMMARY_COLUMNS
 
     assert PROV_COLUMNS == tuple(Provenance().flat())

@@ -228,7 +228,7 @@ def test_a_job_takes_the_runs_decision_and_refuses_one_made_for_another_setting_
 
 
 def test_training_without_the_runs_decision_never_decides_auto_on_its_own(tmp_path, monkeypatch):
-    from grasprepro.cli.train import run_precision
+    from grasprepro.train.job import run_precision
 
     probes = force_cpu(monkeypatch, "AVX512", amx=False, avx512_bf16=True, ratio=0.5)
     with pytest.raises(GraspReproError, match="decided once per run: give --precision"):

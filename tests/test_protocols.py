@@ -30,6 +30,7 @@ from grasprepro.data.transforms import (
     public_truths,
     skimage_resize,
 )
+from grasprepro.evaluate.accuracy import ACCURACY_COLUMNS, accuracy_rows
 from grasprepro.evaluate.metric import MetricSettings
 from grasprepro.evaluate.protocol import PROTOCOLS
 from grasprepro.evaluate.summary import EvaluationSummary
@@ -40,7 +41,6 @@ from grasprepro.models.postprocess import PostSettings
 from grasprepro.models.spec import ModelSpec
 from grasprepro.plan.resources import metric_keys
 from grasprepro.provenance import DatasetRef, Provenance
-from grasprepro.report.results import ACCURACY_COLUMNS, accuracy_rows
 
 ROOT = Path(__file__).resolve().parent.parent
 JACQUARD = ROOT / "tests" / "fixtures" / "real" / "jacquard"

@@ -10,12 +10,12 @@ import torch
 from prepared_examples import centre_baseline, prepare_examples, validation_examples
 
 from grasprepro import GraspReproError
-from grasprepro.cli.baseline import score_baseline
 from grasprepro.data.formats import open_dataset
 from grasprepro.data.formats.convert import convert_all
 from grasprepro.data.sample_store import ByteBudget, CachedSequence, SampleStore, cache_mb, chunks, nbytes
 from grasprepro.data.synthetic import SynthSettings, generate
 from grasprepro.data.transforms import ViewSettings
+from grasprepro.evaluate.baseline import score_baseline
 from grasprepro.evaluate.evaluation import accuracy_summary, score_examples
 from grasprepro.evaluate.metric import MetricSettings
 from grasprepro.evaluate.predictor import GraspPredictor

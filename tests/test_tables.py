@@ -19,6 +19,7 @@ import yaml
 
 from grasprepro import GraspReproError
 from grasprepro.cli import main
+from grasprepro.evaluate.accuracy import accuracy_rows
 from grasprepro.evaluate.summary import BASELINE, EvaluationSummary
 from grasprepro.layout import FIGURE_NAMES, TABLE_NAMES
 from grasprepro.paper.claims import load_claims
@@ -26,7 +27,6 @@ from grasprepro.report.audit.data_backed import NOT_RUN, audit_data_backed
 from grasprepro.report.audit.data_free import audit_data_free
 from grasprepro.report.audit.report import merge_audit_rows
 from grasprepro.report.results import (
-    accuracy_rows,
     discover_inputs,
     load_accuracy,
     load_per_image,

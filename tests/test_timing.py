@@ -273,9 +273,9 @@ def test_timing_problems_name_each_contradiction(changes: dict, words: str) -> N
 
 
 def test_an_invalid_timing_is_flagged_in_the_summary_and_in_the_tables_row(tmp_path) -> None:
-    from grasprepro.cli.time_inference import summary_lines
     from grasprepro.report.results import load_timing
     from grasprepro.timing.bench import timing_problems
+    from grasprepro.timing.inference import summary_lines
 
     result = bench(BenchSettings(**{**TINY, "repeats": 1, "warmup": 0}, profile=False, fast=False))
     assert result["valid"] is (result["invalid_reasons"] == [])

@@ -41,12 +41,3 @@ def add_released_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--object-list", type=Path, default=None,
                         help="the record of the Cornell object list (grasprepro object-list; committed: "
                              "paper_tables/released/cgd_objects.json)")
-
-
-def released_rows(args: argparse.Namespace, claims) -> list:
-    """The audit rows of the released evidence the options name (none when they name none)."""
-    if not args.released_logs and args.object_list is None:
-        return []
-    from grasprepro.report.audit.released import audit_released, load_evidence
-
-    return audit_released(claims, load_evidence(args.released_logs, args.object_list))

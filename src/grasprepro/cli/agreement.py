@@ -16,12 +16,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from grasprepro.atomic import atomic_path
-    from grasprepro.evaluate.agreement import compare_verdicts
+    from grasprepro.evaluate.agreement import agreement_report
 
-    summary, images = compare_verdicts(args.ours, args.theirs, args.their_column)
-    if args.out:
-        with atomic_path(args.out) as tmp:
-            images.to_csv(tmp, index=False)
-    print(summary.to_string(index=False))
+    print(agreement_report(args.ours, args.theirs, args.their_column, args.out))
     return 0

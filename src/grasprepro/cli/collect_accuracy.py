@@ -13,17 +13,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    import pandas as pd
+    from grasprepro.evaluate.accuracy import collect_accuracy
 
-    from grasprepro.atomic import atomic_path
-    from grasprepro.evaluate.summary import load_summary
-    from grasprepro.report.results import ACCURACY_COLUMNS, accuracy_rows
-
-    rows = []
-    for path in args.summaries:
-        rows += accuracy_rows(load_summary(path), path)
-    frame = pd.DataFrame(rows, columns=list(ACCURACY_COLUMNS))
-    with atomic_path(args.out) as tmp:
-        frame.to_csv(tmp, index=False, float_format="%.6g")
-    print(f"{len(frame)} rows from {len(args.summaries)} summaries")
+    print(collect_accuracy(args.summaries, args.out))
     return 0

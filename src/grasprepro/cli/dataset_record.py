@@ -16,16 +16,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from grasprepro import GraspReproError
     from grasprepro.cli._options import json_block
-    from grasprepro.data.record import describe, write_record
+    from grasprepro.data.record import record_dataset
 
-    block = json_block(args.config_json, "--config-json")
-    if not isinstance(block, dict):
-        raise GraspReproError("--config-json: expected the dataset's config block (a JSON object)")
-    record = describe(args.name, block, args.root)
-    write_record(record, args.out)
-    objects = "unknown" if record["objects"] is None else record["objects"]
-    print(f"{args.name}: {record['images']} images, {objects} objects ({record['object_source']}), "
-          f"source {record['source']}, scale {record['metres_per_pixel']} m/px ({record['scale_source']})")
+    print(record_dataset(args.name, json_block(args.config_json, "--config-json"), args.root, args.out))
     return 0

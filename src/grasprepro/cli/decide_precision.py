@@ -30,23 +30,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from grasprepro.cli._options import json_block
-    from grasprepro.models.precision import resolve_device
-    from grasprepro.train.precision_decision import StepModel, StepSettings, decide, write_decision
+    from grasprepro.train.precision_decision import decide_precision
 
-    setting = {"true": True, "false": False}.get(args.bf16, args.bf16)
-    models = StepModel.list_from(json_block(args.models_json, "--models-json"))
-    device = resolve_device(args.device).type
-    step = StepSettings(args.batch_size, args.channels_last == "true", args.threads, device, args.rounds, args.warmup)
-    decision = decide(setting, models, step)
-    write_decision(decision, args.out)
-    print(f"precision: {decision.describe()}", flush=True)
-    if decision.figures:
-        for key, model in decision.figures["models"].items():
-            f32, b16 = model["float32_step_s"], model["bfloat16_step_s"]
-            print(f"  {key}: float32 step {f32['median']:.4f} s [p10 {f32['p10']:.4f}, p90 {f32['p90']:.4f}], bf16 "
-                  f"{b16['median']:.4f} s [p10 {b16['p10']:.4f}, p90 {b16['p90']:.4f}]", flush=True)
-        share = decision.figures["conditions"]["other_processes_cpu_percent"]
-        if share is not None:
-            print(f"  other processes used {share:.0f}% of the CPU while it was timed", flush=True)
-    print(f"wrote {args.out}", flush=True)
+    print("\n".join(decide_precision(args.bf16, json_block(args.models_json, "--models-json"), args.batch_size, args.channels_last == "true",
+                                      args.device, args.threads, args.rounds, args.warmup, args.out)), flush=True)
     return 0

@@ -42,42 +42,8 @@ def _scripts(items: list[str]) -> dict[str, Path]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from grasprepro import GraspReproError
-    from grasprepro.report.evidence.grattnet_log import read_training_log
-    from grasprepro.report.evidence.log_record import (
-        Source,
-        epochs_differ,
-        listed_checkpoints,
-        load_log_record,
-        log_facts,
-        record_of,
-        write_log_record,
-    )
-    from grasprepro.report.evidence.scripts import script_facts
-    from grasprepro.provenance import file_sha256
+    from grasprepro.report.evidence.log_record import import_log
 
-    source = Source.parse(args.source)
-    if (args.facts is None) != (not args.script):
-        raise GraspReproError("--facts and --script go together: the facts are checked against the scripts")
-    log = read_training_log(args.file)
-    facts = log_facts(log)
-    if args.listing is not None:
-        try:
-            listing = args.listing.read_text(encoding="utf-8").splitlines()
-        except OSError as error:
-            raise GraspReproError(f"{args.listing}: cannot read the file list ({error.strerror})") from None
-        facts.append(listed_checkpoints(log, listing, source, str(args.listing)))
-    if args.facts is not None:
-        facts += script_facts(args.facts, _scripts(args.script), source.commit)
-    record = record_of(log, args.reader, source, file_sha256(args.file), args.file.stat().st_size, facts)
-    if args.same_as is not None:
-        other = load_log_record(args.same_as)
-        differs = epochs_differ(other.epochs, log.epochs)
-        if differs:
-            raise GraspReproError(f"{args.file}: its epochs differ from {args.same_as} ({other.source.label}): {differs}")
-    write_log_record(record, args.out)
-    last = log.epochs[-1]
-    same = f"; the same epochs as {args.same_as}" if args.same_as is not None else ""
-    print(f"import-log: {args.file}: {len(log.epochs)} epochs on {log.device}, n = {last.val_n} validation images, "
-          f"{len(facts)} facts{same} -> {args.out}")
+    print(import_log(args.reader, args.file, args.source, args.out, args.facts, _scripts(args.script), args.listing,
+                     args.same_as))
     return 0

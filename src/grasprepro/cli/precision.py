@@ -18,14 +18,9 @@ def run(args: argparse.Namespace) -> int:
     import json
 
     from grasprepro.atomic import write_text_atomic
-    from grasprepro.models.precision import bf16_support, choose_bf16, probe_ratio
-    from grasprepro.provenance import cpu_name
+    from grasprepro.models.precision import precision_record
 
-    support = bf16_support(args.device)
-    record = {"device": args.device, "cpu": cpu_name(), "support": support.as_dict(),
-              "auto": choose_bf16("auto", args.device, support=support).describe()}
-    if args.probe and support.probe_ratio is None:
-        record["probe_ratio"] = probe_ratio(args.device)
+    record = precision_record(args.device, args.probe)
     print(f"{record['cpu']}: {record['auto']}")
     if "probe_ratio" in record:
         print(f"probe: bf16 autocast takes {record['probe_ratio']:.1f}x the float32 time of one 32-channel 3x3 convolution")

@@ -20,30 +20,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from grasprepro import GraspReproError
-    from grasprepro.evaluate.prediction import draw_prediction, predict_image, prediction_json, write_prediction_json
-    from grasprepro.evaluate.predictor import GraspPredictor
+    from grasprepro.evaluate.prediction import predict_to_files
 
-    if args.num_grasps < 1:
-        raise GraspReproError(f"--num-grasps must be at least 1, got {args.num_grasps}")
-    if args.crop_size is not None and args.crop_size < 8:
-        raise GraspReproError(f"--crop-size must be at least 8 pixels, got {args.crop_size}")
-    predictor = GraspPredictor.from_checkpoint(args.checkpoint)
-    if args.rgb is None and predictor.spec.channels != "depth":
-        raise GraspReproError(f"{args.checkpoint}: a {predictor.spec.label} model takes RGB-D: give --rgb")
-    prediction = predict_image(predictor, args.rgb, args.depth, args.num_grasps, args.crop_size)
-    prov = predictor.trained.provenance
-    title = f"{predictor.spec.label} ({prov.weights_origin} weights)"
-    draw_prediction(prediction, args.out, title)
-    about = {"checkpoint": str(args.checkpoint), "rgb": args.rgb, "depth": str(args.depth),
-             "model_spec": predictor.spec.as_dict(), "weights_origin": prov.weights_origin,
-             "weights_source": prov.weights_source, "post": predictor.post.as_dict()}
-    if args.json:
-        write_prediction_json(args.json, prediction_json(prediction, about))
-    for i, g in enumerate(prediction.grasps, 1):
-        print(f"#{i}: x={g.x:.1f} y={g.y:.1f} angle={g.angle * 57.29577951308232:.1f} deg opening={g.length:.1f} px "
-              f"quality={g.quality:.3f}")
-    if not prediction.grasps:
-        print("no grasp above the quality threshold")
-    print(f"figure: {args.out}" + (f"; grasps: {args.json}" if args.json else ""))
+    print("\n".join(predict_to_files(args.checkpoint, args.rgb, args.depth, args.out, args.json, args.num_grasps,
+                                      args.crop_size)))
     return 0

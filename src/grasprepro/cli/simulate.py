@@ -3,11 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
-from pathlib import Path
-
-from grasprepro import GraspReproError
-from grasprepro.atomic import atomic_path, write_text_atomic
 
 
 def register(subparsers) -> None:
@@ -34,48 +29,10 @@ def register(subparsers) -> None:
     run.set_defaults(func=run_simulate)
 
 
-
-def _positive(name: str, value: int) -> None:
-    if value < 1:
-        raise GraspReproError(f"{name} must be at least 1, got {value}")
-
-
 def run_simulate(args: argparse.Namespace) -> int:
     """Handler of `grasprepro simulate`."""
-    from grasprepro.data.scene import Camera
-    from grasprepro.machine import jobclock
-    from grasprepro.simulation.environment import setup_record
-    from grasprepro.simulation.execute import ExecutionConfig
-    from grasprepro.simulation.policy import describe_policy, make_policy, policy_provenance
-    from grasprepro.simulation.summary import attempts_path_for
-    from grasprepro.simulation.trials import run_trials
+    from grasprepro.simulation.chunk import simulate_chunk
 
-    _positive("--objects", args.objects)
-    _positive("--trials", args.trials)
-    if args.first_trial < 0:
-        raise GraspReproError(f"--first-trial must be 0 or more, got {args.first_trial}")
-    policy = make_policy(args.policy, args.policy_scale)
-    camera, config = Camera(), ExecutionConfig()
-    name = args.policy_name or args.policy
-    jobclock.mark(jobclock.SET_UP)
-    attempts, trials = run_trials(args.objects, args.trials, policy, args.seed, policy_name=name,
-                                  first_trial=args.first_trial, camera=camera, config=config)
-    jobclock.mark("trials", args.trials, "trial")
-    out = Path(args.out)
-    attempts_out = Path(args.attempts_out) if args.attempts_out else attempts_path_for(out)
-    setup_out = Path(args.setup_out) if args.setup_out else out.with_name(f"{out.stem}.setup.json")
-    with atomic_path(attempts_out) as tmp:
-        attempts.to_csv(tmp, index=False)
-    setup = {"policy": name, "policy_source": args.policy, **describe_policy(args.policy, args.policy_scale),
-             "provenance": policy_provenance(args.policy).as_dict(),
-             "objects": args.objects, "seed": args.seed, "first_trial": args.first_trial, "trials": args.trials,
-             **setup_record(camera, config)}
-    write_text_atomic(setup_out, json.dumps(setup, indent=2) + "\n")
-    if args.figure:
-        from grasprepro.simulation.figure import trial_scene_figure  # here: matplotlib costs a chunk 0.7 s to import
-
-        trial_scene_figure(args.objects, args.seed, args.first_trial, policy, args.figure)
-    with atomic_path(out) as tmp:
-        trials.to_csv(tmp, index=False)
-    print(f"{len(trials)} trials, {len(attempts)} attempts, {int(attempts['success'].sum())} successful -> {out}")
+    print(simulate_chunk(args.objects, args.trials, args.policy, args.seed, args.out, args.policy_scale,
+                         args.policy_name, args.first_trial, args.attempts_out, args.setup_out, args.figure))
     return 0

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-from grasprepro.atomic import atomic_path
-
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `simulate-paired` subcommand."""
@@ -24,10 +22,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Handler of `grasprepro simulate-paired`."""
-    from grasprepro.simulation.paired import paired_files
+    from grasprepro.simulation.paired import write_paired
 
-    paired = paired_files(args.inputs, args.attempts, args.setups)
-    with atomic_path(args.out) as tmp:
-        paired.to_csv(tmp, index=False)
-    print(paired.to_string(index=False))
+    print(write_paired(args.inputs, args.attempts, args.setups, args.out))
     return 0

@@ -3,9 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
-
-from grasprepro.atomic import atomic_path
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -24,34 +21,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     summary.set_defaults(func=run)
 
 
-def _figure_name(policy: str, n_objects: int) -> str:
-    return f"{policy}_n{int(n_objects)}.png"
-
-
 def run(args: argparse.Namespace) -> int:
     """Handler of `grasprepro simulate-summary`."""
-    from grasprepro.simulation.figure import trial_scene_figure
-    from grasprepro.simulation.policy import make_policy
-    from grasprepro.simulation.summary import policy_records, read_results, summarise
+    from grasprepro.simulation.summary import write_summary
 
-    attempts, trials = read_results(args.inputs, args.attempts)
-    records = policy_records(args.setups)
-    summary = summarise(trials, attempts, records)
-    if args.figure_dir:
-        for policy_name, group in trials.groupby("policy", sort=True):
-            setup = records[policy_name]
-            policy = make_policy(setup["policy_source"], setup.get("policy_scale") or "metric")
-            for n_objects, rows in group.groupby("n_objects", sort=True):
-                first = rows.iloc[0]
-                outcome = attempts[
-                    (attempts["policy"] == policy_name) & (attempts["n_objects"] == n_objects)
-                    & (attempts["seed"] == first.seed) & (attempts["trial"] == first.trial) & (attempts["attempt"] == 1)
-                ].iloc[0]
-                result = "success" if outcome["success"] else f"failed: {outcome['failure_type']} ({outcome['failure_rule']})"
-                title = f"{policy_name}, {n_objects} objects (seed {first.seed}, trial {first.trial}): first attempt {result}"
-                trial_scene_figure(int(n_objects), int(first.seed), int(first.trial), policy,
-                                   Path(args.figure_dir) / _figure_name(policy_name, n_objects), title)
-    with atomic_path(args.out) as tmp:
-        summary.to_csv(tmp, index=False)
-    print(summary.to_string(index=False))
+    print(write_summary(args.inputs, args.attempts, args.setups, args.out, args.figure_dir))
     return 0

@@ -17,18 +17,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from grasprepro.cli._options import json_block
-    from grasprepro.data.record import load_record
-    from grasprepro.data.splits import SplitSettings, make_folds, split_summary, write_split
+    from grasprepro.data.splits import split_record
 
-    record = load_record(args.record)
-    settings = SplitSettings.from_config(args.name, json_block(args.split_json, "--split-json"))
-    index = record.open()
-    objects = index.require_objects() if settings.mode == "object" else index.objects
-    folds = make_folds(index.ids, objects, settings)
-    summary = split_summary(folds, settings, record.name, index.object_source)
-    write_split(folds, summary, args.out)
-    for fold in summary["folds"]:
-        images = " ".join(f"{k}={v}" for k, v in fold["images"].items())
-        objects_text = "" if fold["objects"] is None else " objects " + " ".join(f"{k}={v}" for k, v in fold["objects"].items())
-        print(f"fold{fold['fold']}: {images}{objects_text}")
+    print("\n".join(split_record(args.record, args.name, json_block(args.split_json, "--split-json"), args.out)))
     return 0

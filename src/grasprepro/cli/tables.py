@@ -8,7 +8,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from grasprepro.cli._options import add_released_options, released_rows
+from grasprepro.cli._options import add_released_options
+from grasprepro.layout import CLAIMS_FILE
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -16,7 +17,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "tables", help="render Tables 2-5, the figures and the audit (claimed beside reproduced values)"
     )
-    p.add_argument("--claims", type=Path, default=Path("paper_tables/claims.yaml"), help="claims file")
+    p.add_argument("--claims", type=Path, default=Path(CLAIMS_FILE), help="claims file")
     p.add_argument("--results", type=Path, help="results folder: inputs not given explicitly are found under it")
     p.add_argument("--accuracy", type=Path, help="evaluate/accuracy.csv")
     p.add_argument("--per-image", type=Path, nargs="*", help="per-image evaluation CSVs (eval-*.csv; paired tests)")
@@ -37,6 +38,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _inputs(args: argparse.Namespace):
+    """The result files: those given, the others found under --results."""
     from grasprepro import GraspReproError
     from grasprepro.report.results import TableInputs, discover_inputs
 
@@ -55,30 +57,8 @@ def _inputs(args: argparse.Namespace):
 
 def run(args: argparse.Namespace) -> int:
     """Load every input, run the audit, write the tables (their notes from the audit), figures and audit."""
-    from grasprepro import GraspReproError
-    from grasprepro.paper.claims import load_claims
-    from grasprepro.report.audit.data_backed import as_rehearsal, audit_data_backed
-    from grasprepro.report.audit.data_free import audit_data_free, param_counter_from_models
-    from grasprepro.report.audit.report import merge_audit_rows, verdict_counts, write_audit
-    from grasprepro.report.figures import write_figures
-    from grasprepro.report.results import load_results
-    from grasprepro.report.tables import write_tables
+    from grasprepro.report.render import render
 
-    if args.n_max < 1:
-        raise GraspReproError(f"--n-max must be positive, got {args.n_max}")
-    claims = load_claims(args.claims)
-    results = load_results(_inputs(args))
-    free = audit_data_free(claims, param_counter_from_models(), param_rounding=args.param_rounding, n_max=args.n_max)
-    backed = audit_data_backed(claims, results)
-    rehearsal = results.rehearsal  # from the results' provenance: a rehearsal's rows say so and get no verdict
-    if args.rehearsal and not rehearsal:
-        raise GraspReproError("--rehearsal: the preset is a rehearsal, but no result's provenance names a rehearsal's "
-                              "stand-in dataset (datasets.<name>.rehearsal: true, written by grasprepro rehearsal)")
-    rows = merge_audit_rows(claims, free, as_rehearsal(backed) if rehearsal else backed, released_rows(args, claims))
-    tables = write_tables(results, claims, rows, args.out, rehearsal=rehearsal)
-    figures = write_figures(results, claims, args.out, rehearsal=rehearsal)
-    csv_path, md_path = write_audit(rows, args.out, claims)
-    counts = ", ".join(f"{n} {v}" for v, n in verdict_counts(rows).items())
-    print(f"tables: {len(tables)} files, figures: {len(figures)} files, audit: {len(rows)} rows ({counts}) "
-          f"-> {csv_path}, {md_path}")
+    print(render(args.claims, _inputs(args), args.out, args.param_rounding, args.n_max, args.rehearsal,
+                 args.released_logs, args.object_list))
     return 0

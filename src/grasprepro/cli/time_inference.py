@@ -10,108 +10,20 @@ from __future__ import annotations
 
 import argparse
 
-from grasprepro import GraspReproError
 from grasprepro.cli._options import add_model_options, json_block, model_spec_from_args
-
-
-def positive_int(option: str, text: str, minimum: int = 1) -> int:
-    """An integer option at least `minimum`; anything else is an error naming the option."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise GraspReproError(f"{option} must be an integer, got {text!r}") from None
-    if value < minimum:
-        raise GraspReproError(f"{option} must be >= {minimum}, got {value}")
-    return value
-
-
-def settings_from_args(args: argparse.Namespace):
-    """BenchSettings from the parsed command line."""
-    from grasprepro.timing.bench import BenchSettings, TimingTargets
-
-    spec = model_spec_from_args(args)
-    if args.checkpoint is not None and spec is not None:
-        raise GraspReproError("--checkpoint fixes the architecture: drop --model-spec")
-    if args.checkpoint is None and spec is None:
-        raise GraspReproError("give --checkpoint PATH, or --model-spec JSON for an untrained network")
-    targets = None if args.targets_json is None else TimingTargets.from_config(
-        json_block(args.targets_json, "--targets-json"), args.claims)
-    return BenchSettings(
-        spec=spec,
-        checkpoint=args.checkpoint,
-        dataset=args.record,
-        device=args.device,
-        dtype=args.dtype,
-        size=None if args.size is None else positive_int("--size", args.size, 8),
-        crop_size=None if args.crop_size is None else positive_int("--crop-size", args.crop_size, 8),
-        repeats=positive_int("--repeats", args.repeats),
-        warmup=positive_int("--warmup", args.warmup, 0),
-        format=args.format,
-        seed=int(args.seed),
-        threads=None if args.threads is None else positive_int("--threads", args.threads),
-        profile=not args.no_profile,
-        fast=not args.no_fast,
-        fast_emulated=args.fast_emulated,
-        reference=not args.no_reference,
-        ceiling_size=positive_int("--ceiling-size", args.ceiling_size, 16),
-        label=args.label,
-        targets=targets,
-        decision=args.precision,
-    )
-
-
-def summary_lines(result: dict) -> list[str]:
-    """A short human-readable summary of a bench result."""
-    images = result["images"]
-    where = images.get("dataset") or images["source"]
-    lines = [] if result["valid"] else [
-        "INVALID timing, not used by the tables or the audit: " + "; ".join(result["invalid_reasons"])
-        + f" (load average {result['load_average_before']:.1f} before, {result['load_average_after']:.1f} after)"]
-    where_run = result["provenance"]
-    lines += [f"{result['description']} ({where_run['weights'][:19]}) on {where_run['device_name']} ({where_run['device']}, "
-             f"{result['threads']} threads, torch {where_run['torch_version']}), crop {result['crop_size']} -> input "
-             f"{result['input_size']}x{result['input_size']}, {result['repeats']} repeats, images: {where} "
-             f"({images['source']}, {images['shape'][1]}x{images['shape'][0]})",
-             f"  GFLOP/forward {result['gflop']:.2f}; forward {_spread(result, 'forward')} "
-             f"({result['forward_gflops']:.0f} GFLOP/s, {100 * result['forward_fraction_of_ceiling']:.0f}% of its "
-             f"{result['forward_ceiling_gflops']:.0f} GFLOP/s ceiling); pipeline {_spread(result, 'pipeline')} "
-             f"(overhead {result['overhead_percent_of_forward']:.1f}% of forward); median [p10-p90]"]
-    if "reference_pipeline_ms_median" in result:
-        lines.append(f"  re-implemented public evaluation loop {_spread(result, 'reference_pipeline')} "
-                     f"(ours {result['speedup_vs_reference']:.2f}x faster)")
-    if "fast_pipeline_ms_median" in result:
-        lines.append(f"  fast path (bf16, channels_last, fused): forward {_spread(result, 'fast_forward')} "
-                     f"({result['fast_forward_gflops']:.0f} GFLOP/s, {100 * result['fast_forward_fraction_of_ceiling']:.0f}% "
-                     f"of its {result['fast_forward_ceiling_gflops']:.0f} GFLOP/s ceiling), pipeline "
-                     f"{_spread(result, 'fast_pipeline')}, "
-                     f"top-grasp agreement with fp32 {100 * result['fast_top_grasp_agreement']:.0f}% "
-                     f"({result['fast_top_grasp_images_with_grasps']} of {result['repeats']} images with a grasp)")
-    if "fast_skipped" in result:
-        lines.append(f"  fast path skipped: {result['fast_skipped']}")
-    lines.append("  stages (ms): " + ", ".join(f"{k} {v:.2f}" for k, v in result["stages_ms_median"].items()))
-    if result.get("other_processes_cpu_percent") is not None:
-        steal = result.get("steal_cpu_percent") or 0.0
-        contended = result["other_processes_cpu_percent"] > 10 or steal > 10
-        lines.append(f"  other processes used {result['other_processes_cpu_percent']:.0f}% of the CPU during the run, "
-                     f"hypervisor steal {steal:.0f}%" + (" (timings taken under contention)" if contended else ""))
-    lines.append("  targets: " + (", ".join(f"{k} {v['target']:g}: {v['met']}" for k, v in result["targets"].items())
-                                  or "none given (--targets-json)"))
-    return lines
-
-
-def _spread(result: dict, row: str) -> str:
-    """A row's median with its p10-p90 spread, in ms."""
-    return (f"{result[f'{row}_ms_median']:.1f} ms [{result[f'{row}_ms_p10']:.1f}-{result[f'{row}_ms_p90']:.1f}]")
 
 
 def run_bench(args: argparse.Namespace) -> int:
     """Run the benchmark, write the JSON, print the summary."""
-    from grasprepro.timing.bench import bench, write_json
+    from grasprepro.timing.inference import bench_settings, time_inference
 
-    result = bench(settings_from_args(args))
-    write_json(result, args.out)
-    print("\n".join(summary_lines(result)))
-    print(f"wrote {args.out}")
+    settings = bench_settings(args.checkpoint, model_spec_from_args(args), args.record, args.device, args.dtype, args.size,
+                              args.crop_size, args.repeats, args.warmup, args.format, args.seed, args.threads,
+                              not args.no_profile, not args.no_fast, args.fast_emulated, not args.no_reference,
+                              args.ceiling_size, args.label,
+                              None if args.targets_json is None else json_block(args.targets_json, "--targets-json"),
+                              args.claims, args.precision)
+    print("\n".join(time_inference(settings, args.out)))
     return 0
 
 

@@ -12,6 +12,7 @@ import hashlib
 import http.client
 import os
 import re
+import sys
 import time
 import urllib.error
 import urllib.request
@@ -565,3 +566,32 @@ def acquire_dataset(
     if problems:
         raise GraspReproError(f"dataset {name} is incomplete after download: {_summary(problems)}; {instructions}")
     return target
+
+
+def _marker_text(name: str, target: Path, images: int | None, manual: list[tuple[Path, bool, str]],
+                 subset: bool = False) -> str:
+    """The marker written once a dataset's layout is verified: name, files and images found, files placed by hand."""
+    files = sum(1 for p in Path(target).rglob("*") if p.is_file())
+    counted = "not counted (the manifest names no format)" if images is None else str(images)
+    verified = "verified (structure only: a subset, counts not checked)" if subset else "verified"
+    lines = [f"dataset: {name}", f"layout: {verified}", f"files: {files}", f"images: {counted}"]
+    lines += [f"manual file: {path} ({'present' if present else 'absent'})" for path, present, _ in manual]
+    return "\n".join(lines) + "\n"
+
+
+def acquire_with_marker(manifest_path: str | os.PathLike, name: str, resources: str | os.PathLike, timeout: float,
+                        retries: int, marker: str | os.PathLike | None = None, subset: bool = False) -> Path:
+    """``grasprepro download --dataset``: acquire one dataset of the manifest (:func:`acquire_dataset`), say on stderr
+    the images found and the files placed by hand that are absent, and write `marker` once its layout is verified."""
+    manifest = load_manifest(manifest_path)
+    path = acquire_dataset(manifest, name, resources, timeout=timeout, retries=retries, subset=subset)
+    dataset = manifest["datasets"][name]
+    images = count_images(dataset, path)
+    manual = manual_files(dataset, path)
+    for where, present, instructions in manual:
+        if not present:
+            print(f"note: {where} is absent (placed by hand; only some steps need it): {instructions}", file=sys.stderr)
+    if marker is not None:
+        write_text_atomic(marker, _marker_text(name, path, images, manual, subset))
+    print(f"images: {'not counted' if images is None else images}", file=sys.stderr)
+    return path

@@ -206,3 +206,15 @@ def load_record(path: str | os.PathLike) -> DatasetRecord:
     if missing:
         raise GraspReproError(f"{path}: dataset record lacks {missing}")
     return DatasetRecord(**{f: values[f] for f in fields}, path=str(path), sha256=file_sha256(path))
+
+
+def record_dataset(name: str, block: Any, root: str | os.PathLike, out: str | os.PathLike) -> str:
+    """``grasprepro dataset-record``: the dataset `name` in `root` counted and checked against its config `block`
+    (:func:`describe`), its record written to `out`; the line to report."""
+    if not isinstance(block, dict):
+        raise GraspReproError("--config-json: expected the dataset's config block (a JSON object)")
+    record = describe(name, block, root)
+    write_record(record, out)
+    objects = "unknown" if record["objects"] is None else record["objects"]
+    return (f"{name}: {record['images']} images, {objects} objects ({record['object_source']}), "
+            f"source {record['source']}, scale {record['metres_per_pixel']} m/px ({record['scale_source']})")

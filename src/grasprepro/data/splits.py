@@ -248,3 +248,23 @@ def read_manifest(path: str | Path) -> pd.DataFrame:
 def ids_of(frame: pd.DataFrame, part: str) -> list[str]:
     """The image ids of one part (train, val or test) of a manifest."""
     return frame.loc[frame[PART_COLUMN] == part, "image_id"].tolist()
+
+
+def split_record(record_path: str | Path, name: str, block: Mapping[str, Any], out: str | Path) -> list[str]:
+    """``grasprepro splits``: split `name` (its config `block`) of the dataset whose record is `record_path`, its fold
+    manifests and summary written to `out`; a line per fold (its images and objects per part)."""
+    from grasprepro.data.record import load_record
+
+    record = load_record(record_path)
+    settings = SplitSettings.from_config(name, block)
+    index = record.open()
+    objects = index.require_objects() if settings.mode == "object" else index.objects
+    folds = make_folds(index.ids, objects, settings)
+    summary = split_summary(folds, settings, record.name, index.object_source)
+    write_split(folds, summary, out)
+    lines = []
+    for fold in summary["folds"]:
+        images = " ".join(f"{k}={v}" for k, v in fold["images"].items())
+        objects_text = "" if fold["objects"] is None else " objects " + " ".join(f"{k}={v}" for k, v in fold["objects"].items())
+        lines.append(f"fold{fold['fold']}: {images}{objects_text}")
+    return lines

@@ -48,3 +48,16 @@ def compare_verdicts(ours: str | os.PathLike, theirs: str | os.PathLike, their_c
         images.append(pd.DataFrame({"image_id": verdict.index, "protocol": protocol, "ours": verdict.to_numpy(),
                                     "theirs": other_aligned.to_numpy(), "same": ~differ.to_numpy()}))
     return pd.DataFrame(rows), pd.concat(images, ignore_index=True)
+
+
+def agreement_report(ours: str | os.PathLike, theirs: str | os.PathLike, their_column: str,
+                     out: str | os.PathLike | None = None) -> str:
+    """``grasprepro agreement``: :func:`compare_verdicts`, both verdicts per image written to `out` when given; returns
+    the summary as text."""
+    from grasprepro.atomic import atomic_path
+
+    summary, images = compare_verdicts(ours, theirs, their_column)
+    if out:
+        with atomic_path(out) as tmp:
+            images.to_csv(tmp, index=False)
+    return summary.to_string(index=False)

@@ -120,3 +120,31 @@ def draw_prediction(prediction: Prediction, out: str | os.PathLike, title: str =
 
 def write_prediction_json(path: str | os.PathLike, document: dict) -> None:
     write_text_atomic(path, json.dumps(document, indent=2) + "\n")
+
+
+def predict_to_files(checkpoint: str | os.PathLike, rgb: str | os.PathLike | None, depth: str | os.PathLike,
+                     out: str | os.PathLike, json_out: str | os.PathLike | None = None, num_grasps: int = 3,
+                     crop_size: int | None = None) -> list[str]:
+    """``grasprepro predict``: one checkpoint on one RGB-D image: the figure of its maps and top grasps at `out`, their
+    rectangles as JSON at `json_out`; the lines to report (one per grasp)."""
+    from grasprepro import GraspReproError
+
+    if num_grasps < 1:
+        raise GraspReproError(f"--num-grasps must be at least 1, got {num_grasps}")
+    if crop_size is not None and crop_size < 8:
+        raise GraspReproError(f"--crop-size must be at least 8 pixels, got {crop_size}")
+    predictor = GraspPredictor.from_checkpoint(checkpoint)
+    if rgb is None and predictor.spec.channels != "depth":
+        raise GraspReproError(f"{checkpoint}: a {predictor.spec.label} model takes RGB-D: give --rgb")
+    prediction = predict_image(predictor, rgb, depth, num_grasps, crop_size)
+    prov = predictor.trained.provenance
+    draw_prediction(prediction, out, f"{predictor.spec.label} ({prov.weights_origin} weights)")
+    about = {"checkpoint": str(checkpoint), "rgb": rgb, "depth": str(depth), "model_spec": predictor.spec.as_dict(),
+             "weights_origin": prov.weights_origin, "weights_source": prov.weights_source, "post": predictor.post.as_dict()}
+    if json_out:
+        write_prediction_json(json_out, prediction_json(prediction, about))
+    lines = [f"#{i}: x={g.x:.1f} y={g.y:.1f} angle={g.angle * 57.29577951308232:.1f} deg opening={g.length:.1f} px "
+             f"quality={g.quality:.3f}" for i, g in enumerate(prediction.grasps, 1)]
+    if not prediction.grasps:
+        lines.append("no grasp above the quality threshold")
+    return lines + [f"figure: {out}" + (f"; grasps: {json_out}" if json_out else "")]

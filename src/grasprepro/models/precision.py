@@ -155,3 +155,16 @@ def resolve_dtype(dtype: str) -> torch.dtype:
 
 
 # ---------------------------------------------------------------------------- the predictor
+
+
+def precision_record(device: str, probe: bool = False) -> dict:
+    """``grasprepro precision``: what ``bf16: auto`` chooses on `device` here, with the evidence (the CPU, the flags,
+    the probe; with `probe`, the probe timed where the flags alone decide)."""
+    from grasprepro.provenance import cpu_name
+
+    support = bf16_support(device)
+    record = {"device": device, "cpu": cpu_name(), "support": support.as_dict(),
+              "auto": choose_bf16("auto", device, support=support).describe()}
+    if probe and support.probe_ratio is None:
+        record["probe_ratio"] = probe_ratio(device)
+    return record

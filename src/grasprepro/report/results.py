@@ -33,10 +33,10 @@ import pandas as pd
 
 from grasprepro import GraspReproError, layout
 from grasprepro.data.splits import EVALUATED_PARTS
-from grasprepro.evaluate.protocol import PROTOCOL_IOU, PROTOCOLS
-from grasprepro.evaluate.summary import SCORINGS, EvaluationSummary, load_summary
+from grasprepro.evaluate.accuracy import ACCURACY_COLUMNS, BASELINE_ARCHITECTURE
+from grasprepro.evaluate.protocol import PROTOCOLS
+from grasprepro.evaluate.summary import SCORINGS, load_summary
 from grasprepro.layout import METRICS_COLUMNS, RUN
-from grasprepro.metrics import wilson_interval
 from grasprepro.provenance import (
     POLICY_PROV_COLUMNS,
     PROV_COLUMNS,
@@ -47,17 +47,9 @@ from grasprepro.provenance import (
 from grasprepro.report.seeds import SeedAccuracy, SeedSummary, seed_summary
 from grasprepro.uncertainty import wilson_interval_of_count
 
-BASELINE_ARCHITECTURE = "baseline"
 CHECKPOINTS = ("best", "last", "none")
 #: The provenance columns that are flags (true or false), read as booleans; every other ``prov_*`` column is text.
 PROV_FLAGS = ("prov_synthetic", "prov_rehearsal")
-ACCURACY_COLUMNS = (
-    "train_dataset", "split", "split_mode", "split_folds", "split_train_share", "fold", "seed", "model", "eval_dataset",
-    "transfer", "architecture", "description", "model_spec", "parameters", "parameters_full_width",
-    "checkpoint", "epoch", "part", "n", "correct", "accuracy", "ci95_lo", "ci95_hi", "correct_raster", "accuracy_raster",
-    "train_format", "eval_format", "train_source", "eval_source", "train_images", "eval_images",
-    "eval_crop_size", "input_size", "width_target", "min_distance", "metric", "protocol", "protocol_role", *PROV_COLUMNS,
-)
 #: A row's evaluation protocol is the evaluation's headline one, or one reported beside it (``also_protocols``).
 PROTOCOL_ROLES = ("headline", "sensitivity")
 SIMULATION_TEXTS = ("policy", "policy_architecture", "policy_scale", "ci_method", "attempt_ci_method",
@@ -68,57 +60,6 @@ SIMULATION_REQUIRED = ("n_objects", "trials", "attempts", "successes", "success_
                        *PROV_FLAGS, *SIMULATION_TEXTS)
 TIMING_REQUIRED = ("model", "dataset", "spec", "forward_ms_median", "pipeline_ms_median", "gflop", "images",
                    "provenance", "valid", "invalid_reasons")
-
-
-# --------------------------------------------------------------------------- accuracy.csv from the summaries
-
-
-def _dataset_of(provenance: Provenance, role: str, path: str) -> Any:
-    found = provenance.datasets_of(role)
-    if len(found) != 1:
-        raise GraspReproError(f"{path}: provenance names {len(found)} {role} dataset(s), expected one")
-    return found[0]
-
-
-def accuracy_rows(summary: EvaluationSummary, path: str = "<summary>") -> list[dict]:
-    """The accuracy.csv rows of one evaluation (or baseline) summary: one per protocol × checkpoint × part.
-
-    ``accuracy`` is the protocol's verdict: the exact polygon IoU under ``exact``, the public code's
-    raster IoU under ``public`` (``accuracy_raster`` is the raster IoU under either)."""
-    if summary.run is None:
-        raise GraspReproError(f"{path}: evaluation summary has no run (a standalone checkpoint's, not the workflow's)")
-    run = summary.run
-    spec = summary.model_spec
-    rows = []
-    for protocol, role, results in summary.protocol_results():
-        for checkpoint, parts in results.items():
-            provenance = Provenance.from_dict(summary.provenance[checkpoint], f"{path}: provenance.{checkpoint}")
-            train, evaluated = _dataset_of(provenance, "train", path), _dataset_of(provenance, "evaluate", path)
-            for part, r in parts.items():
-                verdict = r[PROTOCOL_IOU[protocol]]
-                ci95 = wilson_interval(verdict["correct"], r["n"]) if r["n"] else (math.nan, math.nan)
-                rows.append({
-                    "train_dataset": run.dataset, "split": run.split, "split_mode": run.split_mode,
-                    "split_folds": run.split_folds, "split_train_share": run.split_train_share,
-                    "fold": run.fold, "seed": run.seed, "model": run.model, "eval_dataset": summary.eval_dataset,
-                    "transfer": summary.eval_dataset != run.dataset,
-                    "architecture": BASELINE_ARCHITECTURE if summary.is_baseline else spec["name"],
-                    "description": summary.description,
-                    "model_spec": "" if spec is None else json.dumps(spec, sort_keys=True),
-                    "parameters": summary.parameters, "parameters_full_width": summary.parameters_full_width,
-                    "checkpoint": checkpoint, "epoch": summary.best_epoch if checkpoint == "best" else summary.epochs,
-                    "part": part, "n": r["n"], "correct": verdict["correct"], "accuracy": verdict["accuracy"],
-                    "ci95_lo": ci95[0], "ci95_hi": ci95[1],
-                    "correct_raster": r["raster"]["correct"], "accuracy_raster": r["raster"]["accuracy"],
-                    "train_format": train.format, "eval_format": evaluated.format, "train_source": train.source,
-                    "eval_source": evaluated.source, "train_images": train.images, "eval_images": evaluated.images,
-                    "eval_crop_size": summary.view["crop_size"], "input_size": summary.view["input_size"],
-                    "width_target": summary.width_target or "",
-                    "min_distance": summary.post["min_distance"] if summary.post else "",
-                    "metric": json.dumps(summary.metric, sort_keys=True), "protocol": protocol, "protocol_role": role,
-                    **provenance.flat(),
-                })
-    return rows
 
 
 # --------------------------------------------------------------------------- strict CSV reading

@@ -28,6 +28,7 @@ from typing import Any, Callable, Iterable, Sequence
 import pandas as pd
 
 from grasprepro.atomic import atomic_path, write_text_atomic
+from grasprepro.evaluate.accuracy import BASELINE_ARCHITECTURE
 from grasprepro.evaluate.summary import SCORINGS
 from grasprepro.layout import RUN, TABLE_CSV, TABLE_NAMES, TABLE_NOTES, TABLE_TEX
 from grasprepro.models.spec import FAMILY_LABELS
@@ -50,7 +51,7 @@ from grasprepro.report.audit.rows import (
 )
 from grasprepro.report.comparability import rehearsal_label
 from grasprepro.report.paired_images import POWER
-from grasprepro.report.results import BASELINE_ARCHITECTURE, GROUP_KEYS, SEED_SUMMARY_FIELDS, LoadedResults
+from grasprepro.report.results import GROUP_KEYS, SEED_SUMMARY_FIELDS, LoadedResults
 from grasprepro.report.seeds import SPREAD_FLAG, SPREAD_RULE
 from grasprepro.uncertainty import ALPHA, WILSON_ATTEMPTS_WORDS
 

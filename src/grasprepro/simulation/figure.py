@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import matplotlib
 
@@ -52,3 +53,32 @@ def trial_scene_figure(n_objects: int, seed: int, trial: int, policy, out: str |
 
     frame, grasps = first_attempt_view(n_objects, seed, trial, policy)
     scene_figure(frame.rgb, grasps, out, title=title or f"{n_objects} objects, seed {seed}, trial {trial}", depth=frame.depth)
+
+
+def figure_name(policy: str, n_objects: int) -> str:
+    """The file name of a policy's scene figure at `n_objects` objects."""
+    return f"{policy}_n{int(n_objects)}.png"
+
+
+def first_trial_figures(trials, attempts, records: dict[str, dict], out_dir: str | os.PathLike) -> list[Path]:
+    """One PNG per policy and number of objects in `out_dir` (:func:`figure_name`): the scene of its first listed
+    trial with the policy's grasp, titled with that trial's first attempt's outcome; `records` are the chunks' setups
+    (:func:`grasprepro.simulation.summary.policy_records`)."""
+    from grasprepro.simulation.policy import make_policy
+
+    written = []
+    for policy_name, group in trials.groupby("policy", sort=True):
+        setup = records[policy_name]
+        policy = make_policy(setup["policy_source"], setup.get("policy_scale") or "metric")
+        for n_objects, rows in group.groupby("n_objects", sort=True):
+            first = rows.iloc[0]
+            outcome = attempts[
+                (attempts["policy"] == policy_name) & (attempts["n_objects"] == n_objects)
+                & (attempts["seed"] == first.seed) & (attempts["trial"] == first.trial) & (attempts["attempt"] == 1)
+            ].iloc[0]
+            result = "success" if outcome["success"] else f"failed: {outcome['failure_type']} ({outcome['failure_rule']})"
+            title = f"{policy_name}, {n_objects} objects (seed {first.seed}, trial {first.trial}): first attempt {result}"
+            path = Path(out_dir) / figure_name(policy_name, n_objects)
+            trial_scene_figure(int(n_objects), int(first.seed), int(first.trial), policy, path, title)
+            written.append(path)
+    return written

@@ -22,6 +22,7 @@ other's is ``grcnn``, else the first by name.
 from __future__ import annotations
 
 import itertools
+import os
 
 import pandas as pd
 
@@ -148,3 +149,14 @@ def paired_files(trial_csvs, attempt_csvs=None, setups=None) -> pd.DataFrame:
 
     attempts, trials = read_results(trial_csvs, attempt_csvs)
     return paired_results(trials, attempts, policy_records(setups or []))
+
+
+def write_paired(trial_csvs, attempt_csvs, setups, out: str | os.PathLike) -> str:
+    """``grasprepro simulate-paired``: the paired tests of the chunks (:func:`paired_files`) written to `out`; returns
+    them as text."""
+    from grasprepro.atomic import atomic_path
+
+    paired = paired_files(trial_csvs, attempt_csvs, setups)
+    with atomic_path(out) as tmp:
+        paired.to_csv(tmp, index=False)
+    return paired.to_string(index=False)

@@ -168,3 +168,21 @@ def summarise(trials: pd.DataFrame, attempts: pd.DataFrame, records: dict[str, d
         })
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
 
+
+
+def write_summary(trial_csvs, attempt_csvs, setups, out: str | os.PathLike, figure_dir: str | os.PathLike | None = None) -> str:
+    """``grasprepro simulate-summary``: the summary of the chunks' trials (:func:`summarise`) written to `out`, and with
+    `figure_dir` one scene figure per policy and number of objects
+    (:func:`grasprepro.simulation.figure.first_trial_figures`); returns the summary as text."""
+    from grasprepro.atomic import atomic_path
+
+    attempts, trials = read_results(trial_csvs, attempt_csvs)
+    records = policy_records(setups)
+    summary = summarise(trials, attempts, records)
+    if figure_dir:
+        from grasprepro.simulation.figure import first_trial_figures  # matplotlib: only when figures are asked for
+
+        first_trial_figures(trials, attempts, records, figure_dir)
+    with atomic_path(out) as tmp:
+        summary.to_csv(tmp, index=False)
+    return summary.to_string(index=False)

@@ -323,3 +323,26 @@ def measure_steps(models: Sequence[StepModel], step: StepSettings, seed: int = 0
     conditions = {"step": asdict(step), "other_processes_cpu_percent": share.other_percent,
                   "steal_cpu_percent": share.steal_percent, "load_average_after": os.getloadavg()[0]}
     return times, conditions
+
+
+def decide_precision(setting: str, models_listed: Sequence[Mapping], batch_size: int, channels_last: bool, device: str,
+                     threads: int, rounds: int, warmup: int, out: str | Path) -> list[str]:
+    """``grasprepro decide-precision``: the run's decision for `setting` (``auto`` | ``true`` | ``false``) on the
+    models listed (``--models-json``: :meth:`StepModel.list_from`), written to `out`; returns the lines to report."""
+    from grasprepro.models.precision import resolve_device
+
+    models = StepModel.list_from(models_listed)
+    step = StepSettings(batch_size, channels_last, threads, resolve_device(device).type, rounds, warmup)
+    decision = decide({"true": True, "false": False}.get(setting, setting), models, step)
+    write_decision(decision, out)
+    lines = [f"precision: {decision.describe()}"]
+    if decision.figures:
+        for key, model in decision.figures["models"].items():
+            f32, b16 = model["float32_step_s"], model["bfloat16_step_s"]
+            lines.append(f"  {key}: float32 step {f32['median']:.4f} s [p10 {f32['p10']:.4f}, p90 {f32['p90']:.4f}], "
+                         f"bf16 {b16['median']:.4f} s [p10 {b16['p10']:.4f}, p90 {b16['p90']:.4f}]")
+        share = decision.figures["conditions"]["other_processes_cpu_percent"]
+        if share is not None:
+            lines.append(f"  other processes used {share:.0f}% of the CPU while it was timed")
+    lines.append(f"wrote {out}")
+    return lines

@@ -200,3 +200,39 @@ def epochs_differ(first: Sequence[Epoch], second: Sequence[Epoch]) -> str:
             changed = [f.name for f in fields(Epoch) if f.name != "line" and getattr(a, f.name) != getattr(b, f.name)]
             return f"epoch {a.epoch}: {', '.join(f'{n} {getattr(a, n)!r} against {getattr(b, n)!r}' for n in changed)}"
     return ""
+
+
+def import_log(reader: str, file: Path, source_text: str, out: Path, facts_file: Path | None = None,
+               scripts: dict[str, Path] | None = None, listing: Path | None = None, same_as: Path | None = None) -> str:
+    """``grasprepro import-log``: a released training log read strictly into its record, with the facts of the
+    repository's scripts (`facts_file`, checked against `scripts`), the run folder's checkpoints against the
+    repository's `listing`, and its epochs against another record of the same run (`same_as`); returns the line to
+    report."""
+    from grasprepro.provenance import file_sha256
+    from grasprepro.report.evidence.grattnet_log import read_training_log
+    from grasprepro.report.evidence.scripts import script_facts
+
+    source = Source.parse(source_text)
+    if (facts_file is None) != (not scripts):
+        raise GraspReproError("--facts and --script go together: the facts are checked against the scripts")
+    log = read_training_log(file)
+    facts = log_facts(log)
+    if listing is not None:
+        try:
+            lines = listing.read_text(encoding="utf-8").splitlines()
+        except OSError as error:
+            raise GraspReproError(f"{listing}: cannot read the file list ({error.strerror})") from None
+        facts.append(listed_checkpoints(log, lines, source, str(listing)))
+    if facts_file is not None:
+        facts += script_facts(facts_file, scripts, source.commit)
+    record = record_of(log, reader, source, file_sha256(file), file.stat().st_size, facts)
+    if same_as is not None:
+        other = load_log_record(same_as)
+        differs = epochs_differ(other.epochs, log.epochs)
+        if differs:
+            raise GraspReproError(f"{file}: its epochs differ from {same_as} ({other.source.label}): {differs}")
+    write_log_record(record, out)
+    last = log.epochs[-1]
+    same = f"; the same epochs as {same_as}" if same_as is not None else ""
+    return (f"import-log: {file}: {len(log.epochs)} epochs on {log.device}, n = {last.val_n} validation images, "
+            f"{len(facts)} facts{same} -> {out}")

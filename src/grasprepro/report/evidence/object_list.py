@@ -134,3 +134,46 @@ def load_object_list_record(path: str | Path) -> ObjectListRecord:
         raise GraspReproError(f"{path}: key 'source': expected repository, commit, path")
     return ObjectListRecord(Source(**source), document["sha256"], document["reading"], document["all"],
                             document["distributed"], document["splits"])
+
+
+def pinned_sha256(manifest: dict, name: str, where: Path) -> str:
+    """The sha256 the manifest pins for the file `name` (exactly one entry of that name must pin one)."""
+    pins = [(dataset, entry["sha256"]) for dataset, block in manifest["datasets"].items() for entry in block["files"]
+            if entry["name"] == name and entry.get("sha256")]
+    if len(pins) != 1:
+        raise GraspReproError(f"{where}: expected one file entry {name!r} with a sha256, found {len(pins)}")
+    return pins[0][1]
+
+
+def import_object_list(file: Path, source_text: str, manifest_path: Path, config_path: Path, split_names: Sequence[str],
+                       out: Path) -> list[str]:
+    """``grasprepro object-list``: the Cornell object list `file` (its sha256 the one `manifest_path` pins) read
+    strictly, and the named splits of the preset `config_path` computed on it, written as its record; the lines to
+    report."""
+    from grasprepro.data.download import load_manifest
+    from grasprepro.data.formats.cornell import parse_object_list
+    from grasprepro.provenance import file_sha256
+    from grasprepro.yamlfile import read_yaml
+
+    source = Source.parse(source_text)
+    digest = file_sha256(file)
+    pinned = pinned_sha256(load_manifest(manifest_path), file.name, manifest_path)
+    if digest != pinned:
+        raise GraspReproError(f"{file}: sha256 {digest}, {manifest_path} pins {pinned}")
+    config = read_yaml(config_path, "preset")
+    splits = (config or {}).get("splits") or {}
+    unknown = [s for s in split_names if s not in splits]
+    if unknown:
+        raise GraspReproError(f"{config_path}: key 'splits': no split {unknown[0]!r} (has {sorted(splits)})")
+    settings = [SplitSettings.from_config(name, splits[name]) for name in split_names]
+    lines = parse_object_list(file.read_text(encoding="utf-8"), str(file))
+    record = object_list_record(lines, source, digest, file.stat().st_size, settings)
+    write_object_list_record(record, out)
+    every, shipped = record["all"], record["distributed"]
+    report = [f"object-list: {file}: {every['lines']} lines, {every['images']} images, {every['objects']} objects; "
+              f"the 885 distributed: {shipped['lines']} lines, {shipped['objects']} objects -> {out}"]
+    for name, split in record["splits"].items():
+        for fold in split["folds"]:
+            parts = " ".join(f"{p}={fold['images'][p]}/{fold['objects'][p]}" for p in ("train", "val", "test"))
+            report.append(f"  {name} fold{fold['fold']}: images/objects {parts}; shared {fold['shared_objects']}")
+    return report
