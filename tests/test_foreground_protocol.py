@@ -173,7 +173,8 @@ def test_a_foreground_row_is_not_comparable_with_a_public_claim(real, claims):
 
 
 def test_accuracy_tables_give_the_label_free_crop_beside_the_headline(real, claims):
-    from grasprepro.report.tables import comparison_table, multi_table, protocol_sensitivity_table
+    from grasprepro.report.tables.accuracy import comparison_table, multi_table
+    from grasprepro.report.tables.protocols import protocol_sensitivity_table
 
     header = "best-on-val, test, label-free crop, %"
     for results, expect in ((real, "not run"), (with_foreground(real), "12.5")):

@@ -13,7 +13,8 @@ from grasprepro import layout
 from grasprepro.evaluate import metric, protocol
 from grasprepro.evaluate.summary import BASELINE
 from grasprepro.paper import claims
-from grasprepro.report import results, tables
+from grasprepro.report import results
+from grasprepro.report.tables import accuracy, write
 from grasprepro.simulation import paired
 from grasprepro.train import recipe, training
 
@@ -78,7 +79,7 @@ def test_the_users_hold_the_owners_objects():
     assert claims.PROTOCOLS is metric.PROTOCOLS is results.PROTOCOLS is protocol.PROTOCOLS
     assert training.METRICS_COLUMNS is results.METRICS_COLUMNS is layout.METRICS_COLUMNS
     assert training.RECIPE_KEYS is recipe.RECIPE_KEYS
-    assert tables.TABLE_NAMES is layout.TABLE_NAMES and tables.RUN is paired.RUN is layout.RUN
+    assert write.TABLE_NAMES is layout.TABLE_NAMES and accuracy.RUN is paired.RUN is layout.RUN
 
 
 def test_the_workflow_reads_the_plan_and_retypes_no_path():

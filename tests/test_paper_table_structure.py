@@ -33,7 +33,8 @@ from grasprepro.report.audit.report import merge_audit_rows
 from grasprepro.report.audit.rows import NOT_CHECKABLE, NOT_COMPARABLE
 from grasprepro.report.paper_structure import load_structure, quotes_missing_from_text, read_rendered, structure_gaps
 from grasprepro.report.results import discover_inputs, load_results
-from grasprepro.report.tables import PAPER_COLUMNS, paper_tables
+from grasprepro.report.tables.table import PAPER_COLUMNS
+from grasprepro.report.tables.write import paper_tables
 from grasprepro.yamlfile import read_yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -122,7 +123,7 @@ def test_columns_name_their_claims_or_their_sentence(structure):
 
 def test_a_bad_structure_file_names_the_table_and_key(tmp_path, claims):
     good = read_yaml(STRUCTURE)
-    cases = [({"id": "mse"}, "columns\\[0\\]: key 'id': 'mse' is not one of grasprepro.report.tables.PAPER_COLUMNS"),
+    cases = [({"id": "mse"}, "columns\\[0\\]: key 'id': 'mse' is not one of grasprepro.report.tables.table.PAPER_COLUMNS"),
              ({"from_claims": {"checks": ["simulation"]}},
               "columns\\[0\\]: key 'from_claims': no claim of Table 2 matches")]
     for change, message in cases:

@@ -16,6 +16,7 @@ from grasprepro import GraspReproError
 from grasprepro.cli import main
 from grasprepro.data.record import check_block
 from grasprepro.data.splits import SplitSettings, make_folds
+from grasprepro.layout import RUN
 from grasprepro.plan.plan import Plan
 from grasprepro.plan.rehearsal import (
     CPU_BATCH_SIZE,
@@ -27,8 +28,8 @@ from grasprepro.plan.rehearsal import (
 )
 from grasprepro.report.audit.data_backed import NOT_RUN, as_rehearsal
 from grasprepro.report.audit.rows import CONSISTENT, NOT_CHECKABLE, NOT_COMPARABLE, AuditRow
-from grasprepro.report.tables import RUN, Column, PaperTable
-from grasprepro.report.tables import as_rehearsal as table_as_rehearsal
+from grasprepro.report.tables.table import Column, PaperTable
+from grasprepro.report.tables.table import as_rehearsal as table_as_rehearsal
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_PRESETS = ["paper-core.yaml", "paper.yaml"]
@@ -226,10 +227,10 @@ def test_the_paper_core_rehearsal_has_the_originals_jobs_with_synthesis_for_fetc
 def test_tables_of_a_rehearsal_say_rehearsal_in_every_row_and_the_audit_gives_no_verdict(tmp_path, capsys):
     import resultfiles as rf
 
+    from grasprepro.layout import TABLE_NAMES
     from grasprepro.paper.claims import load_claims
     from grasprepro.report.audit.data_backed import audit_data_backed
     from grasprepro.report.results import discover_inputs, load_results
-    from grasprepro.report.tables import TABLE_NAMES
 
     claims_file = ROOT / "paper_tables/claims.yaml"
     results = rf.write_preset(tmp_path / "res")  # real-looking results: as they are, some rows get a verdict

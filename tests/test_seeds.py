@@ -14,12 +14,15 @@ import pandas as pd
 import pytest
 import resultfiles as rf
 
+from grasprepro.layout import TABLE_NAMES
 from grasprepro.paper.claims import load_claims
 from grasprepro.report.audit.data_backed import audit_paired_results
 from grasprepro.report.audit.rows import NOT_CLAIMED
 from grasprepro.report.results import SEED_COLUMNS, accuracy_by_seed, discover_inputs, load_results
 from grasprepro.report.seeds import SPREAD_FLAG, RunVerdict, SeedAccuracy, future_runs_of, seed_summary
-from grasprepro.report.tables import TABLE_NAMES, VERDICT_FIELDS, paper_tables, seeds_table
+from grasprepro.report.tables.by_seed import seeds_table
+from grasprepro.report.tables.rows import VERDICT_FIELDS
+from grasprepro.report.tables.write import paper_tables
 
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS = ROOT / "paper_tables" / "claims.yaml"

@@ -15,7 +15,7 @@ import resultfiles as rf
 from grasprepro import GraspReproError
 from grasprepro.metrics import exact_mcnemar_p
 from grasprepro.report.results import load_simulation_paired
-from grasprepro.report.tables import table5_paired
+from grasprepro.report.tables.simulation import table5_paired
 from grasprepro.simulation.paired import NOT_RUN_NEEDS_TWO, PAIRED_COLUMNS, paired_results, policy_pairs
 from grasprepro.simulation.policy import HeuristicPolicy
 from grasprepro.simulation.trials import ATTEMPT_COLUMNS, TRIAL_COLUMNS, prepare_world, run_trial

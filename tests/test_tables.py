@@ -37,7 +37,10 @@ from grasprepro.report.results import (
     pooled_accuracy,
     run_identity,
 )
-from grasprepro.report.tables import latex_escape, paper_tables, table5, write_table
+from grasprepro.report.tables.format import latex_escape
+from grasprepro.report.tables.simulation import table5
+from grasprepro.report.tables.table import write_table
+from grasprepro.report.tables.write import paper_tables
 
 ROOT = Path(__file__).resolve().parents[1]
 CLAIMS = ROOT / "paper_tables" / "claims.yaml"

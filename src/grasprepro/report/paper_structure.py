@@ -5,8 +5,8 @@ table prints, told apart by the claim fields the file names (model, kernels, dat
 objects), crossed where the text implies every combination. Its columns name either the claims that
 establish them or the sentence that does. :func:`structure_gaps` compares a rendered table (its CSV
 frame) with that layout: each paper row needs a run row that matches its keys
-(:data:`grasprepro.report.tables.PAPER_ROW_FIELDS`) and fills every column's fields
-(:data:`grasprepro.report.tables.PAPER_COLUMNS`); every row or column that fails is reported by name.
+(:data:`grasprepro.report.tables.table.PAPER_ROW_FIELDS`) and fills every column's fields
+(:data:`grasprepro.report.tables.table.PAPER_COLUMNS`); every row or column that fails is reported by name.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from grasprepro import GraspReproError
 from grasprepro.layout import RUN, TABLE_NAMES
 from grasprepro.models.spec import FAMILY_LABELS, kernels_label
 from grasprepro.paper.claims import CONDITION_BASES, Claim, normalise_whitespace
-from grasprepro.report.tables import PAPER_COLUMNS, PAPER_ROW_FIELDS
+from grasprepro.report.tables.table import PAPER_COLUMNS, PAPER_ROW_FIELDS
 from grasprepro.yamlfile import read_yaml
 
 TABLE_KEYS = frozenset({"paper", "harness", "rows", "unnamed_rows", "columns"})
@@ -132,7 +132,7 @@ def _columns(paper: str, entries: Any, claims: Sequence[Claim], where: str) -> t
         if unknown or missing:
             raise GraspReproError(f"{at}: keys {unknown or missing} {'unknown' if unknown else 'missing'}")
         if entry["id"] not in PAPER_COLUMNS:
-            raise GraspReproError(f"{at}: key 'id': {entry['id']!r} is not one of grasprepro.report.tables.PAPER_COLUMNS "
+            raise GraspReproError(f"{at}: key 'id': {entry['id']!r} is not one of grasprepro.report.tables.table.PAPER_COLUMNS "
                                   f"{sorted(PAPER_COLUMNS)}")
         if entry["basis"] not in CONDITION_BASES:
             raise GraspReproError(f"{at}: key 'basis': expected one of {list(CONDITION_BASES)}, got {entry['basis']!r}")

@@ -41,7 +41,7 @@ def render(claims_path: Path, inputs: TableInputs, out: Path, param_rounding: st
     figures and the audit under `out`; `rehearsal` says the preset is one (an error unless the results' provenance
     says so too). Returns the line to report."""
     from grasprepro.report.figures import write_figures
-    from grasprepro.report.tables import write_tables
+    from grasprepro.report.tables.write import write_tables
 
     _check_n_max(n_max)
     claims = load_claims(claims_path)
