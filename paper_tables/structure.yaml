@@ -8,7 +8,7 @@
 #
 # Each table:
 #   paper     the table as the paper names it (the `table` field of its claims)
-#   harness   the grasprepro table that renders it (a name of grasprepro.report.tables.TABLE_NAMES)
+#   harness   the grasprepro table that renders it (a name of grasprepro.layout.TABLE_NAMES)
 #   rows      how the rows follow from the claims:
 #               checks  the rows come from the claims of this table with one of these checks
 #               keys    the claim fields that tell rows apart (model, kernels, dataset, objects); a claim without a
@@ -20,14 +20,14 @@
 #                       sentences it rests on (verbatim)
 #   unnamed_rows  (optional) rows the text says the table has but does not name, so that no rendered row can be
 #               compared with them: `source` (verbatim) and `reason`
-#   columns   one entry per column: `id` (grasprepro.report.tables.PAPER_COLUMNS says which CSV fields hold it), `header`
+#   columns   one entry per column: `id` (grasprepro.report.tables.table.PAPER_COLUMNS says which CSV fields hold it), `header`
 #             (what the text calls it), `basis`, `reason`, and either
 #               from_claims  {checks: [...], measures: pipeline | kernel}: this table's claims of that check (and
 #                            that timing kind) establish the column; their `source` sentences are the quotes
 #               source       the sentence that establishes it (verbatim)
 #
 # A rendered table holds a paper row when one of its run rows matches the row's keys (grasprepro.report.tables.
-# PAPER_ROW_FIELDS says where the CSV holds each key) and has every column's fields filled
+# table.PAPER_ROW_FIELDS says where the CSV holds each key) and has every column's fields filled
 # (grasprepro.report.paper_structure.structure_gaps reports each row and column that fails).
 
 tables:
