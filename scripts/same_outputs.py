@@ -3,8 +3,10 @@
 usage: python scripts/same_outputs.py BASE_RESULTS NEW_RESULTS [--allow-part-header]
 
 Masked before comparing: git commits (40 hex, optional ``+dirty``) and weights ids (``sha256:<hex>``: a checkpoint's
-bytes hold the commit that wrote it). Skipped: timing files, benchmarks and logs (exempt: they measure the machine).
-Checkpoints (``.pt``) are compared by their loaded contents. The tables and the audit read the timing files, so their
+bytes hold the commit that wrote it). Skipped, and each skipped file named in the output with its reason: timing files,
+benchmarks and logs (exempt: they measure the machine). Checkpoints (``.pt``) are compared by their loaded contents;
+figures too: a PNG by its decoded pixels, a PDF by its bytes less its creation and modification dates. A figure drawn
+from the timing files (``figures/timing.*``) counts as explained only when a timing-derived table differs too. The tables and the audit read the timing files, so their
 timing columns (and the audit's timing rows) may differ; every other difference is reported and makes the exit
 status 1. ``--allow-part-header`` accepts per-image CSVs whose only change is the header ``split`` -> ``part``, and
 setup JSONs whose only change is their provenance block.
@@ -21,22 +23,58 @@ from pathlib import Path
 import pandas as pd
 
 MASK = re.compile(rb"[0-9a-f]{40}(\+dirty)?|sha256:[0-9a-f]{8,64}")
-SKIPPED = ("timing", "benchmarks", "logs", ".snakemake")
+PDF_DATES = re.compile(rb"/(CreationDate|ModDate) \(D:[^)]*\)")
+SKIPPED = {"timing": "a timing file: it measures the machine", "benchmarks": "a benchmark: it measures the machine",
+           "logs": "a log: it holds times and paths", ".snakemake": "the workflow engine's own state"}
+#: Figures drawn from the timing files: a difference there is explained when a timing-derived table differs too.
+TIMING_FIGURES = ("timing",)
 TIMING_COLUMNS = {"timing_status", "timing_device", "timing_weights", "timing_invalid_reasons", "forward_ms",
                   "pipeline_ms", "reference_pipeline_ms", "gflop"}
 AUDIT_TIMING_COLUMNS = {"reproduced", "why", "mismatches", "verdict_text"}
 #: Files rendered from the CSV beside them (same folder, same name): a difference there counts as explained only
 #: when that CSV differs in timing alone.
 RENDERED = (".md", ".tex")
+FIGURES = (".png", ".pdf")
 
 
 def masked(data: bytes) -> bytes:
     return MASK.sub(b"X", data)
 
 
-def files(root: Path) -> set[Path]:
-    return {p.relative_to(root) for p in root.rglob("*") if p.is_file()
-            and not any(part in SKIPPED or part.startswith("timing") for part in p.relative_to(root).parts)}
+def skip_reason(rel: Path) -> str | None:
+    """Why a file of a results tree is not compared (None: it is). The figures are all compared."""
+    if rel.parts[0] == "figures":
+        return None
+    for part in rel.parts:
+        for prefix, reason in SKIPPED.items():
+            if part == prefix or part.startswith(prefix):
+                return reason
+    return None
+
+
+def files(root: Path) -> tuple[set[Path], dict[Path, str]]:
+    """The files of a tree that are compared, and those skipped with the reason for each."""
+    compared, skipped = set(), {}
+    for p in root.rglob("*"):
+        if p.is_file():
+            rel = p.relative_to(root)
+            reason = skip_reason(rel)
+            if reason is None:
+                compared.add(rel)
+            else:
+                skipped[rel] = reason
+    return compared, skipped
+
+
+def same_figure(a: Path, b: Path) -> bool:
+    """Two figures equal as pictures: a PNG's decoded pixels, a PDF's bytes less its dates."""
+    if a.suffix == ".png":
+        import cv2
+        import numpy as np
+
+        x, y = (cv2.imread(str(p), cv2.IMREAD_UNCHANGED) for p in (a, b))
+        return x is not None and y is not None and x.shape == y.shape and bool(np.array_equal(x, y))
+    return PDF_DATES.sub(b"", a.read_bytes()) == PDF_DATES.sub(b"", b.read_bytes())
 
 
 def same_checkpoint(a: Path, b: Path) -> bool:
@@ -88,31 +126,49 @@ def rendered_from(rel: Path, known: set[Path]) -> Path | None:
 
 
 def compare(base: Path, new: Path, allow_part_header: bool = False) -> list[str]:
-    """One line per difference that is not explained by provenance or timing."""
-    found, explained = [], {"timing-derived": 0, "part header": 0, "setup provenance": 0, "rendered": 0}
+    """One line per difference that is not explained by provenance or timing; prints what it skipped and explained."""
+    found, explained = [], {"timing-derived": [], "part header": [], "setup provenance": [], "rendered": [],
+                            "timing figure": []}
     timing_csvs: set[Path] = set()
-    a, b = files(base), files(new)
+    (a, skipped_a), (b, skipped_b) = files(base), files(new)
     found += [f"only in {base}: {rel}" for rel in sorted(a - b)] + [f"only in {new}: {rel}" for rel in sorted(b - a)]
-    for rel in sorted(a & b, key=lambda r: (r.suffix in RENDERED, str(r))):
+    figures_last = lambda r: (r.suffix in FIGURES, r.suffix in RENDERED, str(r))  # noqa: E731
+    for rel in sorted(a & b, key=figures_last):
         x, y = base / rel, new / rel
         if rel.suffix == ".pt":
             if not same_checkpoint(x, y):
                 found.append(f"differs: {rel}")
             continue
+        if rel.suffix in FIGURES:
+            if same_figure(x, y):
+                continue
+            if rel.stem in TIMING_FIGURES and timing_csvs:
+                explained["timing figure"].append(rel)
+            else:
+                found.append(f"differs: {rel}")
+            continue
         if masked(x.read_bytes()) == masked(y.read_bytes()):
             continue
         if rel.suffix == ".csv" and rel.parts[0] != "train" and rel.parts[0] != "baseline" and timing_only(rel, x, y):
-            explained["timing-derived"] += 1
+            explained["timing-derived"].append(rel)
             timing_csvs.add(rel)
         elif allow_part_header and rel.suffix == ".csv" and rel.name.startswith("eval-") and part_header_only(x, y):
-            explained["part header"] += 1
+            explained["part header"].append(rel)
         elif allow_part_header and rel.name.endswith(".setup.json") and provenance_only(x, y):
-            explained["setup provenance"] += 1
+            explained["setup provenance"].append(rel)
         elif rel.suffix in RENDERED and rendered_from(rel, a & b) in timing_csvs:
-            explained["rendered"] += 1
+            explained["rendered"].append(rel)
         else:
             found.append(f"differs: {rel}")
-    print(f"{len(a & b)} files compared; explained: " + ", ".join(f"{k} {v}" for k, v in explained.items()))
+    n_figures = sum(rel.suffix in FIGURES for rel in a & b)
+    print(f"{len(a & b)} files compared ({n_figures} figures); explained: "
+          + ", ".join(f"{k} {len(v)}" for k, v in explained.items()))
+    for why, rels in explained.items():
+        for rel in rels:
+            print(f"explained ({why}): {rel}")
+    for rel, reason in sorted({**skipped_a, **skipped_b}.items()):
+        where = "both" if rel in skipped_a and rel in skipped_b else (str(base) if rel in skipped_a else str(new))
+        print(f"skipped ({reason}; in {where}): {rel}")
     return found
 
 
