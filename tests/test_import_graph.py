@@ -1,6 +1,6 @@
-"""The import graph of src/grasprepro: no cycle, and every import points down the order the README's layout states.
+"""The import graph of src/grasprepro: no cycle, and every import points down the order the layout page (docs/reference/layout.md) states.
 
-The order is the README's "Import order" line (its Layout section): the rooms from the lowest, each a package of
+The order is the layout page's "Import order" line: the rooms from the lowest, each a package of
 src/grasprepro or ``base`` (the modules at its top). A module may import its own room and the rooms before it; an
 import of a later room is an error naming both modules. Every import counts, those inside functions too.
 """
@@ -63,9 +63,9 @@ def room(name: str) -> str:
 
 
 def documented_order() -> list[str]:
-    """The rooms of the README's "Import order" line, lowest first."""
-    text = (ROOT / "README.md").read_text()
-    layout = text[text.index("## Layout"):]
+    """The rooms of the layout page's "Import order" line, lowest first."""
+    text = (ROOT / "docs" / "reference" / "layout.md").read_text()
+    layout = text[text.index("## The library"):]
     line = next(line for line in layout.splitlines() if line.startswith("Import order"))
     return [word.strip(" `.") for word in line.split(":", 1)[1].split("→")]
 
