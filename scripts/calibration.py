@@ -4,7 +4,7 @@ usage: python scripts/calibration.py [--out docs/calibration] [--data-sets 2000]
 
 Writes OUT/README.md (the tables, the designs, the seeds and this command) and OUT/levels.csv (one row per design and
 test). Every simulation is grasprepro.report.calibration's, seeded with its CALIBRATION_SEED, so the first rows are
-exactly the data sets tests/test_calibration.py tests. Synthetic by construction: no result of any preset is read.
+exactly the data sets tests/report/test_calibration.py tests. Synthetic by construction: no result of any preset is read.
 """
 
 from __future__ import annotations
@@ -80,7 +80,7 @@ def main() -> int:
 no result of any preset is read. Written by `{command}` at commit {_commit()}; every row is in `levels.csv`. Each rate is the share of {args.data_sets:,} data sets whose p < {ALPHA:g}, ± its
 Monte-Carlo standard error; seed {CALIBRATION_SEED} (`grasprepro.report.calibration.CALIBRATION_SEED`), the sign-flip
 tests against {CALIBRATION_FLIPS:,} random flips shared by the data sets of a design. The first row of each table is
-the simulation `tests/test_calibration.py` holds to 3-7%.
+the simulation `tests/report/test_calibration.py` holds to 3-7%.
 
 ## GR-AttNet against GR-CNN on the same images
 

@@ -6,7 +6,7 @@
 
 The CLI page is read from the argument parsers (``grasprepro.cli.build_parser``, the parser ``grasprepro --help``
 prints), the config page from ``workflow/schemas/config.schema.yaml``: its keys, types, bounds and required keys, and
-the comment written beside or above each key. tests/test_docs_reference.py fails when a committed page differs from
+the comment written beside or above each key. tests/project/test_docs_reference.py fails when a committed page differs from
 what this script writes.
 """
 

@@ -32,7 +32,7 @@ properties:
       additionalProperties: false
       required: [format, source, crop_size]
       properties:
-        format: {enum: [cornell, jacquard, multi]}  # grasprepro.data.formats.FORMATS (tests/test_model_vocabularies.py)
+        format: {enum: [cornell, jacquard, multi]}  # grasprepro.data.formats.FORMATS (tests/models/test_model_vocabularies.py)
         source: {enum: [synthetic, download, manual]}
         crop_size: {type: integer, minimum: 16}
         jacquard_depth: {enum: [perfect, stereo]}

@@ -9,7 +9,7 @@ Layer list (as dougsm/ggcnn's models/ggcnn2.py builds it, written here from that
 - four 1x1 heads: quality, cos 2θ, sin 2θ, width.
 
 ReLU after every conv but the heads; no batch norm; PyTorch's default biases.
-66,676 parameters with one input channel (the layer-by-layer sum is in tests/test_models.py).
+66,676 parameters with one input channel (the layer-by-layer sum is in tests/models/test_models.py).
 The two pools need H, W to be a multiple of 4; other sizes are zero-padded up to one and the
 outputs cropped back, as GG-CNN does, so the output size equals the input size (300 needs none).
 """

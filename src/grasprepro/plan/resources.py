@@ -82,7 +82,7 @@ KEYS = ("mem_mb", "runtime", "s_per_image")
 
 def allowance(block: Mapping[str, Any] | None, rule: str) -> dict[str, float]:
     """The rule's ``mem_mb``, ``runtime`` and ``s_per_image``: the block's entry over :data:`DEFAULTS` (the config
-    schema has checked the block's rules, keys and ranges; tests/test_model_vocabularies.py ties it to RULES and KEYS)."""
+    schema has checked the block's rules, keys and ranges; tests/models/test_model_vocabularies.py ties it to RULES and KEYS)."""
     if rule not in DEFAULTS:
         raise GraspReproError(f"evaluation resources: unknown rule {rule!r}; expected one of {list(RULES)}")
     return {**DEFAULTS[rule], **((block or {}).get(rule) or {})}

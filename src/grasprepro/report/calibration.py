@@ -20,7 +20,7 @@ McNemar test of tables cleared, and the Cochran-Mantel-Haenszel test of attempts
 harness used before: it counts attempts as independent trials).
 
 Every rate is the share of data sets whose p < alpha, with its Monte-Carlo standard error; every simulation is
-seeded. ``tests/test_calibration.py`` holds the new tests' rates to [0.03, 0.07]; ``scripts/calibration.py`` writes
+seeded. ``tests/report/test_calibration.py`` holds the new tests' rates to [0.03, 0.07]; ``scripts/calibration.py`` writes
 the old tests' rates beside them (docs/calibration/).
 """
 
