@@ -2,10 +2,10 @@
 
     python scripts/forward_flops.py config/paper.yaml > docs/flops/forward-gflop.txt
 
-The figures are those `grasprepro cost` multiplies (grasprepro.timing.cost.forward_gflop: torch's flop counter on
+The figures are those `grasprepro cost` multiplies (grasprepro.models.flops.forward_gflop: torch's flop counter on
 the meta device, a multiply-add counted as 2 FLOP, one image), for each model entry of the preset as
 `grasprepro cost` builds it (ModelSpec.from_config with the training block's width) and, beside it, the released
-variant of each GR-AttNet entry. A training step costs 3 times the forward pass (grasprepro.timing.cost.BACKWARD_FACTOR).
+variant of each GR-AttNet entry. A training step costs 3 times the forward pass (grasprepro.models.flops.TRAINING_FACTOR).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import torch
 import yaml
 
 from grasprepro.models.spec import ModelSpec
-from grasprepro.timing.cost import BACKWARD_FACTOR, forward_gflop
+from grasprepro.models.flops import TRAINING_FACTOR, forward_gflop
 
 ROOT = Path(__file__).resolve().parents[1]
 SIZE = 224
@@ -38,7 +38,7 @@ def main(argv: list[str] | None = None) -> int:
     training = config["training"]
     print(f"# python scripts/forward_flops.py {args.preset}")
     print(f"# grasprepro at {_commit()}, torch {torch.__version__}; GFLOP of one forward pass of one image "
-          f"(grasprepro.timing.cost.forward_gflop); a training step is {BACKWARD_FACTOR:g}x")
+          f"(grasprepro.models.flops.forward_gflop); a training step is {TRAINING_FACTOR:g}x")
     print(f"{'model':<32} {'architecture':<52} {'parameters':>11} {'GFLOP at 224':>13} {'input':>6} "
           f"{'GFLOP at input':>15}")
     for key, entry in config["models"].items():

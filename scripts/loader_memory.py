@@ -9,7 +9,7 @@ For each number of workers W it writes ``OUT_DIR/loader-memory-w<W>.yaml``: the 
 with ``--images N``, a Jacquard stand-in of N images in its own folder (``resources/datasets/loader-memory-jacquard-N``;
 without it, the rehearsal's own of 4). It runs Snakemake on the first Jacquard training of that preset (the train rule
 itself: its cache budget, half the job's mem_mb, holds every image of the stand-in), samples the training's process
-tree every S seconds while it runs (:mod:`grasprepro.timing.process_memory`: RSS, PSS and USS summed over the main
+tree every S seconds while it runs (:mod:`grasprepro.machine.process_memory`: RSS, PSS and USS summed over the main
 process and its workers), and writes ``OUT_DIR/loader-memory.json`` (each run's peaks, its cache line from the
 training's log, the machine) and ``OUT_DIR/loader-memory-w<W>_samples.csv``. Run it from the repository root, nothing
 else on the cores. PSS is the figure to compare: RSS counts the pages the workers share with the main process (the
@@ -28,12 +28,11 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from grasprepro import layout
 from grasprepro.atomic import write_text_atomic
-from grasprepro.preset_jobs import first_run
+from grasprepro.machine.process_memory import FIELDS, find_process, peak, watch
+from grasprepro.plan.plan import Plan
+from grasprepro.plan.rehearsal import rehearsal_config
 from grasprepro.provenance import cpu_capability, cpu_name
-from grasprepro.rehearsal import rehearsal_config
-from grasprepro.timing.process_memory import FIELDS, find_process, peak, watch
 from grasprepro.yamlfile import read_yaml
 
 SOURCE = "config/paper-core.yaml"
@@ -57,13 +56,11 @@ def memory_preset(config: dict, workers: int, batches: int, images: int | None) 
 
 
 def training_target(preset: dict) -> tuple[str, Path]:
-    """The best.pt of the preset's first Jacquard training and that job's log."""
-    model = next(m for exp in preset["experiments"] if exp["dataset"] == DATASET for m in exp["models"])
-    dataset, split, model, fold, seed = first_run(preset, model, DATASET)
-    fields = {"dataset": dataset, "split": split, "model": model, "fold": fold, "seed": seed}
-    name = preset["preset"]
-    log = Path("logs") / name / "train" / f"{layout.TRAIN_JOB.format(**fields)}.log"
-    return f"results/{name}/{layout.BEST.format(**fields)}", log
+    """The best.pt of the preset's first Jacquard training and that job's log (the plan's train job)."""
+    plan = Plan.from_config(preset)
+    model = next(m for exp in plan.preset.experiments if exp["dataset"] == DATASET for m in exp["models"])
+    job = plan.job("train", plan.preset.first_run(model, DATASET)._asdict())
+    return job.outputs["best"], Path(job.log["job"])
 
 
 def cache_line(log: Path) -> str | None:

@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass
 import torch
 
 from grasprepro import GraspReproError
-from grasprepro.train.recipe import BF16_AUTO
+from grasprepro.models.bf16 import parse_bf16_setting
 
 #: bf16 counts as native only when the probe's bf16 convolution is faster than float32's.
 NATIVE_MAX_RATIO = 1.0
@@ -116,15 +116,6 @@ class PrecisionChoice:
         return f"{self.requested}: {self.dtype} ({self.reason})"
 
 
-def parse_bf16_setting(value: object, where: str = "training.bf16") -> str:
-    """The setting as ``auto`` | ``true`` | ``false``; anything else is an error naming `where`."""
-    if value is True or value is False:
-        return "true" if value else "false"
-    if value == BF16_AUTO:
-        return BF16_AUTO
-    raise GraspReproError(f"{where}: expected true, false or auto, got {value!r}")
-
-
 def choose_bf16(setting: object, device: str = "cpu", where: str = "training.bf16",
                 support: Bf16Support | None = None) -> PrecisionChoice:
     """Resolve a bf16 setting on `device`: ``auto`` follows :func:`bf16_support`; ``true`` is kept (warned when emulated)."""
@@ -164,3 +155,16 @@ def resolve_dtype(dtype: str) -> torch.dtype:
 
 
 # ---------------------------------------------------------------------------- the predictor
+
+
+def precision_record(device: str, probe: bool = False) -> dict:
+    """``grasprepro precision``: what ``bf16: auto`` chooses on `device` here, with the evidence (the CPU, the flags,
+    the probe; with `probe`, the probe timed where the flags alone decide)."""
+    from grasprepro.provenance import cpu_name
+
+    support = bf16_support(device)
+    record = {"device": device, "cpu": cpu_name(), "support": support.as_dict(),
+              "auto": choose_bf16("auto", device, support=support).describe()}
+    if probe and support.probe_ratio is None:
+        record["probe_ratio"] = probe_ratio(device)
+    return record

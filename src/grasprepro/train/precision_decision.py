@@ -37,7 +37,7 @@ import numpy as np
 
 from grasprepro import GraspReproError
 from grasprepro.layout import PRECISION
-from grasprepro.train.recipe import BF16_SETTINGS as SETTINGS
+from grasprepro.models.bf16 import BF16_SETTINGS as SETTINGS
 
 #: bf16 is chosen when the median over rounds of (bf16 step time / float32 step time) is at most this.
 BF16_MAX_STEP_RATIO = 0.9
@@ -150,7 +150,8 @@ class PrecisionDecision:
     def choice(self, setting: object, device: str, where: str):
         """The :class:`~grasprepro.models.precision.PrecisionChoice` of a job on `device` whose config says `setting`:
         this decision's. A decision made for another setting or device is an error naming `where`."""
-        from grasprepro.models.precision import PrecisionChoice, parse_bf16_setting
+        from grasprepro.models.bf16 import parse_bf16_setting
+        from grasprepro.models.precision import PrecisionChoice
 
         asked = parse_bf16_setting(setting, "--recipe-json bf16")
         if asked != self.setting:
@@ -208,9 +209,9 @@ def write_decision(decision: PrecisionDecision, path: str | Path) -> None:
 def machine_record(device: str) -> dict:
     """The machine that decides: the device, its name, the CPU (lscpu's and /proc/cpuinfo's model), torch's capability,
     the bf16 instruction sets torch reports (``cuda`` on a GPU) and torch's version."""
+    from grasprepro.machine.host import lscpu_fields
     from grasprepro.models.precision import cpu_bf16_flags
     from grasprepro.provenance import cpu_capability, cpu_name, device_name, torch_version
-    from grasprepro.timing.host import lscpu_fields
 
     return {"device": device, "device_name": device_name(device), "cpu": cpu_name(),
             "lscpu_model": lscpu_fields().get("Model name", ""), "capability": cpu_capability(),
@@ -249,7 +250,7 @@ def decide(setting: object, models: Sequence[StepModel], step: StepSettings,
            machine: dict | None = None) -> PrecisionDecision:
     """The run's decision for ``training.bf16`` = `setting`: forced (``true`` | ``false``) as asked, untimed; ``auto``
     timed by `measure` (default :func:`measure_steps`) where bf16 can be native, then the rule."""
-    from grasprepro.models.precision import parse_bf16_setting
+    from grasprepro.models.bf16 import parse_bf16_setting
 
     asked = parse_bf16_setting(setting, "--bf16")
     machine = machine_record(step.device) if machine is None else machine
@@ -290,8 +291,8 @@ def measure_steps(models: Sequence[StepModel], step: StepSettings, seed: int = 0
 
     import torch
 
+    from grasprepro.machine.host import CpuShare
     from grasprepro.models.spec import ModelSpec
-    from grasprepro.timing.host import CpuShare
     from grasprepro.train.training import TrainSettings, train_step
 
     torch.set_num_threads(step.threads)
@@ -322,3 +323,26 @@ def measure_steps(models: Sequence[StepModel], step: StepSettings, seed: int = 0
     conditions = {"step": asdict(step), "other_processes_cpu_percent": share.other_percent,
                   "steal_cpu_percent": share.steal_percent, "load_average_after": os.getloadavg()[0]}
     return times, conditions
+
+
+def decide_precision(setting: str, models_listed: Sequence[Mapping], batch_size: int, channels_last: bool, device: str,
+                     threads: int, rounds: int, warmup: int, out: str | Path) -> list[str]:
+    """``grasprepro decide-precision``: the run's decision for `setting` (``auto`` | ``true`` | ``false``) on the
+    models listed (``--models-json``: :meth:`StepModel.list_from`), written to `out`; returns the lines to report."""
+    from grasprepro.models.precision import resolve_device
+
+    models = StepModel.list_from(models_listed)
+    step = StepSettings(batch_size, channels_last, threads, resolve_device(device).type, rounds, warmup)
+    decision = decide({"true": True, "false": False}.get(setting, setting), models, step)
+    write_decision(decision, out)
+    lines = [f"precision: {decision.describe()}"]
+    if decision.figures:
+        for key, model in decision.figures["models"].items():
+            f32, b16 = model["float32_step_s"], model["bfloat16_step_s"]
+            lines.append(f"  {key}: float32 step {f32['median']:.4f} s [p10 {f32['p10']:.4f}, p90 {f32['p90']:.4f}], "
+                         f"bf16 {b16['median']:.4f} s [p10 {b16['p10']:.4f}, p90 {b16['p90']:.4f}]")
+        share = decision.figures["conditions"]["other_processes_cpu_percent"]
+        if share is not None:
+            lines.append(f"  other processes used {share:.0f}% of the CPU while it was timed")
+    lines.append(f"wrote {out}")
+    return lines
