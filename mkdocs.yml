@@ -63,7 +63,7 @@ nav:
   - Measurements:
       - measurements/index.md
       - Figures the guides quote: measurements/figures.md
-      - The CPU preset (AVX2 EPYC): cpu-preset/README.md
+      - The CPU preset at 5ecaca3 (AVX2 EPYC): cpu-preset-avx2-5ecaca3/README.md
       - Choosing the CPU preset's recipe: cpu-preset-avx2/README.md
       - The CPU preset's previous recipe (AMX Xeon): cpu-preset-amx-5fa2e15/README.md
       - The 2-core AVX2 EPYC: cpu-avx2/README.md

@@ -67,7 +67,7 @@ def test_the_site_builds_strict_with_no_warning(tmp_path):
     assert result.returncode == 0, log[-4000:]
     warnings = re.findall(r"^WARNING\s+-.*$", log, re.M)  # MkDocs' own log lines (the theme's banner is not one)
     assert not warnings, warnings
-    for page in ("index.html", "guides/audit/index.html", "reference/cli/index.html", "cpu-preset/index.html"):
+    for page in ("index.html", "guides/audit/index.html", "reference/cli/index.html", "cpu-preset-avx2-5ecaca3/index.html"):
         assert (site / page).is_file(), page
 
 
