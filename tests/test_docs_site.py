@@ -53,9 +53,65 @@ def test_the_readme_is_a_front_door_one_click_from_each_guide():
     assert len(linked) >= 4
 
 
-def test_the_moved_cpu_preset_page_is_marked_for_its_figures():
-    page = (DOCS / "guides" / "cpu-preset-results.md").read_text(encoding="utf-8")
-    assert page.startswith("<!-- figures from docs/cpu-preset/, to be regenerated -->")
+#: The page that quotes the CPU preset's recorded run (docs/cpu-preset/).
+CPU_PRESET_PAGE = DOCS / "guides" / "cpu-preset-results.md"
+#: A number as a page writes it (commas between thousands, an optional decimal part), never part of a word or a name:
+#: a commit such as 2d6924a, 3x3, p10 or AVX512 holds none.
+PAGE_NUMBER = re.compile(r"(?<![\w.,])(\d{1,3}(?:,\d{3})+|\d+)(\.\d+)?(?!\w|[.,]\d)")
+#: A number as a data file writes it: plain or with an exponent, and (in prose, as "2,864,516") with commas between
+#: thousands; a CSV's "3,160" is read both ways (3 and 160, and 3160).
+FILE_NUMBERS = (re.compile(r"(?<![\w.])\d+(?:\.\d+)?(?:[eE][-+]?\d+)?(?!\w)"),
+                re.compile(r"(?<![\w.,])\d{1,3}(?:,\d{3})+(?:\.\d+)?(?!\w)"))
+#: The files a number may be read from: the run's own data files (a README is prose, not a source).
+DATA_SUFFIXES = {".csv", ".txt", ".json", ".yaml", ".rst"}
+
+
+def _file_numbers(path: Path) -> list[float]:
+    text = path.read_text(encoding="utf-8")
+    return [float(m.group().replace(",", "")) for pattern in FILE_NUMBERS for m in pattern.finditer(text)]
+
+
+def unsourced_numbers(block: str, page: Path, caption: str = "") -> list[str]:
+    """The numbers of one block (paragraph, list or table) of `page` that no data file the block or its `caption` (the
+    paragraph before a table) links holds, as the page rounds it (a value within half a unit of the page's last
+    digit); a block with a number and no linked data file returns all its numbers. Inline code (commands, column
+    names) is not read."""
+    links = [(page.parent / target).resolve() for target in re.findall(r"\]\(([^)#\s]+)", caption + "\n" + block)]
+    sources = [p for p in links if p.is_file() and DOCS in p.parents
+               and (p.suffix in DATA_SUFFIXES or p.name == "audit.md")]
+    values = [v for p in sources for v in _file_numbers(p)]
+    prose = re.sub(r"`[^`]*`", "", re.sub(r"\]\([^)]*\)", "]", block))
+    missing = []
+    for m in PAGE_NUMBER.finditer(prose):
+        number = float((m.group(1) + (m.group(2) or "")).replace(",", ""))
+        half_unit = 0.5 * 10.0 ** -(len(m.group(2)) - 1 if m.group(2) else 0) + 1e-9
+        if not any(abs(v - number) <= half_unit for v in values):
+            missing.append(m.group())
+    return missing
+
+
+def test_every_number_of_the_cpu_preset_page_is_in_a_file_it_links():
+    """Each number of 'What the CPU preset shows' is read from a data file that its own paragraph or table links."""
+    text = CPU_PRESET_PAGE.read_text(encoding="utf-8")
+    blocks = [b.strip() for b in re.split(r"\n\s*\n", text)
+              if not b.lstrip().startswith(("#", "!["))]  # headings and figures carry no figure of their own
+    unsourced = {}
+    for previous, block in zip(["", *blocks], blocks):
+        caption = previous if block.startswith("|") else ""  # a table's sources are linked by the paragraph above it
+        if missing := unsourced_numbers(block, CPU_PRESET_PAGE, caption):
+            unsourced[block[:70]] = missing
+    assert not unsourced, unsourced
+    assert "docs/cpu-preset/" in text
+
+
+def test_the_number_check_finds_a_number_no_linked_file_holds():
+    page = CPU_PRESET_PAGE
+    assert unsourced_numbers("GR-CNN 95.1% ([`t`](../cpu-preset/table3.csv))", page) == []
+    assert unsourced_numbers("GR-CNN 95.13% ([`t`](../cpu-preset/table3.csv))", page) == ["95.13"]
+    assert unsourced_numbers("| GR-CNN | 96.2% |", page, caption="([`t`](../cpu-preset/table3.csv))") == ["96.2"]
+    assert unsourced_numbers("| GR-CNN | 95.1% |", page, caption="([`t`](../cpu-preset/table3.csv))") == []
+    assert unsourced_numbers("GR-CNN 95.1%, no file linked", page) == ["95.1"]
+    assert unsourced_numbers("GR-CNN 95.1% ([the page](../cpu-preset/README.md))", page) == ["95.1"]
 
 
 @pytest.mark.needs_extra("docs")
@@ -67,7 +123,7 @@ def test_the_site_builds_strict_with_no_warning(tmp_path):
     assert result.returncode == 0, log[-4000:]
     warnings = re.findall(r"^WARNING\s+-.*$", log, re.M)  # MkDocs' own log lines (the theme's banner is not one)
     assert not warnings, warnings
-    for page in ("index.html", "guides/audit/index.html", "reference/cli/index.html", "cpu-preset-avx2-5ecaca3/index.html"):
+    for page in ("index.html", "guides/audit/index.html", "reference/cli/index.html", "cpu-preset/index.html"):
         assert (site / page).is_file(), page
 
 
