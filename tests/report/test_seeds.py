@@ -38,12 +38,17 @@ def test_verdict_interval_by_hand():
     verdict = RunVerdict(3, 95.0, 5.0, 5, "r_p = 5: the runs condition of x")
     half = T_975[2] * 5.0 * math.sqrt(1 / 3 + 1 / 5)
     assert half == pytest.approx(15.711, abs=1e-3)
-    assert verdict.interval == pytest.approx((95.0 - half, 95.0 + half), abs=1e-6)
+    assert verdict.unclipped == pytest.approx((95.0 - half, 95.0 + half), abs=1e-6)
+    # a mean of runs cannot exceed 100%: the interval is clipped there, and the rule says so
+    assert verdict.interval == pytest.approx((95.0 - half, 100.0), abs=1e-6)
     assert verdict.rule == ("prediction interval for a 5-run mean over 3 runs: m ± t(0.975, 2)·s·√(1/3 + 1/5) = "
-                            "95.00 ± 15.71 (m, s: mean and sd of the 3 run accuracies; r_p = 5: the runs condition of x)")
+                            "95.00 ± 15.71, clipped to [0, 100] (m, s: mean and sd of the 3 run accuracies; "
+                            "r_p = 5: the runs condition of x)")
+    inside = RunVerdict(3, 80.0, 5.0, 5, "r_p = 5")
+    assert inside.interval == inside.unclipped and "clipped" not in inside.rule
     # against one more run the interval is wider: sqrt(1/3 + 1) against sqrt(1/3 + 1/5)
     one = RunVerdict(3, 95.0, 5.0, 1, "r_p = 1")
-    assert one.interval[1] - 95.0 == pytest.approx(T_975[2] * 5.0 * math.sqrt(4 / 3), abs=1e-6)
+    assert one.unclipped[1] - 95.0 == pytest.approx(T_975[2] * 5.0 * math.sqrt(4 / 3), abs=1e-6)
 
 
 def test_one_run_gets_no_verdict_interval():
@@ -226,10 +231,11 @@ def test_seeds_table_carries_the_verdict_interval(few, by_id):
         assert column in frame.columns, column
     row = frame[(frame["model"] == "grattnet-3-7") & (frame["scoring"] == "val_best")].iloc[0]
     # runs 95, 100, 90 (19, 20, 18 of 20); the claim t2.grattnet.k3-7.cornell.acc (the first about it) is a
-    # mean of five runs: 95 ± 4.3027 x 5 x sqrt(1/3 + 1/5)
+    # mean of five runs: 95 ± 4.3027 x 5 x sqrt(1/3 + 1/5), clipped at 100
     half = T_975[2] * 5.0 * math.sqrt(1 / 3 + 1 / 5)
     assert (row["runs"], row["mean_pct"], row["between_run_sd_pct"]) == (3, pytest.approx(95), pytest.approx(5))
-    assert (row["verdict_lo"], row["verdict_hi"]) == pytest.approx((95 - half, 95 + half))
+    assert (row["verdict_lo"], row["verdict_hi"]) == pytest.approx((95 - half, 100.0))
+    assert "clipped to [0, 100]" in row["verdict_rule"]
     assert row["verdict_rule"].startswith("prediction interval for a 5-run mean over 3 runs")
     assert row["verdict_claim"].startswith("t2.grattnet") and "runs condition of" in row["verdict_rule"]
 

@@ -25,7 +25,7 @@ from grasprepro.simulation.failures import AttemptEvidence, FailureType, classif
 from grasprepro.simulation.mapping import rectangle_to_world
 from grasprepro.simulation.policy import HeuristicPolicy, describe_policy, make_policy, policy_provenance
 from grasprepro.simulation.robot import GRIPPER_MAX_OPENING, READY_POSE, combined_urdf_text, ur5_urdf_path
-from grasprepro.simulation.summary import read_results, summarise
+from grasprepro.simulation.summary import SAME_RATE_CI_METHOD, attempt_interval, read_results, summarise
 from grasprepro.simulation.trials import run_attempt, run_trials
 
 
@@ -239,10 +239,15 @@ def test_summary_counts_failures_and_rates():
     assert (summary.loc[5, "ci_low"], summary.loc[5, "ci_high"]) == pytest.approx((0.5 - half, 0.5 + half))
     assert (0.5 - half, 0.5 + half) == pytest.approx((0.1500, 0.8500), abs=1e-4)
     assert summary.loc[5, "ci_method"] == "Wilson 95% over attempts: assumes independent attempts (the paper's method)"
-    # the bootstrap over trials: both 5-object trials succeeded once in two attempts, so every resample of whole
-    # trials has the rate 2 of 4: the interval is [0.5, 0.5]
-    assert (summary.loc[5, "attempt_ci_lo"], summary.loc[5, "attempt_ci_hi"]) == (0.5, 0.5)
-    assert summary.loc[5, "attempt_ci_method"].startswith("bootstrap over trials (whole trials with their attempts), 10,000")
+    # both 5-object trials succeeded once in two attempts, so every resample of whole trials has the rate 2 of 4 and a
+    # bootstrap would give [0.5, 0.5]: the interval is instead Wilson's for a share of 0.5 of the 2 trials (1 of 2)
+    one_of_two = (0.5 - z / (2 + z * z) * (0.5 + z * z / 4) ** 0.5, 0.5 + z / (2 + z * z) * (0.5 + z * z / 4) ** 0.5)
+    assert one_of_two == pytest.approx(wilson_interval(1, 2))
+    assert (summary.loc[5, "attempt_ci_lo"], summary.loc[5, "attempt_ci_hi"]) == pytest.approx(one_of_two)
+    assert summary.loc[5, "attempt_ci_method"] == SAME_RATE_CI_METHOD
+    # trials that differ: the bootstrap over trials, with its width
+    low, high, method = attempt_interval([1, 2, 0, 3], [2, 2, 1, 3])
+    assert method.startswith("bootstrap over trials (whole trials with their attempts), 10,000") and low < 6 / 8 < high
     bad = trials.assign(successes=[2, 1, 1])  # the trial rows must add up to the attempt rows
     with pytest.raises(GraspReproError, match="the trials count 4 attempts and 3 successes, the attempt rows 4 and 2"):
         summarise(bad, attempts, {"heuristic": heuristic})

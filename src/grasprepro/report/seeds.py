@@ -100,8 +100,15 @@ class RunVerdict:
     future_basis: str  # where future_runs comes from, in words
 
     @property
-    def interval(self) -> tuple[float, float] | None:
+    def unclipped(self) -> tuple[float, float] | None:
+        """The prediction interval as computed (it may reach below 0 or above 100%)."""
         return prediction_interval(self.mean_pct, self.sd_pct, self.runs, self.future_runs)
+
+    @property
+    def interval(self) -> tuple[float, float] | None:
+        """The prediction interval clipped to the accuracy's range, [0, 100]%: a mean of runs cannot leave it."""
+        raw = self.unclipped
+        return None if raw is None else (max(raw[0], 0.0), min(raw[1], 100.0))
 
     @property
     def rule(self) -> str:
@@ -112,9 +119,12 @@ class RunVerdict:
         r, rp = self.runs, self.future_runs
         if self.interval is None:
             return f"{r} runs without a recorded spread between them: no verdict interval"
-        half = (self.interval[1] - self.interval[0]) / 2
+        low, high = self.unclipped
+        half = (high - low) / 2
+        clipped = "" if 0.0 <= low and high <= 100.0 else ", clipped to [0, 100]"
         return (f"prediction interval for a {rp}-run mean over {r} runs: m ± t(0.975, {r - 1})·s·√(1/{r} + 1/{rp}) = "
-                f"{self.mean_pct:.2f} ± {half:.2f} (m, s: mean and sd of the {r} run accuracies; {self.future_basis})")
+                f"{self.mean_pct:.2f} ± {half:.2f}{clipped} (m, s: mean and sd of the {r} run accuracies; "
+                f"{self.future_basis})")
 
 
 #: The number of runs a claim's mean is read as when the claim does not say (the widest prediction interval).

@@ -17,7 +17,9 @@ checkpoint's sha256, the datasets it was trained on and whether any is synthetic
 
 from __future__ import annotations
 
+import math
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 import pandas as pd
@@ -27,7 +29,13 @@ from grasprepro.metrics import wilson_interval
 from grasprepro.provenance import POLICY_PROV_COLUMNS, RUN_PROV_COLUMNS, Provenance
 from grasprepro.simulation.failures import FailureType
 from grasprepro.simulation.trials import ATTEMPT_COLUMNS, TRIAL_COLUMNS
-from grasprepro.uncertainty import BOOTSTRAP_DRAWS, REPORT_SEED, WILSON_ATTEMPTS_WORDS, bootstrap_ratio_interval
+from grasprepro.uncertainty import (
+    BOOTSTRAP_DRAWS,
+    REPORT_SEED,
+    WILSON_ATTEMPTS_WORDS,
+    bootstrap_ratio_interval,
+    wilson_interval_of_count,
+)
 
 TRIAL_KEY = ["policy", "n_objects", "seed", "trial"]
 #: Columns that hold names or codes (object names such as "000" must not become numbers).
@@ -45,6 +53,21 @@ SUMMARY_COLUMNS = [
 ATTEMPT_CI_METHOD = (f"bootstrap over trials (whole trials with their attempts), {BOOTSTRAP_DRAWS:,} draws, seed "
                      f"{REPORT_SEED}, percentile 95%")
 WILSON_ATTEMPTS_METHOD = f"Wilson 95% over attempts: {WILSON_ATTEMPTS_WORDS}"
+#: The per-attempt rate's interval where every trial has the same rate: a bootstrap over trials has nothing to resample
+#: (it would give a zero-width interval), so the trials are read as that many binomial draws of the rate.
+SAME_RATE_CI_METHOD = ("Wilson 95% at the trial count (every trial had the same per-attempt rate, so the bootstrap over "
+                       "trials has no spread: the rate read as the share of that many trials)")
+
+
+def attempt_interval(successes: Sequence[float], attempts: Sequence[float]) -> tuple[float, float, str]:
+    """The per-attempt success rate's 95% interval with the trial as the unit, and its method: the bootstrap over
+    trials (:data:`ATTEMPT_CI_METHOD`), or where every trial has the same rate :data:`SAME_RATE_CI_METHOD`."""
+    low, high = bootstrap_ratio_interval(successes, attempts)
+    if math.isnan(low) or low != high:
+        return low, high, ATTEMPT_CI_METHOD
+    trials = len(successes)
+    low, high = wilson_interval_of_count(low * trials, trials)
+    return low, high, SAME_RATE_CI_METHOD
 
 
 def attempts_path_for(trials_csv: str | os.PathLike) -> Path:
@@ -153,7 +176,7 @@ def summarise(trials: pd.DataFrame, attempts: pd.DataFrame, records: dict[str, d
             raise GraspReproError(f"policy {policy!r}, {n_objects} object(s): the trials count {int(group['attempts'].sum())} "
                                   f"attempts and {int(group['successes'].sum())} successes, the attempt rows "
                                   f"{n_attempts} and {n_success}")
-        boot_low, boot_high = bootstrap_ratio_interval(group["successes"].to_numpy(), group["attempts"].to_numpy())
+        boot_low, boot_high, boot_method = attempt_interval(group["successes"].to_numpy(), group["attempts"].to_numpy())
         kinds = tries["failure_type"].fillna("").value_counts()
         rows.append({
             "policy": policy, "n_objects": int(n_objects), "trials": n_trials, "trial_successes": trial_success,
@@ -163,7 +186,7 @@ def summarise(trials: pd.DataFrame, attempts: pd.DataFrame, records: dict[str, d
             "objects_lost": int(group["objects_lost"].sum()),
             "success_rate": n_success / n_attempts if n_attempts else float("nan"), "ci_low": low, "ci_high": high,
             "ci_method": WILSON_ATTEMPTS_METHOD, "attempt_ci_lo": boot_low, "attempt_ci_hi": boot_high,
-            "attempt_ci_method": ATTEMPT_CI_METHOD,
+            "attempt_ci_method": boot_method,
             **_policy_columns(records.get(policy)),
         })
     return pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
