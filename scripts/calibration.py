@@ -33,6 +33,9 @@ IMAGE_DESIGNS = [
     ("the same, with an image x model effect of sd 2", ImageDesign(interaction_sd=2.0)),
     ("CPU preset's validation part (96 images)", ImageDesign(images=96)),
     ("Cornell's 885 images, 5 seeds per model (the paper preset's val folds)", ImageDesign(images=885, seeds=5)),
+    ("CPU preset's test split, a run effect of sd 1.3 per seed (its fitted between-run variance there: 1.73)",
+     ImageDesign(run_sd=1.3)),
+    ("Cornell's 885 images, 5 seeds per model, a run effect of sd 0.5 per seed", ImageDesign(images=885, seeds=5, run_sd=0.5)),
 ]
 TRIAL_DESIGNS = [(f"{n} object(s), 20 trials", TrialDesign(objects=n)) for n in (1, 5, 10, 15)]
 
@@ -86,12 +89,22 @@ the simulation `tests/report/test_calibration.py` holds to 3-7%.
 
 Each image has a difficulty u_i ~ N(0, 1.5²) on the logit scale shared by every seed of both models (base logit 1.7,
 about 85% correct); where stated, an image x model effect g ~ N(0, sd²), mean zero, shared by the seeds of one model
-(an image that suits one architecture in every seed). Tests: the image-level sign-flip test on the per-image
-differences of the two models' shares of correct scorings over their seeds (the image the unit, what the tables
-use), and the test the harness used before: seed s of one model against seed s of the other, the discordant pairs
-summed over seeds, Σb ~ Binomial(Σ(b + c), ½), which counts an image once per seed.
+(an image that suits one architecture in every seed); where stated, a run effect r ~ N(0, sd²) per seed of each model
+(one training better than another of the same architecture). Tests: the image-level sign-flip test on the per-image
+differences of the two models' shares of correct scorings over their seeds (the image the unit; it holds the runs
+fixed), the run-label permutation test (each seed's accuracy one unit, whole runs reassigned between the models,
+exact; what the tables use to compare the architectures), and the test the harness used before: seed s of one model
+against seed s of the other, the discordant pairs summed over seeds, Σb ~ Binomial(Σ(b + c), ½), which counts an image
+once per seed.
 
 {_table(images)}
+
+Without a run effect the image-level test keeps its level. With one it rejects in most data sets although neither
+architecture is better: it compares these runs on these images, and a difference between two sets of runs is then
+not a difference between the architectures. The run-label permutation test keeps its level whatever the run effect;
+with 3 seeds a side it has 20 reassignments and its smallest p is 0.1, so it never rejects (0%): three runs a side
+cannot show a difference between architectures at 0.05, however large. With 5 seeds a side (252 reassignments) its
+smallest p is 0.008.
 
 ## Two policies on the same simulated scenes (Table 5, paired)
 

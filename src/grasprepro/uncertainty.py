@@ -10,6 +10,9 @@ Each function counts one kind of unit, and its caller says which (an image, a ru
 - :func:`sign_flip_p_values`: the same statistic and p-value rule for many simulated data sets at once, through one
   matrix product over shared random sign flips (the simulations of :mod:`grasprepro.report.paired_images` and
   :mod:`grasprepro.report.calibration` test thousands of data sets; a test shows it equals scipy's exact p);
+- :func:`run_permutation_test`: two sets of runs compared with the run as the unit: the difference of their mean
+  accuracies, p from reassigning whole runs between the two sides (scipy's ``permutation_test`` with
+  ``permutation_type='independent'``; exact over every reassignment where they are few enough);
 - :func:`bootstrap_mean_interval` and :func:`bootstrap_ratio_interval`: percentile intervals of a bootstrap over
   units (scipy's ``bootstrap``), the latter resampling whole units with both of their counts (a trial with its
   attempts);
@@ -126,6 +129,66 @@ def sign_flip_p_values(differences: np.ndarray, signs: np.ndarray, exact: bool =
     less = ((null <= observed[:, None] + gamma).sum(axis=1) + adjustment) / total
     greater = ((null >= observed[:, None] - gamma).sum(axis=1) + adjustment) / total
     return np.clip(2 * np.minimum(less, greater), 0.0, 1.0)
+
+
+#: Reassignments of :func:`run_permutation_test` where there are too many to enumerate.
+RUN_PERMUTATIONS = 100_000
+
+
+@dataclass(frozen=True)
+class RunPermutationResult:
+    """Two sets of runs compared by reassigning whole runs between them: the difference of the mean run values, p."""
+
+    difference: float  # mean of the first side's runs minus the second's
+    p: float
+    runs: tuple[int, int]  # runs on each side
+    exact: bool
+    assignments: int  # reassignments used: all of them when exact, else the random ones drawn
+    seed: int | None
+
+    @property
+    def smallest_p(self) -> float:
+        """The smallest two-sided p this design can give (exact): 2 / C(n1 + n2, n1) with equal sides, at most 1."""
+        return min(1.0, 2.0 / math.comb(sum(self.runs), self.runs[0]))
+
+    @property
+    def mc_error(self) -> float:
+        return 0.0 if self.exact else math.sqrt(self.p * (1.0 - self.p) / self.assignments)
+
+    def describe(self) -> str:
+        test = ("run-label permutation test (scipy permutation_test, permutation_type='independent', statistic: the "
+                "difference of the mean run accuracies)")
+        how = (f"exact over the {self.assignments:,} reassignments of the {sum(self.runs)} runs" if self.exact else
+               f"{self.assignments:,} random reassignments, seed {self.seed}, Monte-Carlo standard error of p "
+               f"{self.mc_error:.2g}")
+        return f"{test}: {self.runs[0]} against {self.runs[1]} runs, {how}; the smallest p it can give is {self.smallest_p:.3g}"
+
+
+def run_permutation_test(first: Sequence[float], second: Sequence[float], permutations: int = RUN_PERMUTATIONS,
+                         seed: int = REPORT_SEED) -> RunPermutationResult | None:
+    """Two-sided test of H0 "the runs of both sides are exchangeable" (each run one training, scored on the same
+    units): the difference of the two sides' mean run values against its distribution over reassignments of whole
+    runs. Exact where C(n1 + n2, n1) <= `permutations`. None with fewer than one run on a side."""
+    from scipy.stats import permutation_test
+
+    a, b = np.asarray(first, dtype=float), np.asarray(second, dtype=float)
+    if a.ndim != 1 or b.ndim != 1 or not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+        raise ValueError("run_permutation_test: expected one finite value per run on each side")
+    if a.size == 0 or b.size == 0:
+        return None
+    difference = float(a.mean() - b.mean())
+    total = math.comb(a.size + b.size, a.size)
+    exact = total <= permutations
+    if a.size + b.size < 3 or np.all(np.concatenate([a, b]) == a[0]):
+        return RunPermutationResult(difference, 1.0, (int(a.size), int(b.size)), True, total, None)
+
+    def statistic(x: np.ndarray, y: np.ndarray, axis: int = -1) -> np.ndarray:
+        return np.mean(x, axis=axis) - np.mean(y, axis=axis)
+
+    result = permutation_test((a, b), statistic, permutation_type="independent", vectorized=True,
+                              n_resamples=permutations, alternative="two-sided", rng=np.random.default_rng(seed))
+    return RunPermutationResult(difference, min(1.0, float(result.pvalue)), (int(a.size), int(b.size)), exact,
+                                total if exact else permutations, None if exact else seed)
 
 
 def bootstrap_mean_interval(values: Sequence[float], draws: int = BOOTSTRAP_DRAWS, seed: int = REPORT_SEED,

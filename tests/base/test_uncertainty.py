@@ -128,3 +128,24 @@ def test_wilson_of_a_fractional_count_by_hand():
     assert wilson_interval_of_count(91.5, 96) != pytest.approx(wilson_interval(91, 96))
     with pytest.raises(ValueError):
         wilson_interval_of_count(5, 4)
+
+
+# --------------------------------------------------------------------------- whole runs reassigned
+
+
+def test_run_permutation_by_hand():
+    from grasprepro.uncertainty import run_permutation_test
+
+    # 3 against 3 runs, every run of the first side above every run of the second: of the C(6, 3) = 20 reassignments
+    # only the observed one and its mirror reach |difference| = 10, so p = 2 / 20, the smallest this design can give
+    three = run_permutation_test([90.0, 95.0, 92.0], [80.0, 85.0, 82.0])
+    assert (three.p, three.assignments, three.exact, three.smallest_p) == (pytest.approx(0.1), 20, True, 0.1)
+    assert three.difference == pytest.approx(10.0) and three.mc_error == 0.0
+    assert "3 against 3 runs, exact over the 20 reassignments of the 6 runs" in three.describe()
+    five = run_permutation_test([90, 95, 92, 91, 93], [80, 85, 82, 84, 83])
+    assert five.p == pytest.approx(2 / 252) and five.smallest_p == pytest.approx(2 / 252)
+    # no spread at all, or a side without runs
+    assert run_permutation_test([90.0, 90.0], [90.0, 90.0]).p == 1.0
+    assert run_permutation_test([], [90.0]) is None
+    with pytest.raises(ValueError, match="one finite value per run"):
+        run_permutation_test([math.nan, 1.0], [1.0, 2.0])

@@ -649,8 +649,9 @@ def test_paired_on_per_image_results_image_level_and_per_seed(real, by_id):
         "grattnet-3-7 vs grcnn, seed 0 alone (fold 0), test part", "grattnet-3-7 vs grcnn, seed 0 alone (fold 0), val part",
         "grattnet-3-7 vs grcnn, seed 0 alone (fold 1), test part", "grattnet-3-7 vs grcnn, seed 0 alone (fold 1), val part",
         "grattnet-3-7 vs grcnn, seed 0 alone, its 2 val folds together (disjoint images)",
-        "grattnet-3-7 vs grcnn, test part", "grattnet-3-7 vs grcnn, val part"]
-    # the image-level row decides: val folds 0 and 1 are 40 different images, each scored by one run per model;
+        "grattnet-3-7 vs grcnn, test part", "grattnet-3-7 vs grcnn, test part, whole runs as units",
+        "grattnet-3-7 vs grcnn, val part", "grattnet-3-7 vs grcnn, val part, whole runs as units"]
+    # the image-level row: val folds 0 and 1 are 40 different images, each scored by one run per model;
     # GR-AttNet alone right on 5 (fold 0: images 1-3; fold 1: 1, 2), GR-CNN alone on 1 (fold 1: image 0): the
     # differences +1 (x5), -1 (x1), 0 (x34); of the 2^6 sign assignments, 7 give a sum >= 4 (five or six +1), so
     # p = 2 x 7 / 64 = 0.21875, the mean difference 4 / 40 = 10 points
@@ -659,7 +660,12 @@ def test_paired_on_per_image_results_image_level_and_per_seed(real, by_id):
     assert (val.n_units, val.nonzero, val.p_value, val.p_mc_error) == (40, 6, 0.21875, 0.0)
     assert val.reproduced == pytest.approx(10.0) and val.difference_pct == pytest.approx(10.0)
     assert val.interval[0] <= 10.0 <= val.interval[1] and val.interval_method.startswith("bootstrap over images, 10,000")
-    assert val.finding == "no significant difference at 0.05" and "exact over the 64 sign assignments" in val.why
+    assert val.finding == "these runs: no significant difference at 0.05" and "exact over the 64 sign assignments" in val.why
+    assert "the test holds the runs fixed: it compares these runs on these images" in val.why
+    # one seed per model: one whole run each, so the architectures are not tested (the row says why)
+    runs = rows["grattnet-3-7 vs grcnn, val part, whole runs as units"]
+    assert runs.unit == "run" and runs.p_value is None and runs.finding == "the architectures: not tested"
+    assert "1 and 1 whole run(s): a side needs two runs" in runs.why
     assert "grattnet-3-7 over 2 run(s) (seeds 0; folds 0, 1)" in val.why and "between-image variance" in val.why
     # the test part: the same 10 images scored by both folds' runs; only image 7 differs (+1 in both folds): one
     # nonzero difference, p = 1, mean 10 points
@@ -690,18 +696,18 @@ def test_paired_on_per_image_results_can_show_an_improvement(real, by_id):
     frame.loc[jacquard, ["split_mode", "split_folds", "split_train_share"]] = ["ordered", 1, 0.9]
     rows = paired_rows(rf.with_protocols(real, frame), by_id, claim_id)
     val = rows["grattnet-5-7 vs grcnn, val part"]  # 6 images +1, none -1: exact p = 2 / 2^6
-    assert val.p_value == 2 / 64 and val.verdict == NOT_CLAIMED and val.finding == "a significant improvement at 0.05"
+    assert val.p_value == 2 / 64 and val.verdict == NOT_CLAIMED and val.finding == "these runs: a significant improvement at 0.05"
     assert "p = 0.0312; " in val.why and "not a significant difference: no verdict" in val.why
     assert val.difference_pct == pytest.approx(100 * 6 / 50)
     # what the row rests on: both claims' conditions beyond the paper (the reconstructed GR-AttNet among them)
-    assert val.rests_on[0] == "reconstructed architecture" and val.verdict_text == "a significant improvement at 0.05"
+    assert val.rests_on[0] == "reconstructed architecture" and val.verdict_text == "these runs: a significant improvement at 0.05"
     assert not any("together" in quantity for quantity in rows)  # one fold: no folds to put together
-    assert rows["grattnet-5-7 vs grcnn, test part"].finding == "no significant difference at 0.05"  # one +1: p = 1
+    assert rows["grattnet-5-7 vs grcnn, test part"].finding == "these runs: no significant difference at 0.05"  # p = 1
 
 
 def test_paired_on_synthetic_results_is_not_comparable(synthetic, by_id):
     rows = audit_paired_results(by_id["t3.grattnet_vs_grcnn.cornell.paired"], synthetic, by_id)
-    assert len(rows) == 7 and all(r.verdict == NOT_COMPARABLE and r.synthetic for r in rows)
+    assert len(rows) == 9 and all(r.verdict == NOT_COMPARABLE and r.synthetic for r in rows)  # 2 run-level rows
     assert {r.mismatches for r in rows} == {("dataset_images", "data_source")}  # 40 synthetic images
     assert ("5 images only the first model gets right, 1 only the second: exact McNemar p = 0.219" in rows[-1].why
             and "data source: synthetic" in rows[-1].why)
@@ -729,7 +735,7 @@ def test_every_data_backed_claim_gets_rows_and_merge_keeps_order(real, claims, r
     released_only = {c.id for c in claims if set(c.checks) <= RELEASED_CHECKS}  # no released records given here
     assert {r.claim_id for r in merged if r.data == "none" and "released evidence" in r.why} == released_only
     paired = rows_of(merged, "t3.grattnet_vs_grcnn.cornell.paired")
-    assert paired[0].data == "arithmetic" and len(paired) == 11  # the 4 data-free rows stay beside the 7 data rows
+    assert paired[0].data == "arithmetic" and len(paired) == 13  # the 4 data-free rows stay beside the 9 data rows
     with pytest.raises(GraspReproError, match="unknown claim id"):
         merge_audit_rows(claims, rows, [AuditRow("nope", "-", 1.0, None, None, NOT_CHECKABLE, "-", "none")])
 

@@ -18,6 +18,7 @@ from grasprepro.report.calibration import (
     cleared_p_values,
     image_levels,
     pooled_seed_p_values,
+    run_level_p_values,
     simulate_trials,
     trial_levels,
 )
@@ -34,6 +35,26 @@ def test_the_image_level_test_keeps_its_level_at_the_cpu_presets_shape():
         design = ImageDesign(images=160, seeds=3, interaction_sd=interaction)
         level = image_levels(design)["image-level sign-flip test"]
         assert level.data_sets >= 2000 and LEVEL[0] <= level.rate <= LEVEL[1], (interaction, level.rate)
+
+
+def test_with_a_run_effect_the_image_level_test_compares_runs_and_the_run_level_test_keeps_its_level():
+    """A run effect (sd 0.5 on the logit scale per seed of each model, no true difference between the models): the
+    image-level test, which holds the runs fixed, rejects in most data sets, so it is no test of the architectures;
+    the run-label permutation test rejects in 3-7% at the paper preset's shape (885 images, 5 seeds a side: 252
+    reassignments), and never with 3 seeds a side (its smallest p is 0.1)."""
+    paper = image_levels(ImageDesign(images=885, seeds=5, run_sd=0.5))
+    assert paper["image-level sign-flip test"].rate > 0.3
+    assert LEVEL[0] <= paper["run-label permutation test"].rate <= LEVEL[1]
+    cpu = image_levels(ImageDesign(run_sd=1.3))  # the CPU preset's fitted between-run variance on its test part: 1.73
+    assert cpu["image-level sign-flip test"].rate > 0.3 and cpu["run-label permutation test"].rejections == 0
+
+
+def test_the_run_level_test_by_hand():
+    """Two data sets of 2 images x 3 seeds. First: GR-AttNet's seeds 100, 100, 100%, GR-CNN's 50, 0, 0%: only the
+    observed reassignment and its mirror reach the difference, p = 2/20. Second: every seed 50%: p = 1."""
+    a = np.array([[[1, 1, 1], [1, 1, 1]], [[1, 0, 1], [0, 1, 0]]], dtype=bool)
+    b = np.array([[[0, 0, 0], [1, 0, 0]], [[0, 1, 1], [1, 0, 0]]], dtype=bool)
+    assert run_level_p_values(a, b) == pytest.approx([0.1, 1.0])
 
 
 def test_the_trial_level_comparison_keeps_its_level():

@@ -169,7 +169,7 @@ def test_the_image_level_row_pools_the_seeds_per_image(few, by_id):
     # none, {1}, either {2}: 4 of the 2^5 = 32, so p = 2 x 4 / 32 = 0.25 (exact)
     assert (val.n_units, val.nonzero, val.p_value, val.p_mc_error) == (20, 5, 0.25, 0.0)
     assert val.difference_pct == pytest.approx(100 * 7 / 3 / 20)  # 11.67 points
-    assert val.verdict == NOT_CLAIMED and val.finding == "no significant difference at 0.05" and val.unit == "image"
+    assert val.verdict == NOT_CLAIMED and val.finding == "these runs: no significant difference at 0.05" and val.unit == "image"
     assert "each image is one unit however many runs scored it" in val.why and "no seed is paired" in val.why
     # each seed pair described beside it, labelled per seed: (b, c) = (3, 1), (2, 0), (4, 1); no test pools them
     # (summed, b = 9, c = 2 would give 2 x 67 / 2^11 = 0.065, counting the images 0, 1, 2, 3 and 5 once per seed)
@@ -178,6 +178,13 @@ def test_the_image_level_row_pools_the_seeds_per_image(few, by_id):
     assert [r.finding for r in seeds.values()] == [f"seed {s} alone: no significant difference at 0.05 (descriptive)"
                                                    for s in range(3)]
     assert not any("pooled" in k for k in rows)
+    # beside it the architectures, each whole run (seed) one unit: 3 against 3 runs, 20 reassignments, so p >= 0.1
+    runs = rows["grattnet-3-7 vs grcnn, val part, whole runs as units"]
+    assert (runs.unit, runs.n_units, runs.nonzero) == ("run", 6, None)
+    assert runs.difference_pct == pytest.approx(val.difference_pct)  # every run scores the same 20 images
+    assert runs.p_value >= 0.1 and "exact over the 20 reassignments of the 6 runs" in runs.why
+    assert "with 3 and 3 runs no reassignment can reach p < 0.05" in runs.why
+    assert runs.finding == "the architectures: no significant difference at 0.05"
     test = rows["grattnet-3-7 vs grcnn, test part"]  # both wrong on the same image in every seed: nothing differs
     assert (test.nonzero, test.p_value, test.difference_pct) == (0, 1.0, 0.0)
 
@@ -187,12 +194,17 @@ def test_the_image_level_row_can_show_an_improvement(many, by_id):
     # GR-CNN misses images 0-19 in every seed (share 0); GR-AttNet misses 0-9 in seeds 1 and 2 (share 1/3) and
     # 10-19 in seed 2 (share 2/3): 20 nonzero differences, all positive. Exactly, p = 2 / 2^20; 2^20 assignments are
     # more than the 100,000 random flips, and none of those reaches the observed sum: p = 2 x (0 + 1) / 100,001
-    assert (val.nonzero, val.finding) == (20, "a significant improvement at 0.05")
+    assert (val.nonzero, val.finding) == (20, "these runs: a significant improvement at 0.05")
     assert val.p_value == pytest.approx(2 / 100_001, rel=0.01) and val.p_mc_error > 0
     assert "100,000 random sign flips of the 20 nonzero differences, seed 0" in val.why
     assert val.difference_pct == pytest.approx(100 * (10 / 3 + 20 / 3) / 200)  # 5 points
     assert val.detectable_pct is not None and 0 < val.detectable_pct < 20
     assert "500 data sets of the same images and runs" in val.why and "999 random sign flips, seed 0" in val.why
+    # the same runs as whole units: GR-AttNet's seeds 100, 95, 90%, GR-CNN's 90, 90, 90%; of the 20 reassignments,
+    # 8 give a difference of 5 points either way (100 and 95 on one side with any one 90), so p = 8 / 20
+    runs = paired_rows(many, by_id)["grattnet-3-7 vs grcnn, val part, whole runs as units"]
+    assert runs.p_value == pytest.approx(0.4) and runs.difference_pct == pytest.approx(5.0)
+    assert runs.finding == "the architectures: no significant difference at 0.05"
 
 
 def test_one_seed_still_has_its_image_level_row(tmp_path, by_id):

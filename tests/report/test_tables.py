@@ -568,7 +568,8 @@ def test_paired_table_rows_come_from_the_audit(real, claims, free_rows):
     assert set(arithmetic["verdict"]) == {"cannot be significant if each image is scored once; can be if 5 runs are pooled",
                                           "can be significant if each image is scored once; can be if 5 runs are pooled"}
     measured = frame[(frame["data"] == "real") & (frame["claim_id"] != "")]
-    assert len(measured) == 11 and set(measured["status"]) == {"run"} and set(measured["unit"]) == {"image"}
+    assert len(measured) == 15 and set(measured["status"]) == {"run"} and set(measured["unit"]) == {"image", "run"}
+    assert len(measured[measured["unit"] == "run"]) == 4  # the architectures, whole runs as units, beside each part
     decides = measured[measured["test"] == "paired sign-flip test on per-image share differences"]
     assert len(decides) == 4  # Cornell and Jacquard, val and test parts
     cornell_val = decides[decides["quantity"].str.contains("grattnet-3-7 vs grcnn, val part")].iloc[0]

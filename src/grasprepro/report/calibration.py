@@ -3,13 +3,19 @@
 **Images** (:class:`ImageDesign`; the CPU preset's shape by default: 160 test images, 3 seeds per model). Each image
 has a difficulty u_i ~ N(0, image_sd^2) shared by every seed of both models; optionally an image x model effect
 g_im ~ N(0, interaction_sd^2) shared by the seeds of one model (an image that suits one architecture in every seed),
-mean zero, so neither model is better. Seed s of model m scores image i correctly with probability
-expit(base_logit + u_i + g_im). Each data set is tested by
+mean zero, so neither model is better; optionally a run effect r_ms ~ N(0, run_sd^2) per seed of each model (one
+training better than another of the same architecture). Seed s of model m scores image i correctly with
+probability expit(base_logit + u_i + g_im + r_ms). Each data set is tested by
 
 - the image-level test (:mod:`grasprepro.report.paired_images`): the paired sign-flip test of the per-image
   differences of the two models' shares of correct scorings over their seeds;
+- the run-label permutation test (:func:`run_level_p_values`): each seed's accuracy one unit, whole runs reassigned
+  between the models, exact (the architectures' test; with 3 seeds a side its smallest p is 0.1);
 - the test the harness used before (:func:`pooled_seed_p_values`): per-seed discordant pairs, seed s paired with
   seed s, summed over seeds, sum b ~ Binomial(sum (b + c), 1/2). It counts an image once per seed.
+
+With a run effect the image-level test, which holds the runs fixed, rejects far more often than alpha: it compares the
+runs, not the architectures; the run-level test keeps its level.
 
 **Trials** (:class:`TrialDesign`; 20 trials per case, both policies on the same scenes). Each scene's objects have
 a difficulty shared by both policies (scene effect plus object effect on the logit of an attempt's success); a
@@ -77,6 +83,7 @@ class ImageDesign:
     base_logit: float = 1.7  # about 85% correct
     image_sd: float = 1.5
     interaction_sd: float = 0.0  # image x model, shared by a model's seeds
+    run_sd: float = 0.0  # per seed of each model: one training better than another of the same architecture
 
 
 def simulate_images(design: ImageDesign, data_sets: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
@@ -88,9 +95,25 @@ def simulate_images(design: ImageDesign, data_sets: int, rng: np.random.Generato
     models = []
     for _ in range(2):
         interaction = rng.normal(0.0, design.interaction_sd, shape) if design.interaction_sd else 0.0
-        p = expit(design.base_logit + difficulty + interaction)
+        runs = rng.normal(0.0, design.run_sd, (data_sets, 1, design.seeds)) if design.run_sd else 0.0
+        p = expit(design.base_logit + difficulty + interaction + runs)
         models.append(rng.random((data_sets, design.images, design.seeds)) < p)
     return models[0], models[1]
+
+
+def run_level_p_values(correct_a: np.ndarray, correct_b: np.ndarray) -> np.ndarray:
+    """The run-label permutation test of each data set, exact: each seed's accuracy one unit, the difference of the two
+    models' mean run accuracies against its value over every reassignment of the 2 x seeds runs (as
+    :func:`grasprepro.uncertainty.run_permutation_test`)."""
+    from itertools import combinations
+
+    accuracy = np.concatenate([correct_a.mean(axis=1), correct_b.mean(axis=1)], axis=1)  # data sets x runs
+    runs, first = accuracy.shape[1], correct_a.shape[2]
+    weights = np.array([[1.0 / first if r in chosen else -1.0 / (runs - first) for r in range(runs)]
+                        for chosen in map(set, combinations(range(runs), first))])
+    statistics = accuracy @ weights.T  # data sets x reassignments; the first is the observed one
+    observed = np.abs(statistics[:, :1])
+    return (np.abs(statistics) >= observed - 1e-12).mean(axis=1)
 
 
 def image_level_p_values(correct_a: np.ndarray, correct_b: np.ndarray, rng: np.random.Generator,
@@ -110,13 +133,14 @@ def pooled_seed_p_values(correct_a: np.ndarray, correct_b: np.ndarray) -> np.nda
 
 def image_levels(design: ImageDesign = ImageDesign(), data_sets: int = CALIBRATION_DATA_SETS,
                  seed: int = CALIBRATION_SEED, alpha: float = ALPHA) -> dict[str, Level]:
-    """The rejection rate at `alpha` of the image-level test and of the old pooled test on the same data sets."""
+    """The rejection rate at `alpha` of the image-level test, the run-level test and the old pooled test on the same
+    data sets."""
     rng = np.random.default_rng(seed)
     correct_a, correct_b = simulate_images(design, data_sets, rng)
-    new = image_level_p_values(correct_a, correct_b, rng)
-    old = pooled_seed_p_values(correct_a, correct_b)
-    return {"image-level sign-flip test": Level("image-level sign-flip test", int((new < alpha).sum()), data_sets),
-            "seeds pooled (old)": Level("seeds pooled (old)", int((old < alpha).sum()), data_sets)}
+    found = {"image-level sign-flip test": image_level_p_values(correct_a, correct_b, rng),
+             "run-label permutation test": run_level_p_values(correct_a, correct_b),
+             "seeds pooled (old)": pooled_seed_p_values(correct_a, correct_b)}
+    return {name: Level(name, int((p < alpha).sum()), data_sets) for name, p in found.items()}
 
 
 # --------------------------------------------------------------------------- trials

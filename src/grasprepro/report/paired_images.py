@@ -13,6 +13,14 @@ Gauss-Hermite quadrature over u_i). The between-run variance is the spread of th
 less their sampling variance. :func:`minimum_detectable_difference` draws data sets of the same shape (the same
 images scored by the same runs) with a true logit difference between the models, a new u_i per image and a new
 run effect per run, tests each, and finds the difference whose rejection rate at alpha reaches the power.
+
+The sign-flip test holds the runs fixed: it asks whether these trained runs differ on these images. Where runs of one
+architecture differ among themselves (seed, fold), a difference between two sets of runs is not a difference between
+the architectures, and the simulated rejection rate at no true difference (drawn with new run effects) shows how far
+the image-level test then overstates it. The architectures are compared with the run as the unit
+(:func:`run_level_test`): each whole run (a seed, its folds together) is one value, its mean per-image share on the
+images, and whole runs are reassigned between the two models (:func:`grasprepro.uncertainty.run_permutation_test`);
+images pair the runs, since every run scores the same images, so the difference tested is the image-level one.
 """
 
 from __future__ import annotations
@@ -29,9 +37,11 @@ from grasprepro.uncertainty import (
     ALPHA,
     BOOTSTRAP_DRAWS,
     REPORT_SEED,
+    RunPermutationResult,
     SignFlipResult,
     bootstrap_mean_interval,
     random_signs,
+    run_permutation_test,
     sign_flip_p_values,
     sign_flip_test,
 )
@@ -102,6 +112,50 @@ def share_differences(outcomes: ImageOutcomes) -> tuple[np.ndarray, int]:
     scale = reduce(math.lcm, {int(a) * int(b) for a, b in zip(scored_a, scored_b)}, 1)
     scaled = (correct_a * (scale // scored_a) - correct_b * (scale // scored_b)).astype(np.int64)
     return scaled, scale
+
+
+# --------------------------------------------------------------------------- the run as the unit
+
+
+@dataclass(frozen=True)
+class RunLevel:
+    """The architectures compared with the run as the unit: each whole run's mean per-image share (percent) and the
+    run-label permutation test, or why there is none."""
+
+    first_runs: tuple[float, ...]
+    second_runs: tuple[float, ...]
+    test: RunPermutationResult | None
+    why_none: str = ""
+
+
+def whole_run_values(outcomes: ImageOutcomes, model: int) -> tuple[list[float], str]:
+    """Each whole run of a model (a seed, its folds together): its mean over the images of its share of correct
+    scorings of each (percent). Empty, with the reason, where the whole runs do not score every image alike."""
+    columns = np.flatnonzero(outcomes.model_of_run == model)
+    seeds = sorted({outcomes.runs[c][2] for c in columns})
+    values, coverage = [], None
+    for seed in seeds:
+        mine = [c for c in columns if outcomes.runs[c][2] == seed]
+        scored = outcomes.scored[:, mine].sum(axis=1)
+        if coverage is None:
+            coverage = scored
+        if np.any(scored == 0) or not np.array_equal(scored, coverage):
+            return [], f"seed {seed}'s runs do not score every image as often as the other whole runs"
+        values.append(100.0 * float(np.mean((outcomes.correct[:, mine] * outcomes.scored[:, mine]).sum(axis=1) / scored)))
+    return values, ""
+
+
+def run_level_test(outcomes: ImageOutcomes) -> RunLevel:
+    """The run-label permutation test of the two models' whole runs on the images both scored (see the module)."""
+    first, why_first = whole_run_values(outcomes, 0)
+    second, why_second = whole_run_values(outcomes, 1)
+    if why_first or why_second:
+        return RunLevel(tuple(first), tuple(second), None, why_first or why_second)
+    if len(first) < 2 or len(second) < 2:
+        return RunLevel(tuple(first), tuple(second), None,
+                        f"{len(first)} and {len(second)} whole run(s): a side needs two runs to show the spread between "
+                        "runs, so the architectures are not tested (the image-level test compares these runs)")
+    return RunLevel(tuple(first), tuple(second), run_permutation_test(first, second))
 
 
 # --------------------------------------------------------------------------- the fitted model
@@ -282,6 +336,7 @@ class ImageComparison:
     test: SignFlipResult
     fit: RandomInterceptFit
     detectable: Detectable
+    run_level: RunLevel
     draws: int = BOOTSTRAP_DRAWS
     seed: int = REPORT_SEED
 
@@ -304,7 +359,7 @@ def compare_images(first: pd.DataFrame, second: pd.DataFrame) -> ImageComparison
     fit, detectable = _fit_and_detect(outcomes.correct.tobytes(), outcomes.scored.tobytes(),
                                       outcomes.model_of_run.astype(np.int64).tobytes(), outcomes.correct.shape)
     return ImageComparison(outcomes, float(differences.mean()), bootstrap_mean_interval(differences),
-                           sign_flip_test(scaled), fit, detectable)
+                           sign_flip_test(scaled), fit, detectable, run_level_test(outcomes))
 
 
 @lru_cache(maxsize=32)

@@ -47,6 +47,7 @@ from grasprepro.report.audit.rows import (
     NOT_CHECKABLE,
     NOT_CLAIMED,
     NOT_COMPARABLE,
+    PAIRED_ALPHA,
     RUN_UNIT,
     RUNS_POOLED,
     SCORED_ONCE,
@@ -395,8 +396,8 @@ def _paired_mismatches(claim: Claim, group: dict) -> list[Mismatch]:
 
 
 def audit_paired_results(claim: Claim, results: LoadedResults, by_id: dict[str, Claim]) -> list[AuditRow]:
-    """Per part, the image-level comparison of the two models' best-on-val checkpoints (the row that decides), and
-    beside it the descriptive exact McNemar table of each run pair: per fold and seed, and per seed over its disjoint
+    """Per part, the image-level comparison of the two models' best-on-val checkpoints (these runs on these images),
+    the run-level comparison (the architectures, each whole run one unit), and beside them the descriptive exact McNemar table of each run pair: per fold and seed, and per seed over its disjoint
     val folds."""
     rows = []
     per_image = results.per_image
@@ -407,7 +408,9 @@ def audit_paired_results(claim: Claim, results: LoadedResults, by_id: dict[str, 
             one, other = images[images["model"] == first], images[images["model"] == second]
             if one.empty or other.empty:
                 continue
-            rows.append(_image_level_row(claim, group, (first, second), str(part), compare_images(one, other)))
+            comparison = compare_images(one, other)
+            rows.append(_image_level_row(claim, group, (first, second), str(part), comparison))
+            rows.append(_run_level_row(claim, group, (first, second), str(part), comparison))
             rows += _run_pair_rows(claim, group, f"{first} vs {second}", str(part), one, other)
     if not rows:
         rows.append(_not_run(claim, "no per-image results of both models on the same images"))
@@ -433,7 +436,11 @@ def _image_level_row(claim: Claim, group: dict, models: tuple[str, str], part: s
                f"[{lo:+.2f}, {hi:+.2f}] ({comparison.interval_method}); {comparison.images} images, {test.nonzero} with "
                f"a nonzero difference; {test.describe()}: p = {test.p:.3g}; shares: {_runs_words(comparison, 0, first)}, "
                f"{_runs_words(comparison, 1, second)}; each image is one unit however many runs scored it, and no "
-               f"seed is paired with a seed of the other model; {detectable.describe()}; {fit.describe()}")
+               f"seed is paired with a seed of the other model; the test holds the runs fixed: it compares these "
+               f"runs on these images, and the architectures only where runs do not differ among themselves (the "
+               f"rejection rate at no true difference below, simulated with the fitted between-run variance, says how "
+               f"far it then overstates; the run-level row tests the architectures); {detectable.describe()}; "
+               f"{fit.describe()}")
     fields = dict(test="paired sign-flip test on per-image share differences", n_units=comparison.images,
                   nonzero=test.nonzero, difference_pct=comparison.difference_pct, p_value=test.p,
                   p_mc_error=test.mc_error, image_variance=fit.image_variance,
@@ -441,12 +448,43 @@ def _image_level_row(claim: Claim, group: dict, models: tuple[str, str], part: s
                   detectable_pct=None if math.isnan(detectable.difference_pct) else detectable.difference_pct,
                   unit=IMAGE, interval_method=comparison.interval_method, hypothesis=RUNS_POOLED)
     return _paired_audit_row(claim, group, quantity, comparison.difference_pct, (lo, hi), numbers,
-                             paired_finding(comparison.difference_pct, test.p), fields)
+                             f"these runs: {paired_finding(comparison.difference_pct, test.p)}", fields)
+
+
+def _run_level_row(claim: Claim, group: dict, models: tuple[str, str], part: str,
+                   comparison: ImageComparison) -> PairedRow:
+    """The run-level row: each whole run's mean per-image share, whole runs reassigned between the two models."""
+    level, first, second = comparison.run_level, *models
+    runs = ", ".join(f"{name} {', '.join(f'{v:.2f}' for v in values)}"
+                     for name, values in ((first, level.first_runs), (second, level.second_runs)))
+    quantity = (f"{claim.quantity}: {first} vs {second}, {part} part, whole runs as units, best-on-val checkpoints: the "
+                "architectures, each whole run (a seed, its folds together) one unit, run-label permutation test")
+    if level.test is None:
+        both = bool(level.first_runs) and bool(level.second_runs)
+        difference = (sum(level.first_runs) / len(level.first_runs) - sum(level.second_runs) / len(level.second_runs)
+                      if both else None)
+        numbers = f"no run-level test: {level.why_none}; whole runs' mean per-image share, %: {runs or 'none'}"
+        fields = dict(test="run-label permutation test (not run)", n_units=len(level.first_runs) + len(level.second_runs),
+                      difference_pct=difference, unit=RUN_UNIT)
+        return _paired_audit_row(claim, group, quantity, difference, None, numbers,
+                                 "the architectures: not tested", fields)
+    test = level.test
+    difference = test.difference
+    numbers = (f"difference of the mean whole-run accuracies {difference:+.2f} percentage points (the image-level "
+               f"difference: every run scores the same images); whole runs' mean per-image share, %: {runs}; "
+               f"{test.describe()}: p = {test.p:.3g}")
+    if test.smallest_p >= PAIRED_ALPHA:
+        numbers += f"; with {test.runs[0]} and {test.runs[1]} runs no reassignment can reach p < {PAIRED_ALPHA:g}"
+    fields = dict(test="run-label permutation test on whole-run accuracies", n_units=sum(test.runs),
+                  difference_pct=difference, p_value=test.p, p_mc_error=test.mc_error, unit=RUN_UNIT,
+                  interval_method="")
+    return _paired_audit_row(claim, group, quantity, difference, None, numbers,
+                             f"the architectures: {paired_finding(difference, test.p)}", fields)
 
 
 def _run_pair_rows(claim: Claim, group: dict, pair: str, part: str, one: pd.DataFrame, other: pd.DataFrame) -> list[PairedRow]:
     """Descriptive rows, one per run pair (same fold, same seed index) and one per seed over its disjoint val folds:
-    the exact McNemar table of that pair alone. No test pools them (the image-level row decides)."""
+    the exact McNemar table of that pair alone. No test pools them."""
     rows, pooled = [], {}
     runs = sorted(set(map(tuple, one[["fold", "seed"]].drop_duplicates().to_numpy())) &
                   set(map(tuple, other[["fold", "seed"]].drop_duplicates().to_numpy())))
@@ -468,7 +506,7 @@ def _mcnemar_row(claim: Claim, group: dict, where: str, seed: int, b: int, c: in
     difference = 100.0 * (b - c) / n if n else math.nan
     quantity = f"{claim.quantity}: {where}, best-on-val checkpoints, exact McNemar on the same {n} images (descriptive)"
     numbers = (f"{b} images only the first model gets right, {c} only the second: exact McNemar p = {p:.3g}; one seed "
-               "pair of the runs, described, not a test of the architectures (the image-level row decides)")
+               "pair of the runs, described, not a test of the architectures (the run-level row tests them)")
     finding = f"seed {seed} alone: {paired_finding(b - c, p)} (descriptive)"
     fields = dict(test="exact McNemar, one run pair (descriptive)", n_units=n, nonzero=b + c, difference_pct=difference,
                   p_value=p, p_mc_error=0.0, unit=IMAGE, hypothesis=SCORED_ONCE)

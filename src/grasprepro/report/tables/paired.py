@@ -30,12 +30,16 @@ from grasprepro.uncertainty import ALPHA
 PAIRED_TEST_COLUMNS = ("unit", "test", "n_units", "nonzero", "difference_pct", "ci95_lo", "ci95_hi", "interval_method",
                        "p_value", "p_mc_error", "detectable_pct", "between_image_var", "between_run_var")
 PAIRED_NOTE = (
-    "Paired comparisons of GR-AttNet and GR-CNN, each row with its unit (column 'unit'). Image (the rows that decide): "
+    "Paired comparisons of GR-AttNet and GR-CNN, each row with its unit (column 'unit'). Image: "
     "for each image, each model's share of correct scorings over its runs (seeds, and folds wherever several score "
     "the image); the paired sign-flip test of the per-image differences (scipy's permutation_test, exact where the "
     "nonzero differences are few enough to enumerate, else 100,000 random flips with their seed and the Monte-Carlo "
     "error p_mc_error); difference_pct the mean per-image difference, ci95_lo/ci95_hi its bootstrap interval over "
     "images. An image is one unit however many runs scored it, and no seed is paired with a seed of the other model. "
+    "The image-level test holds the runs fixed: it compares these runs on these images. Run (the architectures): each "
+    "whole run (a seed, its folds together) is one unit, its mean per-image share; the run-label permutation test "
+    "reassigns whole runs between the two models (exact over every reassignment; with 3 runs a side its smallest p is "
+    "0.1); a side with one run gets no test. "
     f"detectable_pct: the smallest true difference this design detects at alpha = {ALPHA:g} (two-sided) with power "
     f"{POWER:g}, from simulation under a logistic model with a random intercept per image shared by every run of both "
     "models, fitted to these per-image results; its fitted between-image and between-run variances (logit scale) "
