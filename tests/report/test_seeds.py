@@ -38,12 +38,17 @@ def test_verdict_interval_by_hand():
     verdict = RunVerdict(3, 95.0, 5.0, 5, "r_p = 5: the runs condition of x")
     half = T_975[2] * 5.0 * math.sqrt(1 / 3 + 1 / 5)
     assert half == pytest.approx(15.711, abs=1e-3)
-    assert verdict.interval == pytest.approx((95.0 - half, 95.0 + half), abs=1e-6)
+    assert verdict.unclipped == pytest.approx((95.0 - half, 95.0 + half), abs=1e-6)
+    # a mean of runs cannot exceed 100%: the interval is clipped there, and the rule says so
+    assert verdict.interval == pytest.approx((95.0 - half, 100.0), abs=1e-6)
     assert verdict.rule == ("prediction interval for a 5-run mean over 3 runs: m ± t(0.975, 2)·s·√(1/3 + 1/5) = "
-                            "95.00 ± 15.71 (m, s: mean and sd of the 3 run accuracies; r_p = 5: the runs condition of x)")
+                            "95.00 ± 15.71, clipped to [0, 100] (m, s: mean and sd of the 3 run accuracies; "
+                            "r_p = 5: the runs condition of x)")
+    inside = RunVerdict(3, 80.0, 5.0, 5, "r_p = 5")
+    assert inside.interval == inside.unclipped and "clipped" not in inside.rule
     # against one more run the interval is wider: sqrt(1/3 + 1) against sqrt(1/3 + 1/5)
     one = RunVerdict(3, 95.0, 5.0, 1, "r_p = 1")
-    assert one.interval[1] - 95.0 == pytest.approx(T_975[2] * 5.0 * math.sqrt(4 / 3), abs=1e-6)
+    assert one.unclipped[1] - 95.0 == pytest.approx(T_975[2] * 5.0 * math.sqrt(4 / 3), abs=1e-6)
 
 
 def test_one_run_gets_no_verdict_interval():
@@ -164,7 +169,7 @@ def test_the_image_level_row_pools_the_seeds_per_image(few, by_id):
     # none, {1}, either {2}: 4 of the 2^5 = 32, so p = 2 x 4 / 32 = 0.25 (exact)
     assert (val.n_units, val.nonzero, val.p_value, val.p_mc_error) == (20, 5, 0.25, 0.0)
     assert val.difference_pct == pytest.approx(100 * 7 / 3 / 20)  # 11.67 points
-    assert val.verdict == NOT_CLAIMED and val.finding == "no significant difference at 0.05" and val.unit == "image"
+    assert val.verdict == NOT_CLAIMED and val.finding == "these runs: no significant difference at 0.05" and val.unit == "image"
     assert "each image is one unit however many runs scored it" in val.why and "no seed is paired" in val.why
     # each seed pair described beside it, labelled per seed: (b, c) = (3, 1), (2, 0), (4, 1); no test pools them
     # (summed, b = 9, c = 2 would give 2 x 67 / 2^11 = 0.065, counting the images 0, 1, 2, 3 and 5 once per seed)
@@ -173,6 +178,13 @@ def test_the_image_level_row_pools_the_seeds_per_image(few, by_id):
     assert [r.finding for r in seeds.values()] == [f"seed {s} alone: no significant difference at 0.05 (descriptive)"
                                                    for s in range(3)]
     assert not any("pooled" in k for k in rows)
+    # beside it the architectures, each whole run (seed) one unit: 3 against 3 runs, 20 reassignments, so p >= 0.1
+    runs = rows["grattnet-3-7 vs grcnn, val part, whole runs as units"]
+    assert (runs.unit, runs.n_units, runs.nonzero) == ("run", 6, None)
+    assert runs.difference_pct == pytest.approx(val.difference_pct)  # every run scores the same 20 images
+    assert runs.p_value >= 0.1 and "exact over the 20 reassignments of the 6 runs" in runs.why
+    assert "with 3 and 3 runs no reassignment can reach p < 0.05" in runs.why
+    assert runs.finding == "the architectures: no significant difference at 0.05"
     test = rows["grattnet-3-7 vs grcnn, test part"]  # both wrong on the same image in every seed: nothing differs
     assert (test.nonzero, test.p_value, test.difference_pct) == (0, 1.0, 0.0)
 
@@ -182,12 +194,17 @@ def test_the_image_level_row_can_show_an_improvement(many, by_id):
     # GR-CNN misses images 0-19 in every seed (share 0); GR-AttNet misses 0-9 in seeds 1 and 2 (share 1/3) and
     # 10-19 in seed 2 (share 2/3): 20 nonzero differences, all positive. Exactly, p = 2 / 2^20; 2^20 assignments are
     # more than the 100,000 random flips, and none of those reaches the observed sum: p = 2 x (0 + 1) / 100,001
-    assert (val.nonzero, val.finding) == (20, "a significant improvement at 0.05")
+    assert (val.nonzero, val.finding) == (20, "these runs: a significant improvement at 0.05")
     assert val.p_value == pytest.approx(2 / 100_001, rel=0.01) and val.p_mc_error > 0
     assert "100,000 random sign flips of the 20 nonzero differences, seed 0" in val.why
     assert val.difference_pct == pytest.approx(100 * (10 / 3 + 20 / 3) / 200)  # 5 points
     assert val.detectable_pct is not None and 0 < val.detectable_pct < 20
     assert "500 data sets of the same images and runs" in val.why and "999 random sign flips, seed 0" in val.why
+    # the same runs as whole units: GR-AttNet's seeds 100, 95, 90%, GR-CNN's 90, 90, 90%; of the 20 reassignments,
+    # 8 give a difference of 5 points either way (100 and 95 on one side with any one 90), so p = 8 / 20
+    runs = paired_rows(many, by_id)["grattnet-3-7 vs grcnn, val part, whole runs as units"]
+    assert runs.p_value == pytest.approx(0.4) and runs.difference_pct == pytest.approx(5.0)
+    assert runs.finding == "the architectures: no significant difference at 0.05"
 
 
 def test_one_seed_still_has_its_image_level_row(tmp_path, by_id):
@@ -226,10 +243,11 @@ def test_seeds_table_carries_the_verdict_interval(few, by_id):
         assert column in frame.columns, column
     row = frame[(frame["model"] == "grattnet-3-7") & (frame["scoring"] == "val_best")].iloc[0]
     # runs 95, 100, 90 (19, 20, 18 of 20); the claim t2.grattnet.k3-7.cornell.acc (the first about it) is a
-    # mean of five runs: 95 ± 4.3027 x 5 x sqrt(1/3 + 1/5)
+    # mean of five runs: 95 ± 4.3027 x 5 x sqrt(1/3 + 1/5), clipped at 100
     half = T_975[2] * 5.0 * math.sqrt(1 / 3 + 1 / 5)
     assert (row["runs"], row["mean_pct"], row["between_run_sd_pct"]) == (3, pytest.approx(95), pytest.approx(5))
-    assert (row["verdict_lo"], row["verdict_hi"]) == pytest.approx((95 - half, 95 + half))
+    assert (row["verdict_lo"], row["verdict_hi"]) == pytest.approx((95 - half, 100.0))
+    assert "clipped to [0, 100]" in row["verdict_rule"]
     assert row["verdict_rule"].startswith("prediction interval for a 5-run mean over 3 runs")
     assert row["verdict_claim"].startswith("t2.grattnet") and "runs condition of" in row["verdict_rule"]
 
