@@ -65,6 +65,7 @@ nav:
       - Figures the guides quote: measurements/figures.md
       - The CPU preset at 2d6924a (AVX-512 EPYC): cpu-preset/README.md
       - The CPU preset in float32, and bf16 against float32: cpu-preset/float32/README.md
+      - The CPU preset's tables rendered at 1fb4ff2: cpu-preset/tables-1fb4ff2/README.md
       - The CPU preset at 5ecaca3 (AVX2 EPYC): cpu-preset-avx2-5ecaca3/README.md
       - Choosing the CPU preset's recipe: cpu-preset-avx2/README.md
       - The CPU preset's previous recipe (AMX Xeon): cpu-preset-amx-5fa2e15/README.md
