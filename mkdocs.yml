@@ -79,5 +79,6 @@ nav:
       - The paired tests' level: calibration/README.md
       - Forward FLOPs: flops/README.md
       - Same outputs after the package layout: layout-same-outputs/README.md
+      - Same outputs after the plan and the moves: plan-same-outputs/README.md
       - Same outputs with loader workers: loader-workers/README.md
       - The site in a browser: site-screenshots/README.md
