@@ -71,6 +71,7 @@ nav:
       - The CPU preset's previous recipe (AMX Xeon): cpu-preset-amx-5fa2e15/README.md
       - The 2-core AVX2 EPYC: cpu-avx2/README.md
       - The 2-core AVX-512 EPYC: cpu-avx512/README.md
+      - The CPU preset on a quiet AVX-512 EPYC: cpu-avx512/cpu-preset-quiet/README.md
       - Rehearsals of the paper's presets: rehearsal/README.md
       - Released weights on real Jacquard images: released-weights/README.md
       - The authors' released training logs: released-logs/README.md
