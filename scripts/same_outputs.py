@@ -45,11 +45,7 @@ def skip_reason(rel: Path) -> str | None:
     """Why a file of a results tree is not compared (None: it is). The figures are all compared."""
     if rel.parts[0] == "figures":
         return None
-    for part in rel.parts:
-        for prefix, reason in SKIPPED.items():
-            if part == prefix or part.startswith(prefix):
-                return reason
-    return None
+    return next((reason for part in rel.parts for prefix, reason in SKIPPED.items() if part.startswith(prefix)), None)
 
 
 def files(root: Path) -> tuple[set[Path], dict[Path, str]]:
@@ -132,8 +128,7 @@ def compare(base: Path, new: Path, allow_part_header: bool = False) -> list[str]
     timing_csvs: set[Path] = set()
     (a, skipped_a), (b, skipped_b) = files(base), files(new)
     found += [f"only in {base}: {rel}" for rel in sorted(a - b)] + [f"only in {new}: {rel}" for rel in sorted(b - a)]
-    figures_last = lambda r: (r.suffix in FIGURES, r.suffix in RENDERED, str(r))  # noqa: E731
-    for rel in sorted(a & b, key=figures_last):
+    for rel in sorted(a & b, key=lambda r: (r.suffix in FIGURES, r.suffix in RENDERED, str(r))):  # figures last
         x, y = base / rel, new / rel
         if rel.suffix == ".pt":
             if not same_checkpoint(x, y):

@@ -8,11 +8,10 @@ its DAG.
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass
 from typing import Any, Mapping
 
-from grasprepro import GraspReproError
+from grasprepro import GraspReproError, json_object
 from grasprepro.evaluate.protocol import PROTOCOLS
 
 #: The rectangle metric's keys of the ``evaluation`` block.
@@ -66,13 +65,7 @@ class MetricSettings:
     @classmethod
     def from_json(cls, text: str, option: str = "--metric-json") -> "MetricSettings":
         """The metric of a command's JSON option (the workflow passes :meth:`as_dict`); an error names `option`."""
-        try:
-            block = json.loads(text)
-        except json.JSONDecodeError as error:
-            raise GraspReproError(f"{option}: not valid JSON ({error})") from None
-        if not isinstance(block, dict):
-            raise GraspReproError(f"{option}: expected a JSON object, got {block!r}")
-        return cls.from_config(block, option)
+        return cls.from_config(json_object(text, option), option)
 
     @property
     def protocols(self) -> tuple[str, ...]:

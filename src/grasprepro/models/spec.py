@@ -20,7 +20,7 @@ from dataclasses import asdict, dataclass, replace
 from functools import lru_cache
 from typing import Any, Mapping, Sequence
 
-from grasprepro import GraspReproError
+from grasprepro import GraspReproError, json_object
 from grasprepro.models.configs import (
     BASE_CONFIGS,
     DEFAULT_VARIANT,
@@ -117,13 +117,7 @@ class ModelSpec:
 
     @classmethod
     def from_json(cls, text: str, where: str = "--model-spec") -> "ModelSpec":
-        try:
-            values = json.loads(text)
-        except json.JSONDecodeError as error:
-            raise GraspReproError(f"{where}: not valid JSON ({error})") from None
-        if not isinstance(values, dict):
-            raise GraspReproError(f"{where}: expected a JSON object such as {{\"name\": \"grcnn\"}}")
-        return cls._from_values(values, where)
+        return cls._from_values(json_object(text, where, 'a JSON object such as {"name": "grcnn"}'), where)
 
     def as_dict(self) -> dict:
         values = asdict(self)

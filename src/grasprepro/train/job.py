@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from grasprepro import GraspReproError
+from grasprepro import GraspReproError, json_object
 from grasprepro.data.record import load_record
 from grasprepro.data.sample_store import ByteBudget, SampleStore
 from grasprepro.data.splits import ids_of, load_fold
@@ -39,7 +39,7 @@ def train_job(record_path: str | Path, splits: str | Path, fold: int, model_key:
         raise GraspReproError(f"--device {device}: {error}") from None
     record = load_record(record_path)
     split, manifest_path, manifest = load_fold(splits, fold)
-    recipe = _json_object(recipe_json, "--recipe-json")
+    recipe = json_object(recipe_json, "--recipe-json")
     choice = run_precision(recipe.get("bf16"), device, precision)
     if workers < 0:
         raise GraspReproError(f"--workers must be at least 0, got {workers}")
@@ -70,17 +70,6 @@ def train_job(record_path: str | Path, splits: str | Path, fold: int, model_key:
             "kept (kept before the first epoch, shared by the workers)"]
 
 
-def _json_object(text: str, option: str) -> dict:
-    """A JSON object option; anything else is an error naming the option."""
-    import json
-
-    try:
-        value = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise GraspReproError(f"{option}: not valid JSON ({error})") from None
-    if not isinstance(value, dict):
-        raise GraspReproError(f"{option}: expected a JSON object, got {value!r}")
-    return value
 
 
 def run_precision(setting: object, device: str, decision_path: str | None) -> PrecisionChoice:

@@ -469,17 +469,16 @@ def _run_level_row(claim: Claim, group: dict, models: tuple[str, str], part: str
         return _paired_audit_row(claim, group, quantity, difference, None, numbers,
                                  "the architectures: not tested", fields)
     test = level.test
-    difference = test.difference
-    numbers = (f"difference of the mean whole-run accuracies {difference:+.2f} percentage points (the image-level "
+    numbers = (f"difference of the mean whole-run accuracies {test.difference:+.2f} percentage points (the image-level "
                f"difference: every run scores the same images); whole runs' mean per-image share, %: {runs}; "
                f"{test.describe()}: p = {test.p:.3g}")
     if test.smallest_p >= PAIRED_ALPHA:
         numbers += f"; with {test.runs[0]} and {test.runs[1]} runs no reassignment can reach p < {PAIRED_ALPHA:g}"
     fields = dict(test="run-label permutation test on whole-run accuracies", n_units=sum(test.runs),
-                  difference_pct=difference, p_value=test.p, p_mc_error=test.mc_error, unit=RUN_UNIT,
+                  difference_pct=test.difference, p_value=test.p, p_mc_error=test.mc_error, unit=RUN_UNIT,
                   interval_method="")
-    return _paired_audit_row(claim, group, quantity, difference, None, numbers,
-                             f"the architectures: {paired_finding(difference, test.p)}", fields)
+    return _paired_audit_row(claim, group, quantity, test.difference, None, numbers,
+                             f"the architectures: {paired_finding(test.difference, test.p)}", fields)
 
 
 def _run_pair_rows(claim: Claim, group: dict, pair: str, part: str, one: pd.DataFrame, other: pd.DataFrame) -> list[PairedRow]:
